@@ -1,0 +1,137 @@
+//! A pinhole camera carried by a static observer. Pixel directions are taken in the
+//! observer's local orthonormal frame, whose axes are aligned with the Cartesian ones; the
+//! tracer converts them into geodesic tangents (see [`crate::spacetime::coordinate_direction`]).
+
+use glam::DVec3;
+
+/// Why a camera cannot be built.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CameraError {
+    /// The look-at point equals the position.
+    #[error("look_at must differ from position")]
+    LookAtIsPosition,
+    /// The up vector is zero or parallel to the viewing direction.
+    #[error("up must not be zero or parallel to the viewing direction")]
+    DegenerateUp,
+    /// The field of view is outside (0, 180) degrees.
+    #[error("fov must be between 0 and 180 degrees, got {0}")]
+    FieldOfView(f64),
+}
+
+/// A pinhole camera: position, orthonormal basis and vertical field of view.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Where the observer is.
+    pub position: DVec3,
+    /// Unit viewing direction.
+    pub forward: DVec3,
+    /// Unit right vector of the image (forward × up).
+    pub right: DVec3,
+    /// Unit up vector of the image, orthogonal to forward and right.
+    pub up: DVec3,
+    /// tan(fov/2) of the vertical field of view.
+    pub tan_half_fov: f64,
+}
+
+impl Camera {
+    /// A camera at `position` looking at `look_at`, with `up` giving the image's vertical
+    /// (it need not be orthogonal to the view) and a vertical field of view in degrees.
+    pub fn look_at(
+        position: DVec3,
+        look_at: DVec3,
+        up: DVec3,
+        fov_degrees: f64,
+    ) -> Result<Camera, CameraError> {
+        if !(fov_degrees > 0.0 && fov_degrees < 180.0) {
+            return Err(CameraError::FieldOfView(fov_degrees));
+        }
+        let view = look_at - position;
+        if view.length() <= 1e-12 * (1.0 + position.length()) {
+            return Err(CameraError::LookAtIsPosition);
+        }
+        let forward = view.normalize();
+        let side = forward.cross(up);
+        if up.length() == 0.0 || side.length() <= 1e-9 * up.length() {
+            return Err(CameraError::DegenerateUp);
+        }
+        let right = side.normalize();
+        Ok(Camera {
+            position,
+            forward,
+            right,
+            up: right.cross(forward),
+            tan_half_fov: (fov_degrees.to_radians() * 0.5).tan(),
+        })
+    }
+
+    /// The unit direction, in the observer's local frame, through the image-plane point
+    /// (`x`, `y`) of a `width`×`height` image, in pixel units from the top-left corner
+    /// (pixel centres at i + 0.5). Pixels are square.
+    pub fn local_direction(&self, x: f64, y: f64, width: u32, height: u32) -> DVec3 {
+        let scale = 2.0 * self.tan_half_fov / f64::from(height);
+        let horizontal = (x - 0.5 * f64::from(width)) * scale;
+        let vertical = (0.5 * f64::from(height) - y) * scale;
+        (self.forward + horizontal * self.right + vertical * self.up).normalize()
+    }
+
+    /// The angle subtended by one pixel at the image centre, in radians.
+    pub fn pixel_angle(&self, height: u32) -> f64 {
+        2.0 * self.tan_half_fov / f64::from(height)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn default_camera() -> Camera {
+        Camera::look_at(
+            DVec3::new(0.0, 1.0, -20.0),
+            DVec3::ZERO,
+            DVec3::new(0.2, 1.0, 0.0),
+            60.0,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn basis_is_orthonormal_and_right_handed() {
+        let c = default_camera();
+        for v in [c.forward, c.right, c.up] {
+            assert!((v.length() - 1.0).abs() < 1e-12);
+        }
+        assert!(c.forward.dot(c.right).abs() < 1e-12);
+        assert!(c.forward.dot(c.up).abs() < 1e-12);
+        assert!((c.right.cross(c.up) - (-c.forward)).length() < 1e-12);
+    }
+
+    #[test]
+    fn image_centre_looks_forward_and_edges_span_the_field_of_view() {
+        let c = default_camera();
+        let centre = c.local_direction(320.0, 240.0, 640, 480);
+        assert!((centre - c.forward).length() < 1e-12);
+        let top = c.local_direction(320.0, 0.0, 640, 480);
+        let angle = top.dot(c.forward).acos().to_degrees();
+        assert!((angle - 30.0).abs() < 1e-9);
+        assert!(top.dot(c.up) > 0.0);
+        let left = c.local_direction(0.0, 240.0, 640, 480);
+        assert!(left.dot(c.right) < 0.0);
+    }
+
+    #[test]
+    fn degenerate_cameras_are_rejected() {
+        let p = DVec3::new(0.0, 0.0, -10.0);
+        assert_eq!(
+            Camera::look_at(p, p, DVec3::Y, 60.0),
+            Err(CameraError::LookAtIsPosition)
+        );
+        assert_eq!(
+            Camera::look_at(p, DVec3::ZERO, DVec3::Z, 60.0),
+            Err(CameraError::DegenerateUp)
+        );
+        assert_eq!(
+            Camera::look_at(p, DVec3::ZERO, DVec3::Y, 180.0),
+            Err(CameraError::FieldOfView(180.0))
+        );
+    }
+}

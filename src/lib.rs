@@ -1,0 +1,20 @@
+//! `lensing` renders what a camera near a Schwarzschild black hole sees, by tracing light
+//! backwards along null geodesics: the lensed star sky, the shadow and its photon ring, a
+//! thin accretion disk, a gridded event horizon and glowing dust.
+//!
+//! Data flows one way: a RON file is parsed and validated into a [`sequence::Sequence`];
+//! each frame gives a camera and a scene; the [`tracer`] turns each pixel sample into a
+//! [`tracer::Path`] of events; the [`scene`] shades paths into linear radiance; the
+//! [`render`] module collects samples into a [`render::Film`]; [`encode`] writes files.
+
+#![forbid(unsafe_code)]
+
+pub mod camera;
+pub mod color;
+pub mod encode;
+pub mod error;
+pub mod render;
+pub mod scene;
+pub mod sequence;
+pub mod spacetime;
+pub mod tracer;

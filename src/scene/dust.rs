@@ -1,0 +1,44 @@
+//! The dust: an emitting and absorbing medium whose density profile the tracer integrates
+//! (see [`crate::tracer::medium`]). With a constant source colour, a stretch of optical depth
+//! τ = strength · column emits colour · (1 - e^(-τ)) and transmits e^(-τ).
+
+use glam::Vec3;
+
+/// The dust's look.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Dust {
+    /// Optical depth per unit column ∫ρ dl (ρ = r⁻² outside the fade region).
+    pub strength: f32,
+    /// Linear RGB source colour (the radiance of an optically thick stretch).
+    pub colour: Vec3,
+}
+
+impl Dust {
+    /// Emission and transmittance of a stretch of dust with column `column`.
+    pub fn stretch(&self, column: f64) -> (Vec3, f32) {
+        let transmittance = (-(self.strength as f64) * column).exp() as f32;
+        (self.colour * (1.0 - transmittance), transmittance)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn thin_dust_emits_proportionally_and_thick_dust_saturates() {
+        let dust = Dust {
+            strength: 2.0,
+            colour: Vec3::new(1.0, 0.5, 0.25),
+        };
+        let (emission, t) = dust.stretch(1e-4);
+        assert!((emission.x - 2e-4).abs() < 1e-7 && (t - (1.0 - 2e-4)).abs() < 1e-7);
+        let (emission, t) = dust.stretch(100.0);
+        assert!((emission - dust.colour).length() < 1e-6 && t < 1e-30);
+        // Two stretches composite into one of the summed column.
+        let (e1, t1) = dust.stretch(0.3);
+        let (e2, t2) = dust.stretch(0.5);
+        let (e, t) = dust.stretch(0.8);
+        assert!((e1 + e2 * t1 - e).length() < 1e-6 && (t1 * t2 - t).abs() < 1e-6);
+    }
+}

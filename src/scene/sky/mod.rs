@@ -1,0 +1,85 @@
+//! The sky: what a ray that escapes to infinity sees. Every kind of sky is painted on the
+//! sphere of directions in its own "sky frame", which the scene's sky rotation turns.
+
+mod milky_way;
+mod starfield;
+
+pub use starfield::Starfield;
+
+use std::sync::Arc;
+
+use glam::{Mat3, Vec3};
+
+use super::footprint::Footprint;
+use super::grid::LatLongGrid;
+use super::texture::{Texture, equirect_uv};
+
+/// What the sky shows.
+#[derive(Clone, Debug)]
+pub enum SkyKind {
+    /// Nothing: a black background (the sky switched off).
+    Black,
+    /// The real sky: Hipparcos stars and a Milky Way glow.
+    Stars(Starfield),
+    /// An equirectangular panorama (u = longitude, v = colatitude), times `brightness`.
+    Panorama {
+        /// The image.
+        texture: Arc<Texture>,
+        /// Radiance multiplier.
+        brightness: f32,
+    },
+    /// A latitude/longitude grid, for seeing the distortion.
+    Grid(LatLongGrid),
+}
+
+/// The sky with its orientation.
+#[derive(Clone, Debug)]
+pub struct Sky {
+    /// What it shows.
+    pub kind: SkyKind,
+    /// Rotation from the sky frame to the scene frame.
+    pub rotation: Mat3,
+}
+
+impl Sky {
+    /// An unrotated sky.
+    pub fn new(kind: SkyKind) -> Sky {
+        Sky {
+            kind,
+            rotation: Mat3::IDENTITY,
+        }
+    }
+
+    /// Rotation from the sky frame to the scene frame for rotations about x, y and z by the
+    /// given angles in degrees, applied in that order.
+    pub fn rotation_from_degrees(angles: Vec3) -> Mat3 {
+        let r = angles * (std::f32::consts::PI / 180.0);
+        Mat3::from_rotation_z(r.z) * Mat3::from_rotation_y(r.y) * Mat3::from_rotation_x(r.x)
+    }
+
+    /// Linear radiance seen towards the unit scene-frame `direction` over `footprint`.
+    pub fn radiance(&self, direction: Vec3, footprint: &Footprint) -> Vec3 {
+        if let SkyKind::Black = self.kind {
+            return Vec3::ZERO;
+        }
+        let to_sky = self.rotation.transpose();
+        let d = to_sky * direction;
+        let local = Footprint {
+            dx: to_sky * footprint.dx,
+            dy: to_sky * footprint.dy,
+        };
+        match &self.kind {
+            SkyKind::Black => Vec3::ZERO,
+            SkyKind::Stars(stars) => stars.radiance(d, &local),
+            SkyKind::Panorama {
+                texture,
+                brightness,
+            } => {
+                let (u, v) = equirect_uv(d);
+                let width = local.dx.length().max(local.dy.length());
+                texture.sample(u, v, width / std::f32::consts::TAU) * *brightness
+            }
+            SkyKind::Grid(grid) => grid.colour(d, &local),
+        }
+    }
+}

@@ -1,0 +1,184 @@
+//! The real star sky: Hipparcos stars rendered as point sources through the lens map, plus
+//! the Milky Way glow.
+//!
+//! A star of flux F seen through a pixel whose footprint on the sky has Jacobian J (radians
+//! of sky per pixel) contributes radiance F · K(J⁻¹ Δθ) / |det J|, where Δθ is the star's
+//! offset from the sample's direction and K a pixel reconstruction kernel. This is the exact
+//! image of a point source: its magnification μ = Ω_pixel / |det J| is built in, so stars
+//! brighten along the Einstein ring and stay points instead of smearing into texture blobs.
+//! K is the separable quadratic B-spline, whose integer shifts sum to one: a star's summed
+//! flux in the image does not depend on where it falls between pixel centres, so moving
+//! stars do not twinkle.
+
+use std::sync::Arc;
+
+use glam::{Mat2, Vec2, Vec3};
+
+use super::milky_way;
+use crate::scene::footprint::Footprint;
+use crate::scene::stars::StarIndex;
+
+/// Half-width of the reconstruction kernel's square support, in pixels.
+const KERNEL_RADIUS: f32 = 1.5;
+/// Largest sky cone searched per sample (radians), bounding the cost where the footprint
+/// explodes (next to the shadow, where a pixel sees much of the sky).
+const MAX_SEARCH_RADIUS: f32 = 0.035;
+/// Flux (radiance × steradian) of a magnitude-0 star at `brightness` 1.
+pub const MAGNITUDE_ZERO_FLUX: f32 = 1e-5;
+
+/// The star sky. Directions here are in the sky frame: the ICRS equatorial frame mapped to
+/// (x, y, z) = (x_eq, z_eq, -y_eq), so the celestial north pole is +y.
+#[derive(Clone, Debug)]
+pub struct Starfield {
+    /// The stars, indexed in the ICRS frame.
+    pub index: Arc<StarIndex>,
+    /// Flux multiplier: a magnitude-m star has flux brightness · 10^(-0.4 m) · 1e-5.
+    pub brightness: f32,
+    /// Peak radiance of the Milky Way glow (0 switches it off).
+    pub milky_way: f32,
+}
+
+/// Sky frame → ICRS.
+fn to_icrs(d: Vec3) -> Vec3 {
+    Vec3::new(d.x, -d.z, d.y)
+}
+
+/// The quadratic B-spline: 3/4 - t² for |t| ≤ 1/2, (3/2 - |t|)²/2 for |t| ≤ 3/2, else 0.
+fn quadratic_b_spline(t: f32) -> f32 {
+    let t = t.abs();
+    if t <= 0.5 {
+        0.75 - t * t
+    } else if t < 1.5 {
+        0.5 * (1.5 - t) * (1.5 - t)
+    } else {
+        0.0
+    }
+}
+
+/// The reconstruction kernel K(q) = B(q_x)·B(q_y), with q in pixels.
+fn kernel(q: Vec2) -> f32 {
+    quadratic_b_spline(q.x) * quadratic_b_spline(q.y)
+}
+
+impl Starfield {
+    /// Radiance towards the sky-frame direction `d` over the pixel footprint.
+    pub fn radiance(&self, d: Vec3, footprint: &Footprint) -> Vec3 {
+        let icrs = to_icrs(d);
+        let glow = milky_way::glow(icrs) * self.milky_way;
+        glow + self.stars(icrs, to_icrs(footprint.dx), to_icrs(footprint.dy))
+    }
+
+    /// The point-source sum over stars near `d` (ICRS), with `dx`, `dy` the footprint.
+    fn stars(&self, d: Vec3, dx: Vec3, dy: Vec3) -> Vec3 {
+        let (e1, e2) = d.any_orthonormal_pair();
+        let jacobian = Mat2::from_cols(
+            Vec2::new(e1.dot(dx), e2.dot(dx)),
+            Vec2::new(e1.dot(dy), e2.dot(dy)),
+        );
+        let (largest, det) = largest_singular_value_and_det(jacobian);
+        if largest.is_nan() || largest <= 0.0 {
+            return Vec3::ZERO;
+        }
+        // Bound the magnification where J is (numerically) singular.
+        let det = det.abs().max(1e-4 * largest * largest);
+        let inverse = Mat2::from_cols(
+            Vec2::new(jacobian.y_axis.y, -jacobian.x_axis.y),
+            Vec2::new(-jacobian.y_axis.x, jacobian.x_axis.x),
+        ) * (1.0 / det);
+        let radius = (std::f32::consts::SQRT_2 * KERNEL_RADIUS * largest).min(MAX_SEARCH_RADIUS);
+        let mut sum = Vec3::ZERO;
+        self.index.query(d, radius, |star| {
+            let offset = Vec2::new(e1.dot(star.direction), e2.dot(star.direction));
+            let q = inverse * offset;
+            sum += star.colour * (star.flux * kernel(q));
+        });
+        sum * (self.brightness * MAGNITUDE_ZERO_FLUX / det)
+    }
+}
+
+/// The largest singular value of a 2×2 matrix and its determinant.
+fn largest_singular_value_and_det(m: Mat2) -> (f32, f32) {
+    let a = m.x_axis.length_squared();
+    let c = m.y_axis.length_squared();
+    let b = m.x_axis.dot(m.y_axis);
+    let half_trace = 0.5 * (a + c);
+    let spread = (0.25 * (a - c) * (a - c) + b * b).sqrt();
+    ((half_trace + spread).sqrt(), m.determinant())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::stars::{Catalogue, IndexedStar};
+
+    #[test]
+    fn kernel_integrates_to_one_and_its_integer_shifts_sum_to_one() {
+        let (n, h) = (300, 2.0 * KERNEL_RADIUS / 300.0);
+        let mut integral = 0.0;
+        for i in 0..n {
+            for j in 0..n {
+                let x = -KERNEL_RADIUS + (i as f32 + 0.5) * h;
+                let y = -KERNEL_RADIUS + (j as f32 + 0.5) * h;
+                integral += kernel(Vec2::new(x, y)) * h * h;
+            }
+        }
+        assert!((integral - 1.0).abs() < 1e-3, "{integral}");
+        for offset in [Vec2::ZERO, Vec2::new(0.3, -0.45), Vec2::new(0.5, 0.5)] {
+            let mut sum = 0.0;
+            for i in -3..=3 {
+                for j in -3..=3 {
+                    sum += kernel(Vec2::new(i as f32, j as f32) - offset);
+                }
+            }
+            assert!((sum - 1.0).abs() < 1e-6, "{sum}");
+        }
+    }
+
+    #[test]
+    fn singular_values_of_a_diagonal_matrix() {
+        let m = Mat2::from_cols(Vec2::new(3.0, 0.0), Vec2::new(0.0, -2.0));
+        let (s, det) = largest_singular_value_and_det(m);
+        assert!((s - 3.0).abs() < 1e-6 && (det + 6.0).abs() < 1e-6);
+    }
+
+    /// The flux a star delivers to an image, summed over the pixels around it, is its flux
+    /// times the magnification Ω_pixel/|det J|, whatever the footprint's shape.
+    #[test]
+    fn summed_star_flux_is_conserved_under_any_footprint() {
+        let catalogue = Catalogue::embedded();
+        let index = Arc::new(StarIndex::build(catalogue, 2.0, |_| Vec3::ONE));
+        let sirius: IndexedStar = {
+            let mut brightest = None::<IndexedStar>;
+            index.query(Vec3::new(-0.19, 0.94, -0.29).normalize(), 0.1, |s| {
+                if brightest.is_none_or(|b| s.flux > b.flux) {
+                    brightest = Some(*s);
+                }
+            });
+            brightest.expect("Sirius lies near RA 101°, Dec -17°")
+        };
+        let sky = Starfield {
+            index,
+            brightness: 1.0,
+            milky_way: 0.0,
+        };
+        let (e1, e2) = sirius.direction.any_orthonormal_pair();
+        for (dx, dy) in [(e1 * 1e-4, e2 * 1e-4), (e1 * 3e-4 + e2 * 1e-4, e2 * 0.5e-4)] {
+            let mut total = 0.0;
+            for i in -4..=4 {
+                for j in -4..=4 {
+                    let (x, y) = (i as f32 + 0.3, j as f32 - 0.4);
+                    let d = (sirius.direction + dx * x + dy * y).normalize();
+                    total += sky.stars(d, dx, dy).x;
+                }
+            }
+            // Σ radiance over pixels × |det J| (sky solid angle per pixel) = flux.
+            let det = (dx.dot(e1) * dy.dot(e2) - dx.dot(e2) * dy.dot(e1)).abs();
+            let flux = total * det / MAGNITUDE_ZERO_FLUX;
+            assert!(
+                (flux - sirius.flux).abs() < 0.02 * sirius.flux,
+                "{flux} vs {}",
+                sirius.flux
+            );
+        }
+    }
+}

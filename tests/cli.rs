@@ -1,0 +1,201 @@
+//! The command line end to end: the example files, outputs read back by the `image` crate's
+//! PNG decoder, and errors for bad input.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use lensing::sequence::{Overrides, Sequence};
+
+fn lensing(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lensing"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the lensing binary runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lensing-cli-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn example_files() -> Vec<PathBuf> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sequences");
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn every_example_file_parses_and_validates() {
+    let files = example_files();
+    assert!(files.len() >= 2);
+    for file in files {
+        if let Err(e) = Sequence::load(&file, &Overrides::default()) {
+            panic!("{}: {e}", file.display());
+        }
+    }
+}
+
+#[test]
+fn every_example_renders_small_to_a_readable_png() {
+    let dir = scratch("examples");
+    for file in example_files() {
+        let out = dir.join(format!(
+            "{}.png",
+            file.file_stem().unwrap().to_string_lossy()
+        ));
+        let result = lensing(&[
+            "render",
+            file.to_str().unwrap(),
+            "--resolution",
+            "48x36",
+            "--samples",
+            "1",
+            "--output",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            result.status.success(),
+            "{}: {}",
+            file.display(),
+            String::from_utf8_lossy(&result.stderr)
+        );
+        let image = image::open(&out).expect("the PNG decodes");
+        assert_eq!((image.width(), image.height()), (48, 36));
+    }
+}
+
+#[test]
+fn preview_renders_small_beside_the_real_output() {
+    let dir = scratch("preview");
+    let out = dir.join("shot.png");
+    let result = lensing(&[
+        "render",
+        "sequences/gridded.ron",
+        "--resolution",
+        "160x120",
+        "--output",
+        out.to_str().unwrap(),
+        "--preview",
+    ]);
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    assert!(!out.exists());
+    let image = image::open(dir.join("shot.preview.png")).unwrap();
+    assert_eq!((image.width(), image.height()), (40, 30));
+}
+
+#[test]
+fn a_misspelt_field_is_refused_with_exit_code_2_and_nothing_is_written() {
+    let dir = scratch("bad");
+    let file = dir.join("bad.ron");
+    let out = dir.join("never.png");
+    std::fs::write(
+        &file,
+        format!(
+            "(camera: (position: (0.0, 0.0, -10.0), fovv: 40.0), outputs: [Png(path: {:?})])",
+            out.to_str().unwrap()
+        ),
+    )
+    .unwrap();
+    let result = lensing(&["render", file.to_str().unwrap()]);
+    assert_eq!(result.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        stderr.contains("bad.ron:1:") && stderr.contains("did you mean `fov`?"),
+        "{stderr}"
+    );
+    assert!(!stderr.contains("panicked"));
+    assert!(!out.exists());
+}
+
+#[test]
+fn an_observer_inside_the_horizon_is_refused() {
+    let dir = scratch("inside");
+    let file = dir.join("inside.ron");
+    std::fs::write(
+        &file,
+        "(camera: (position: (0.0, 0.5, 0.0), look_at: (0.0, 0.0, 1.0)), outputs: [Png(path: \"x.png\")])",
+    )
+    .unwrap();
+    let result = lensing(&["check", file.to_str().unwrap()]);
+    assert_eq!(result.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        stderr.contains("camera.position") && stderr.contains("outside the horizon"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn check_describes_the_default_scene() {
+    let result = lensing(&["check", "sequences/default.ron"]);
+    assert!(result.status.success());
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(
+        stdout.contains("valid") && stdout.contains("1024x768"),
+        "{stdout}"
+    );
+}
+
+/// Writes a uniform 8-bit PNG of `rgb` at `path` with the image crate.
+fn uniform_png(path: &Path, rgb: [u8; 3]) {
+    image::RgbImage::from_pixel(16, 8, image::Rgb(rgb))
+        .save(path)
+        .unwrap();
+}
+
+#[test]
+fn image_sky_and_image_disk_render_from_files_beside_the_ron_file() {
+    let dir = scratch("textures");
+    uniform_png(&dir.join("sky.png"), [200, 0, 0]);
+    uniform_png(&dir.join("disk.png"), [0, 200, 0]);
+    let out = dir.join("out.png");
+    let ron = format!(
+        "(resolution: (64, 48), camera: (position: (0.0, 3.0, -12.0)),
+          scene: (sky: Image(path: \"sky.png\"), disk: (inner: 3.0, outer: 8.0, shading: Image(path: \"disk.png\"))),
+          tracer: Integrate(scheme: Rk4(step: 0.02)),
+          outputs: [Png(path: {:?}, compression: Fast)])",
+        out.to_str().unwrap()
+    );
+    std::fs::write(dir.join("shot.ron"), ron).unwrap();
+    let result = lensing(&["render", dir.join("shot.ron").to_str().unwrap()]);
+    assert!(
+        result.status.success(),
+        "{}",
+        String::from_utf8_lossy(&result.stderr)
+    );
+    let image = image::open(&out).unwrap().to_rgb8();
+    // A uniform sky stays uniform under lensing (surface brightness is conserved).
+    assert_eq!(image.get_pixel(0, 0).0, [200, 0, 0]);
+    let greens = image.pixels().filter(|p| p.0 == [0, 200, 0]).count();
+    assert!(greens > 100, "only {greens} disk pixels");
+}
+
+#[test]
+fn a_missing_texture_is_refused_naming_the_field_and_the_file() {
+    let dir = scratch("missing");
+    let file = dir.join("shot.ron");
+    std::fs::write(
+        &file,
+        "(camera: (position: (0.0, 1.0, -10.0)), scene: (sky: Image(path: \"nowhere.hdr\")), outputs: [Png(path: \"x.png\")])",
+    )
+    .unwrap();
+    let result = lensing(&["render", file.to_str().unwrap()]);
+    assert_eq!(result.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        stderr.contains("scene.sky.path") && stderr.contains("nowhere.hdr"),
+        "{stderr}"
+    );
+}

@@ -1,0 +1,82 @@
+//! The shadow's size measured in rendered images against Synge's exact formula.
+
+use glam::{DVec3, Vec3};
+use lensing::camera::Camera;
+use lensing::render::{Frame, Settings, render};
+use lensing::scene::Scene;
+use lensing::scene::grid::LatLongGrid;
+use lensing::scene::horizon::Horizon;
+use lensing::scene::sky::{Sky, SkyKind};
+use lensing::spacetime::exact::shadow_angular_radius;
+use lensing::tracer::Integrator;
+
+/// A uniformly white sky (a grid whose lines and background are both white) around a black
+/// horizon: by surface-brightness conservation the lensed sky stays uniformly white, so the
+/// only dark pixels are the shadow.
+fn white_sky_scene() -> Scene {
+    let white = LatLongGrid {
+        spacing: 10.0,
+        width: 1.0,
+        background: Vec3::ONE,
+        lines: Vec3::ONE,
+    };
+    Scene {
+        sky: Sky::new(SkyKind::Grid(white)),
+        horizon: Some(Horizon::Black),
+        disk: None,
+        dust: None,
+    }
+}
+
+/// Width in pixels of the dark chord along the image's central row (partially covered
+/// pixels count by their coverage).
+fn shadow_chord(r: f64, fov: f64, size: u32, gravity: f64) -> f64 {
+    let scene = white_sky_scene();
+    let camera = Camera::look_at(DVec3::new(0.0, 0.0, -r), DVec3::ZERO, DVec3::Y, fov).unwrap();
+    let frame = Frame {
+        camera,
+        scene: &scene,
+        gravity,
+        integrator: Integrator::default(),
+    };
+    let settings = Settings {
+        width: size,
+        height: size,
+        samples: 2,
+    };
+    let (film, _) = render(&frame, &settings);
+    let row = size / 2;
+    (0..size)
+        .map(|x| 1.0 - f64::from(film.pixel(x, row).beauty.x))
+        .sum()
+}
+
+#[test]
+fn shadow_diameter_matches_synge_within_a_pixel() {
+    // Odd sizes put the centre of the middle row exactly on the optical axis.
+    for (r, fov) in [(2.0, 160.0_f64), (5.0, 70.0), (10.0, 35.0), (20.0, 18.0)] {
+        let size = 201;
+        let alpha = shadow_angular_radius(r).unwrap();
+        let pixels_per_tan = 0.5 * f64::from(size) / (0.5 * fov).to_radians().tan();
+        let expected = 2.0 * alpha.tan() * pixels_per_tan;
+        let measured = shadow_chord(r, fov, size, 1.0);
+        eprintln!("r = {r}: {measured:.3} vs {expected:.3}");
+        assert!(
+            (measured - expected).abs() < 1.0,
+            "r = {r}: shadow chord {measured:.2} px, Synge says {expected:.2} px"
+        );
+    }
+}
+
+#[test]
+fn flat_space_shows_the_horizon_ball_at_its_geometric_size() {
+    let (r, fov, size) = (5.0, 40.0_f64, 201);
+    let measured = shadow_chord(r, fov, size, 0.0);
+    // A ball of radius 1 seen from distance r subtends sin α = 1/r.
+    let alpha = (1.0 / r).asin();
+    let expected = 2.0 * alpha.tan() * 0.5 * f64::from(size) / (0.5 * fov).to_radians().tan();
+    assert!(
+        (measured - expected).abs() < 1.0,
+        "{measured} vs {expected}"
+    );
+}

@@ -10,13 +10,14 @@
 
 mod film;
 
-pub use film::{Film, PixelValue};
+pub use film::{Film, PixelData, PixelValue};
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
 use crate::camera::Camera;
 use crate::scene::footprint::Footprint;
+use crate::scene::texture::equirect_uv;
 use crate::scene::{End, FrontShading, Scene};
 use crate::spacetime::coordinate_direction;
 use crate::tracer::{Ending, Integrator};
@@ -184,7 +185,8 @@ impl<'a> Band<'a> {
         self.records.get(((row - first) * width + column) as usize)
     }
 
-    /// The averaged samples of pixel (`x`, `y`).
+    /// The averaged samples of pixel (`x`, `y`), with the data of its representative
+    /// sample (the one nearest the pixel centre).
     fn pixel(&self, x: u32, y: u32) -> PixelValue {
         let k = self.settings.samples;
         let mut sum = PixelValue::default();
@@ -196,6 +198,8 @@ impl<'a> Band<'a> {
                 self.add_sample(&mut sum, front, &footprint);
             }
         }
+        let centre = (i64::from(x * k + k / 2), i64::from(y * k + k / 2));
+        let representative = self.record(centre.0, centre.1).expect("band holds its own rows");
         let weight = 1.0 / (k * k) as f32;
         PixelValue {
             beauty: sum.beauty * weight,
@@ -204,6 +208,8 @@ impl<'a> Band<'a> {
             disk: sum.disk * weight,
             dust: sum.dust * weight,
             horizon: sum.horizon * weight,
+            horizon_mask: sum.horizon_mask * weight,
+            data: pixel_data(representative, self.frame.scene),
         }
     }
 
@@ -216,7 +222,10 @@ impl<'a> Band<'a> {
         };
         match front.end {
             End::Sky(_) => sum.sky += end_light,
-            End::Horizon(_) => sum.horizon += end_light,
+            End::Horizon(_) => {
+                sum.horizon += end_light;
+                sum.horizon_mask += 1.0;
+            }
             End::Fault => {}
         }
         sum.disk += front.disk;
@@ -280,6 +289,23 @@ impl<'a> Band<'a> {
         }
         same_kind(column - step_x, row - step_y).map(|previous| here - previous)
     }
+}
+
+/// The data passes of one sample. Sky coordinates are taken in the sky's own (rotated)
+/// frame, so that they index the panorama the sky shows.
+fn pixel_data(front: &FrontShading, scene: &Scene) -> PixelData {
+    let mut data = PixelData::default();
+    if let Some(hit) = front.first_disk_hit {
+        data.disk_radius = hit.radius;
+        data.disk_azimuth = hit.azimuth;
+        data.disk_order = f32::from(hit.order);
+    }
+    if let End::Sky(direction) = front.end {
+        let (u, v) = equirect_uv(scene.sky.rotation.transpose() * direction);
+        data.sky_uv = Vec2::new(u, 1.0 - v);
+        data.sky_direction = direction;
+    }
+    data
 }
 
 fn end_point(end: End) -> Option<Vec3> {

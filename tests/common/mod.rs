@@ -4,6 +4,8 @@
 
 #![allow(dead_code)]
 
+pub mod oracle;
+
 /// Where a photon is after sweeping each requested angle, or how it ended before.
 #[derive(Debug, Clone, PartialEq)]
 pub enum OrbitPoint {

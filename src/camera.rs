@@ -1,8 +1,10 @@
 //! A pinhole camera carried by a static observer. Pixel directions are taken in the
 //! observer's local orthonormal frame, whose axes are aligned with the Cartesian ones; the
 //! tracer converts them into geodesic tangents (see [`crate::spacetime::coordinate_direction`]).
+//! A stereo rig makes two such cameras, side by side with parallel axes and shifted
+//! (off-axis) frustums.
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 
 /// Why a camera cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -18,6 +20,16 @@ pub enum CameraError {
     FieldOfView(f64),
 }
 
+/// A stereo rig: two eyes `baseline` apart along the camera's right axis, their frustums
+/// converging at `convergence` (by default the camera's distance from the hole).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StereoRig {
+    /// Distance between the eyes in r_s.
+    pub baseline: f64,
+    /// Distance of zero parallax; `None` for the distance to the hole at each frame.
+    pub convergence: Option<f64>,
+}
+
 /// A pinhole camera: position, orthonormal basis and vertical field of view.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
@@ -31,6 +43,9 @@ pub struct Camera {
     pub up: DVec3,
     /// tan(fov/2) of the vertical field of view.
     pub tan_half_fov: f64,
+    /// Off-axis shift of the image window, in units of the image plane at distance 1
+    /// (tangent units): (0, 0) for an ordinary camera.
+    pub shift: DVec2,
 }
 
 impl Camera {
@@ -61,7 +76,22 @@ impl Camera {
             right,
             up: right.cross(forward),
             tan_half_fov: (fov_degrees.to_radians() * 0.5).tan(),
+            shift: DVec2::ZERO,
         })
+    }
+
+    /// The left and right eyes of a stereo rig on this camera: static observers at
+    /// ∓ baseline/2 along the right axis, with parallel axes and image windows shifted
+    /// towards each other so that their frustums converge at distance `convergence`
+    /// (objects there have zero parallax).
+    pub fn stereo_eyes(&self, baseline: f64, convergence: f64) -> [Camera; 2] {
+        let half = 0.5 * baseline;
+        let eye = |side: f64| Camera {
+            position: self.position + side * half * self.right,
+            shift: self.shift + DVec2::new(-side * half / convergence, 0.0),
+            ..*self
+        };
+        [eye(-1.0), eye(1.0)]
     }
 
     /// The unit direction, in the observer's local frame, through the image-plane point
@@ -69,8 +99,8 @@ impl Camera {
     /// (pixel centres at i + 0.5). Pixels are square.
     pub fn local_direction(&self, x: f64, y: f64, width: u32, height: u32) -> DVec3 {
         let scale = 2.0 * self.tan_half_fov / f64::from(height);
-        let horizontal = (x - 0.5 * f64::from(width)) * scale;
-        let vertical = (0.5 * f64::from(height) - y) * scale;
+        let horizontal = (x - 0.5 * f64::from(width)) * scale + self.shift.x;
+        let vertical = (0.5 * f64::from(height) - y) * scale + self.shift.y;
         (self.forward + horizontal * self.right + vertical * self.up).normalize()
     }
 
@@ -116,6 +146,23 @@ mod tests {
         assert!(top.dot(c.up) > 0.0);
         let left = c.local_direction(0.0, 240.0, 640, 480);
         assert!(left.dot(c.right) < 0.0);
+    }
+
+    #[test]
+    fn stereo_eyes_sit_a_baseline_apart_along_the_right_axis_and_converge() {
+        let c = default_camera();
+        let [left, right] = c.stereo_eyes(0.4, 20.0);
+        let separation = right.position - left.position;
+        assert!((separation - 0.4 * c.right).length() < 1e-12);
+        assert!(((left.position + right.position) * 0.5 - c.position).length() < 1e-12);
+        assert_eq!((left.forward, right.forward), (c.forward, c.forward));
+        // The point 20 ahead of the rig's centre lies at both images' centres.
+        let target = c.position + 20.0 * c.forward;
+        for eye in [left, right] {
+            let d = eye.local_direction(320.0, 240.0, 640, 480);
+            let to_target = (target - eye.position).normalize();
+            assert!((d - to_target).length() < 1e-12);
+        }
     }
 
     #[test]

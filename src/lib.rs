@@ -14,6 +14,7 @@ pub mod color;
 pub mod encode;
 pub mod error;
 pub mod render;
+pub mod run;
 pub mod scene;
 pub mod sequence;
 pub mod spacetime;

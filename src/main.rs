@@ -1,13 +1,15 @@
 //! The `lensing` command line.
 
+use std::io::IsTerminal;
+use std::ops::Range;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 use clap::{Args, Parser, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
 
 use lensing::error::Error;
-use lensing::render::render;
+use lensing::run::{Progress, Summary, run};
 use lensing::sequence::{Overrides, Sequence};
 
 /// Renders a Schwarzschild black hole by tracing light backwards along null geodesics.
@@ -49,6 +51,27 @@ struct RenderArgs {
     /// beside the real outputs as NAME.preview.EXT.
     #[arg(long)]
     preview: bool,
+    /// Render only these frames (numbered from 0): A..B is A to B-1, A..=B includes B,
+    /// a single number one frame. Files are the same as in a full render.
+    #[arg(long, value_name = "RANGE", value_parser = parse_frames)]
+    frames: Option<Range<u32>>,
+}
+
+fn parse_frames(text: &str) -> Result<Range<u32>, String> {
+    let rule = || format!("expected a frame range such as 10..20, 10..=19 or 7, got \"{text}\"");
+    let number = |s: &str| s.trim().parse::<u32>().map_err(|_| rule());
+    let range = if let Some((a, b)) = text.split_once("..=") {
+        number(a)?..number(b)?.checked_add(1).ok_or_else(rule)?
+    } else if let Some((a, b)) = text.split_once("..") {
+        number(a)?..number(b)?
+    } else {
+        let n = number(text)?;
+        n..n + 1
+    };
+    if range.is_empty() {
+        return Err(format!("the frame range {text} is empty"));
+    }
+    Ok(range)
 }
 
 fn parse_resolution(text: &str) -> Result<(u32, u32), String> {
@@ -85,28 +108,63 @@ fn run_render(args: RenderArgs) -> Result<(), Error> {
         preview: args.preview,
     };
     let sequence = Sequence::load(&args.file, &overrides)?;
+    let frames = args.frames.unwrap_or(0..sequence.frames);
+    if frames.end > sequence.frames {
+        return Err(Error::Invalid {
+            file: args.file.clone(),
+            field: "--frames".into(),
+            rule: format!(
+                "the sequence has frames 0 to {}, got {}..{}",
+                sequence.frames - 1,
+                frames.start,
+                frames.end
+            ),
+        });
+    }
     if let Some(threads) = args.threads {
         // Only fails if a pool already exists, which cannot happen this early.
         let _ = rayon::ThreadPoolBuilder::new()
             .num_threads(usize::from(threads))
             .build_global();
     }
-    let started = Instant::now();
-    let (film, stats) = render(&sequence.frame(), &sequence.settings);
-    let seconds = started.elapsed().as_secs_f64();
-    for output in &sequence.outputs {
-        output.write(&film, sequence.exposure)?;
-        eprintln!("wrote {}", output.path().display());
+    let bar = progress_bar(frames.len() as u64);
+    let summary = run(&sequence, frames, |p: Progress| {
+        bar.set_position(u64::from(p.done));
+        bar.set_message(format!("{:.2} Mrays/s", p.rays_per_second / 1e6));
+    });
+    bar.finish_and_clear();
+    report(&sequence, &summary?);
+    Ok(())
+}
+
+/// A progress bar on standard error, hidden when that is not a terminal.
+fn progress_bar(frames: u64) -> ProgressBar {
+    if !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let style = ProgressStyle::with_template(
+        "{bar:32.cyan/blue} frame {pos}/{len}  {msg}  elapsed {elapsed}  ETA {eta}",
+    )
+    .expect("the template is valid");
+    ProgressBar::new(frames).with_style(style)
+}
+
+fn report(sequence: &Sequence, summary: &Summary) {
+    for path in &summary.written {
+        eprintln!("wrote {}", path.display());
     }
     let s = &sequence.settings;
     eprintln!(
-        "{}x{} with {}x{} samples per pixel in {seconds:.2} s ({:.2} Mrays/s)",
+        "{} frames of {}x{} with {}x{} samples per pixel in {:.2} s ({:.2} Mrays/s)",
+        summary.frames,
         s.width,
         s.height,
         s.samples,
         s.samples,
-        stats.rays as f64 / seconds / 1e6
+        summary.seconds,
+        summary.stats.rays as f64 / summary.seconds / 1e6
     );
+    let stats = &summary.stats;
     if stats.faults() > 0 {
         eprintln!(
             "warning: {} rays hit the step limit and {} became non-finite; they are drawn black \
@@ -114,29 +172,63 @@ fn run_render(args: RenderArgs) -> Result<(), Error> {
             stats.step_limit, stats.non_finite
         );
     }
-    Ok(())
 }
 
 fn run_check(file: PathBuf) -> Result<(), Error> {
     let sequence = Sequence::load(&file, &Overrides::default())?;
     let s = &sequence.settings;
-    let c = &sequence.camera;
     println!("{}: valid", file.display());
-    println!("  frames: 1 (still)");
+    println!(
+        "  frames: {} at {} fps ({:.2} s)",
+        sequence.frames,
+        sequence.fps,
+        f64::from(sequence.frames) / sequence.fps
+    );
     println!(
         "  resolution: {}x{}, {}x{} samples per pixel",
         s.width, s.height, s.samples, s.samples
     );
-    println!(
-        "  camera: at r = {:.4}, looking along {:.3}, vertical fov {:.2} degrees",
-        c.position.length(),
-        c.forward,
-        2.0 * c.tan_half_fov.atan().to_degrees()
-    );
-    println!("  gravity: {}", sequence.gravity);
+    print_camera_path(&sequence)?;
     for output in &sequence.outputs {
-        println!("  output: {}", output.path().display());
+        let last = sequence.frames - 1;
+        let first = output.names.file(output.start_number, None);
+        let final_file = output.names.file(output.start_number + last, None);
+        if first == final_file {
+            println!("  output: {}", first.display());
+        } else {
+            println!("  output: {} … {}", first.display(), final_file.display());
+        }
     }
+    Ok(())
+}
+
+/// The camera path in a few lines: where it starts and ends, the range of radii and of the
+/// field of view, and the gravity strengths it sees.
+fn print_camera_path(sequence: &Sequence) -> Result<(), Error> {
+    let (mut r_min, mut r_max) = (f64::INFINITY, 0.0_f64);
+    let (mut fov_min, mut fov_max) = (f64::INFINITY, 0.0_f64);
+    let (mut g_min, mut g_max) = (f64::INFINITY, f64::NEG_INFINITY);
+    for index in 0..sequence.frames {
+        let frame = sequence.frame(index)?;
+        for view in &frame.views {
+            r_min = r_min.min(view.position.length());
+            r_max = r_max.max(view.position.length());
+        }
+        let fov = 2.0 * frame.views[0].tan_half_fov.atan().to_degrees();
+        (fov_min, fov_max) = (fov_min.min(fov), fov_max.max(fov));
+        (g_min, g_max) = (g_min.min(frame.gravity), g_max.max(frame.gravity));
+    }
+    let start = sequence.camera.at(0.0);
+    let end = sequence.camera.at(f64::from(sequence.frames - 1));
+    println!(
+        "  camera: from {:.3} to {:.3}, r between {r_min:.3} and {r_max:.3}",
+        start.position, end.position
+    );
+    println!("  field of view: {fov_min:.2} to {fov_max:.2} degrees");
+    if let Some(rig) = &sequence.stereo {
+        println!("  stereo: baseline {} r_s", rig.baseline);
+    }
+    println!("  gravity: {g_min} to {g_max}");
     Ok(())
 }
 
@@ -150,5 +242,14 @@ mod tests {
         assert_eq!(parse_resolution("64X48"), Ok((64, 48)));
         assert!(parse_resolution("1920").is_err());
         assert!(parse_resolution("axb").is_err());
+    }
+
+    #[test]
+    fn frame_ranges_parse_like_rust_ranges() {
+        assert_eq!(parse_frames("10..20"), Ok(10..20));
+        assert_eq!(parse_frames("10..=19"), Ok(10..20));
+        assert_eq!(parse_frames("7"), Ok(7..8));
+        assert!(parse_frames("5..5").is_err());
+        assert!(parse_frames("a..b").is_err());
     }
 }

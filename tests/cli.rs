@@ -43,32 +43,76 @@ fn every_example_file_parses_and_validates() {
     }
 }
 
+/// Every file below `dir`, recursively.
+fn files_below(dir: &Path) -> Vec<PathBuf> {
+    let mut files = Vec::new();
+    for entry in std::fs::read_dir(dir).unwrap() {
+        let path = entry.unwrap().path();
+        if path.is_dir() {
+            files.extend(files_below(&path));
+        } else {
+            files.push(path);
+        }
+    }
+    files
+}
+
+/// Decodes a written file with a decoder this project did not write; returns its size.
+fn decoded_size(path: &Path) -> (u32, u32) {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some("png") => {
+            let image = image::open(path).expect("the PNG decodes");
+            (image.width(), image.height())
+        }
+        Some("gif") => {
+            let file = std::fs::File::open(path).unwrap();
+            let decoder = gif::DecodeOptions::new()
+                .read_info(file)
+                .expect("the GIF decodes");
+            (u32::from(decoder.width()), u32::from(decoder.height()))
+        }
+        Some("exr") => {
+            let meta = exr::meta::MetaData::read_from_file(path, true).expect("the EXR decodes");
+            let size = meta.headers[0].layer_size;
+            (size.0 as u32, size.1 as u32)
+        }
+        other => panic!("unexpected output {other:?} at {}", path.display()),
+    }
+}
+
 #[test]
-fn every_example_renders_small_to_a_readable_png() {
-    let dir = scratch("examples");
+fn every_example_renders_small_into_readable_files() {
     for file in example_files() {
-        let out = dir.join(format!(
-            "{}.png",
-            file.file_stem().unwrap().to_string_lossy()
-        ));
-        let result = lensing(&[
-            "render",
-            file.to_str().unwrap(),
-            "--resolution",
-            "48x36",
-            "--samples",
-            "1",
-            "--output",
-            out.to_str().unwrap(),
-        ]);
+        let stem = file.file_stem().unwrap().to_string_lossy().into_owned();
+        let dir = scratch(&format!("example-{stem}"));
+        let result = Command::new(env!("CARGO_BIN_EXE_lensing"))
+            .args([
+                "render",
+                file.to_str().unwrap(),
+                "--resolution",
+                "32x24",
+                "--samples",
+                "1",
+            ])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
         assert!(
             result.status.success(),
-            "{}: {}",
-            file.display(),
+            "{stem}: {}",
             String::from_utf8_lossy(&result.stderr)
         );
-        let image = image::open(&out).expect("the PNG decodes");
-        assert_eq!((image.width(), image.height()), (48, 36));
+        let written = files_below(&dir);
+        assert!(!written.is_empty(), "{stem} wrote nothing");
+        for path in written {
+            let (w, h) = decoded_size(&path);
+            assert!(
+                (w, h) == (32, 24) || (w, h) == (64, 24),
+                "{}: {w}x{h}",
+                path.display()
+            );
+        }
+        std::fs::remove_dir_all(dir).unwrap();
     }
 }
 

@@ -1,41 +1,78 @@
-//! Writes rendered films to files. Nothing here knows any physics.
+//! Writes rendered films to files: PNG stills and sequences, animated GIFs, OpenEXR
+//! sequences with render passes; stereo layouts; frame-numbered names. Every file is written
+//! atomically. Nothing here knows any physics.
 
 pub mod atomic;
+pub mod exr;
+pub mod gif;
+pub mod naming;
 pub mod png;
+pub mod stereo;
 
 use std::path::PathBuf;
 
-use crate::error::Error;
-use crate::render::Film;
 pub use png::PngCompression;
 
-/// One file a render writes.
+use crate::error::Error;
+use crate::render::Film;
+use exr::ExrSettings;
+use gif::GifSettings;
+use naming::FileNames;
+use stereo::StereoLayout;
+
+/// What kind of file an output is.
 #[derive(Clone, Debug, PartialEq)]
-pub enum Output {
-    /// An 8-bit sRGB PNG of the beauty pass.
+pub enum OutputKind {
+    /// sRGB PNG, 8 or 16 bits per channel, one file per frame.
     Png {
-        /// Destination.
-        path: PathBuf,
         /// Deflate effort.
         compression: PngCompression,
+        /// 16 bits per channel instead of 8.
+        sixteen_bit: bool,
     },
+    /// One animated GIF of all frames.
+    Gif(GifSettings),
+    /// Linear OpenEXR with passes, one file per frame.
+    Exr(ExrSettings),
+}
+
+/// One output of a sequence.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Output {
+    /// What kind of file.
+    pub kind: OutputKind,
+    /// The path as written in the sequence file.
+    pub path: PathBuf,
+    /// How frame numbers become file names.
+    pub names: FileNames,
+    /// The number written for frame 0.
+    pub start_number: u32,
+    /// How the eyes of a stereo camera are arranged.
+    pub layout: StereoLayout,
 }
 
 impl Output {
-    /// Where the output goes.
-    pub fn path(&self) -> &std::path::Path {
-        match self {
-            Output::Png { path, .. } => path,
-        }
+    /// The files this output writes for frame `index` (one per image of its layout).
+    pub fn files(&self, index: u32, views: &[Option<&str>]) -> Vec<PathBuf> {
+        views
+            .iter()
+            .map(|view| self.names.file(self.start_number + index, *view))
+            .collect()
     }
 
-    /// Writes `film` (exposure `ev` stops for 8-bit formats), atomically.
-    pub fn write(&self, film: &Film, ev: f32) -> Result<(), Error> {
-        match self {
-            Output::Png { path, compression } => png::write_png(film, ev, *compression, path),
-        }
-        .map_err(|source| Error::Write {
-            path: self.path().to_path_buf(),
+    /// Writes one image of a frame-by-frame output (PNG or EXR) to `path`, atomically,
+    /// with exposure `ev` for 8-bit formats. GIF frames are gathered by the caller instead.
+    pub fn write_image(&self, film: &Film, ev: f32, path: &std::path::Path) -> Result<(), Error> {
+        let result = match &self.kind {
+            OutputKind::Png {
+                compression,
+                sixteen_bit,
+            } => png::write_png(film, ev, *compression, *sixteen_bit, path),
+            OutputKind::Exr(settings) => exr::write_exr(film, settings, path),
+            OutputKind::Gif(_) => Ok(()),
+        };
+        result.map_err(|source| Error::Write {
+            path: path.to_path_buf(),
             source,
         })
     }

@@ -1,12 +1,13 @@
-//! Renders a frame: traces k×k samples per pixel in parallel bands of rows, shades them, and
-//! averages them into a [`Film`].
+//! Renders a frame: traces k×k samples per pixel, shades them, and averages them into a
+//! [`Film`].
 //!
-//! A band is rendered in two passes. The first traces every sample of its rows (plus one
-//! row above and below) and composites what lies in front of each path's end. The second
-//! estimates each sample's pixel footprint on the sky (or horizon) from its neighbours'
-//! end directions, shades the ends over those footprints, and averages the samples. Bands
-//! are independent and collected in order, so the result does not depend on the number of
-//! threads.
+//! The frame is done in chunks of rows, each in two parallel passes. The first traces every
+//! sample row the chunk needs (its own rows and one beyond each side, rows already traced
+//! for the previous chunk being kept) and composites what lies in front of each path's end.
+//! The second estimates each sample's pixel footprint on the sky (or horizon) from its
+//! neighbours' end directions, shades the ends over those footprints, and averages each
+//! pixel's samples. Rows are independent and collected in order, so the result does not
+//! depend on the number of threads.
 
 mod film;
 
@@ -22,8 +23,8 @@ use crate::scene::{End, FrontShading, Scene};
 use crate::spacetime::coordinate_direction;
 use crate::tracer::{Ending, Integrator};
 
-/// Sample rows per band (about; bands hold whole pixel rows).
-const BAND_SAMPLE_ROWS: u32 = 32;
+/// Sample rows per chunk (about; chunks hold whole pixel rows).
+const CHUNK_SAMPLE_ROWS: u32 = 64;
 
 /// One frame's worth of inputs.
 #[derive(Clone, Copy, Debug)]
@@ -63,7 +64,8 @@ pub struct Stats {
 }
 
 impl Stats {
-    fn add(&mut self, other: &Stats) {
+    /// Adds another render's counts.
+    pub fn add(&mut self, other: &Stats) {
         self.rays += other.rays;
         self.steps += other.steps;
         self.step_limit += other.step_limit;
@@ -78,52 +80,47 @@ impl Stats {
 
 /// Renders one frame.
 pub fn render(frame: &Frame, settings: &Settings) -> (Film, Stats) {
-    let rows_per_band = (BAND_SAMPLE_ROWS / settings.samples).max(1);
-    let bands: Vec<(u32, u32)> = (0..settings.height)
-        .step_by(rows_per_band as usize)
-        .map(|start| (start, (start + rows_per_band).min(settings.height)))
-        .collect();
-    let results: Vec<(Vec<PixelValue>, Stats)> = bands
-        .par_iter()
-        .map(|&(start, end)| Band::new(frame, settings, start, end).render())
-        .collect();
+    let k = settings.samples;
+    let rows_per_chunk = (CHUNK_SAMPLE_ROWS / k).max(1);
+    let mut window = SampleWindow::new(frame, settings);
     let mut pixels = Vec::with_capacity(settings.width as usize * settings.height as usize);
-    let mut stats = Stats::default();
-    for (band_pixels, band_stats) in results {
-        pixels.extend(band_pixels);
-        stats.add(&band_stats);
+    for start in (0..settings.height).step_by(rows_per_chunk as usize) {
+        let end = (start + rows_per_chunk).min(settings.height);
+        let first = (start * k).saturating_sub(1);
+        let last = (end * k + 1).min(settings.height * k);
+        window.cover(first..last);
+        let rows: Vec<Vec<PixelValue>> = (start..end)
+            .into_par_iter()
+            .map(|y| (0..settings.width).map(|x| window.pixel(x, y)).collect())
+            .collect();
+        pixels.extend(rows.into_iter().flatten());
     }
     let film = Film {
         width: settings.width,
         height: settings.height,
         pixels,
     };
-    (film, stats)
+    (film, window.stats)
 }
 
-/// A band of pixel rows and the traced samples it needs.
-struct Band<'a> {
+/// The traced sample rows a chunk of pixel rows needs.
+struct SampleWindow<'a> {
     frame: &'a Frame<'a>,
     settings: &'a Settings,
-    /// Pixel rows [start, end).
-    start: u32,
-    end: u32,
-    /// First traced sample row (one above the band, if any).
-    first_sample_row: u32,
-    /// Traced sample rows.
-    records: Vec<FrontShading>,
+    /// The sample row of `rows[0]`.
+    first_row: u32,
+    /// Traced sample rows, each `width·k` samples.
+    rows: Vec<Vec<FrontShading>>,
     stats: Stats,
 }
 
-impl<'a> Band<'a> {
-    fn new(frame: &'a Frame<'a>, settings: &'a Settings, start: u32, end: u32) -> Band<'a> {
-        Band {
+impl<'a> SampleWindow<'a> {
+    fn new(frame: &'a Frame<'a>, settings: &'a Settings) -> SampleWindow<'a> {
+        SampleWindow {
             frame,
             settings,
-            start,
-            end,
-            first_sample_row: (start * settings.samples).saturating_sub(1),
-            records: Vec::new(),
+            first_row: 0,
+            rows: Vec::new(),
             stats: Stats::default(),
         }
     }
@@ -132,27 +129,36 @@ impl<'a> Band<'a> {
         self.settings.width * self.settings.samples
     }
 
-    fn render(mut self) -> (Vec<PixelValue>, Stats) {
-        let k = self.settings.samples;
-        let last_sample_row = (self.end * k + 1).min(self.settings.height * k);
-        for row in self.first_sample_row..last_sample_row {
-            for column in 0..self.sample_width() {
-                let record = self.trace(column, row);
-                self.records.push(record);
-            }
+    /// Makes the window hold exactly the sample rows `needed`, keeping rows it already
+    /// has and tracing the others in parallel.
+    fn cover(&mut self, needed: std::ops::Range<u32>) {
+        let kept_from = needed.start.saturating_sub(self.first_row) as usize;
+        let mut rows: Vec<Vec<FrontShading>> = self.rows.drain(..).skip(kept_from).collect();
+        let have_until = (self.first_row as usize + kept_from + rows.len()) as u32;
+        let from = have_until.max(needed.start);
+        let traced: Vec<(Vec<FrontShading>, Stats)> = (from..needed.end)
+            .into_par_iter()
+            .map(|row| self.trace_row(row))
+            .collect();
+        for (row, stats) in traced {
+            self.stats.add(&stats);
+            rows.push(row);
         }
-        let mut pixels =
-            Vec::with_capacity(((self.end - self.start) * self.settings.width) as usize);
-        for y in self.start..self.end {
-            for x in 0..self.settings.width {
-                pixels.push(self.pixel(x, y));
-            }
-        }
-        (pixels, self.stats)
+        self.first_row = needed.start;
+        self.rows = rows;
     }
 
-    /// Traces the sample at sample-grid `column`, `row` and shades what lies in front of its end.
-    fn trace(&mut self, column: u32, row: u32) -> FrontShading {
+    fn trace_row(&self, row: u32) -> (Vec<FrontShading>, Stats) {
+        let mut stats = Stats::default();
+        let samples = (0..self.sample_width())
+            .map(|column| self.trace(column, row, &mut stats))
+            .collect();
+        (samples, stats)
+    }
+
+    /// Traces the sample at sample-grid `column`, `row` and shades what lies in front of
+    /// its end.
+    fn trace(&self, column: u32, row: u32, stats: &mut Stats) -> FrontShading {
         let k = f64::from(self.settings.samples);
         let camera = &self.frame.camera;
         let local = camera.local_direction(
@@ -166,11 +172,11 @@ impl<'a> Band<'a> {
             .frame
             .integrator
             .trace(camera.position, direction, self.frame.gravity);
-        self.stats.rays += 1;
-        self.stats.steps += u64::from(path.steps);
+        stats.rays += 1;
+        stats.steps += u64::from(path.steps);
         match path.ending {
-            Ending::StepLimit => self.stats.step_limit += 1,
-            Ending::NonFinite => self.stats.non_finite += 1,
+            Ending::StepLimit => stats.step_limit += 1,
+            Ending::NonFinite => stats.non_finite += 1,
             _ => {}
         }
         self.frame.scene.shade_front(&path)
@@ -178,11 +184,11 @@ impl<'a> Band<'a> {
 
     fn record(&self, column: i64, row: i64) -> Option<&FrontShading> {
         let width = i64::from(self.sample_width());
-        let first = i64::from(self.first_sample_row);
-        if column < 0 || column >= width || row < first {
+        let index = row - i64::from(self.first_row);
+        if column < 0 || column >= width || index < 0 {
             return None;
         }
-        self.records.get(((row - first) * width + column) as usize)
+        self.rows.get(index as usize)?.get(column as usize)
     }
 
     /// The averaged samples of pixel (`x`, `y`), with the data of its representative
@@ -193,13 +199,17 @@ impl<'a> Band<'a> {
         for j in 0..k {
             for i in 0..k {
                 let (column, row) = (i64::from(x * k + i), i64::from(y * k + j));
-                let front = self.record(column, row).expect("band holds its own rows");
+                let front = self
+                    .record(column, row)
+                    .expect("the window holds the chunk's rows");
                 let footprint = self.footprint(front.end, column, row);
                 self.add_sample(&mut sum, front, &footprint);
             }
         }
         let centre = (i64::from(x * k + k / 2), i64::from(y * k + k / 2));
-        let representative = self.record(centre.0, centre.1).expect("band holds its own rows");
+        let representative = self
+            .record(centre.0, centre.1)
+            .expect("the window holds the chunk's rows");
         let weight = 1.0 / (k * k) as f32;
         PixelValue {
             beauty: sum.beauty * weight,

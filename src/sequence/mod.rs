@@ -2,19 +2,27 @@
 //! and validation into what the renderer needs ([`build`]). A still is a sequence of one
 //! frame.
 
+pub mod animation;
 pub mod build;
+pub mod camera_path;
+pub mod keys;
 pub mod parse;
 pub mod schema;
 
 use std::path::{Path, PathBuf};
 
-use crate::camera::Camera;
+use glam::DVec3;
+
+use crate::camera::{Camera, StereoRig};
 use crate::encode::Output;
 use crate::error::Error;
 use crate::render::{Frame, Settings};
 use crate::scene::Scene;
+use crate::scene::sky::Sky;
 use crate::tracer::Integrator;
+use animation::{SceneParams, SceneTracks};
 use build::Context;
+use camera_path::CameraPath;
 use schema::{OutputConfig, SequenceFile};
 
 /// Command-line changes applied to a file before it is validated.
@@ -36,20 +44,51 @@ pub struct Overrides {
 pub struct Sequence {
     /// The RON file it came from.
     pub file: PathBuf,
-    /// Image size and sampling.
+    /// Number of frames.
+    pub frames: u32,
+    /// Frames per second.
+    pub fps: f64,
+    /// Image size and sampling (of each eye).
     pub settings: Settings,
-    /// The observer's camera.
-    pub camera: Camera,
-    /// Gravity strength s in [0, 1].
-    pub gravity: f64,
-    /// Exposure of 8-bit outputs in stops.
-    pub exposure: f32,
-    /// What there is to see.
+    /// The camera's motion.
+    pub camera: CameraPath,
+    /// Two eyes instead of one camera, if set.
+    pub stereo: Option<StereoRig>,
+    /// The scene, before the animated parameters of a frame are applied.
     pub scene: Scene,
+    /// The animated scene parameters.
+    pub animation: SceneTracks,
     /// How rays are traced.
     pub integrator: Integrator,
     /// The files to write.
     pub outputs: Vec<Output>,
+}
+
+/// Everything one frame needs.
+#[derive(Clone, Debug)]
+pub struct FrameSpec {
+    /// The frame's index, from 0.
+    pub index: u32,
+    /// One camera, or the left and right eyes.
+    pub views: Vec<Camera>,
+    /// The scene with this frame's parameters.
+    pub scene: Scene,
+    /// Gravity strength.
+    pub gravity: f64,
+    /// Exposure of 8-bit outputs in stops.
+    pub exposure: f32,
+}
+
+impl FrameSpec {
+    /// The renderer's input for view `view` (0, or 0 and 1 for stereo).
+    pub fn frame(&self, view: usize, integrator: Integrator) -> Frame<'_> {
+        Frame {
+            camera: self.views[view],
+            scene: &self.scene,
+            gravity: self.gravity,
+            integrator,
+        }
+    }
 }
 
 impl Sequence {
@@ -63,31 +102,64 @@ impl Sequence {
     }
 
     /// Parses and validates RON `text` as if read from `file` (relative texture paths are
-    /// resolved against `file`'s folder).
+    /// resolved against `file`'s folder). Every frame is evaluated and checked.
     pub fn from_ron(text: &str, file: &Path, overrides: &Overrides) -> Result<Sequence, Error> {
         let mut config = parse::parse(text, file)?;
         apply(&mut config, overrides, file)?;
         let ctx = Context { file };
-        Ok(Sequence {
+        let (frames, fps) = build::timing(&ctx, &config)?;
+        let stereo = build::stereo(&ctx, &config.camera)?;
+        let sequence = Sequence {
             file: file.to_path_buf(),
+            frames,
+            fps,
             settings: build::settings(&ctx, &config)?,
-            camera: build::camera(&ctx, &config.camera)?,
-            gravity: config.scene.gravity,
-            exposure: config.scene.exposure,
+            camera: build::camera_path(&ctx, &config.camera, frames, fps)?,
+            stereo,
             scene: build::scene(&ctx, &config.scene)?,
+            animation: build::scene_tracks(&ctx, &config.animate, &config.scene, frames, fps)?,
             integrator: build::integrator(&ctx, &config.tracer)?,
-            outputs: build::outputs(&ctx, &config.outputs)?,
+            outputs: build::outputs(&ctx, &config.outputs, frames, fps, stereo.is_some())?,
+        };
+        for index in 0..frames {
+            sequence.checked_frame(&ctx, index)?;
+        }
+        Ok(sequence)
+    }
+
+    /// Frame `index` (which must be below [`Sequence::frames`]).
+    pub fn frame(&self, index: u32) -> Result<FrameSpec, Error> {
+        self.checked_frame(&Context { file: &self.file }, index)
+    }
+
+    fn checked_frame(&self, ctx: &Context, index: u32) -> Result<FrameSpec, Error> {
+        let place = format!("at frame {index}");
+        let at = f64::from(index);
+        let views = build::views(ctx, &self.camera.at(at), self.stereo.as_ref(), &place)?;
+        let params = self.animation.at(at);
+        build::check_params(ctx, &params, self.scene.disk.is_some(), &place)?;
+        Ok(FrameSpec {
+            index,
+            views,
+            scene: self.scene_at(&params),
+            gravity: params.gravity,
+            exposure: params.exposure as f32,
         })
     }
 
-    /// The frame to render.
-    pub fn frame(&self) -> Frame<'_> {
-        Frame {
-            camera: self.camera,
-            scene: &self.scene,
-            gravity: self.gravity,
-            integrator: self.integrator,
+    /// The scene with the animated parameters applied.
+    fn scene_at(&self, params: &SceneParams) -> Scene {
+        let mut scene = self.scene.clone();
+        if let Some(disk) = &mut scene.disk {
+            disk.inner = params.disk_inner;
+            disk.outer = params.disk_outer;
         }
+        if let Some(dust) = &mut scene.dust {
+            dust.strength = params.dust_strength as f32;
+        }
+        scene.sky.rotation =
+            Sky::rotation_from_degrees(DVec3::from_array(params.sky_rotation).as_vec3());
+        scene
     }
 }
 
@@ -109,19 +181,26 @@ fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Resul
                 ),
             });
         }
-        let OutputConfig::Png { path, .. } = &mut config.outputs[0];
-        *path = output.to_string_lossy().into_owned();
+        *output_path(&mut config.outputs[0]) = output.to_string_lossy().into_owned();
     }
     if overrides.preview {
         let (width, height) = config.resolution;
         config.resolution = ((width / 4).max(16), (height / 4).max(16));
         config.samples = 1;
         for output in &mut config.outputs {
-            let OutputConfig::Png { path, .. } = output;
+            let path = output_path(output);
             *path = preview_name(path);
         }
     }
     Ok(())
+}
+
+fn output_path(output: &mut OutputConfig) -> &mut String {
+    match output {
+        OutputConfig::Png { path, .. }
+        | OutputConfig::Gif { path, .. }
+        | OutputConfig::Exr { path, .. } => path,
+    }
 }
 
 /// `dir/name.ext` → `dir/name.preview.ext`.

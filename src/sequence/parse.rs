@@ -40,6 +40,9 @@ fn describe(code: &ron::Error) -> String {
         ron::Error::MissingStructField { field, .. } => {
             format!("missing field `{field}`")
         }
+        ron::Error::Message(m) if m.contains("untagged enum PositionConfig") => {
+            "expected a position: (x, y, z) or Spherical(r: …, polar: …, azimuth: …)".into()
+        }
         other => other.to_string(),
     }
 }
@@ -103,6 +106,17 @@ mod tests {
         assert!(error.contains("x.ron:1:"), "{error}");
         assert!(
             error.contains("unknown field `fovv`; did you mean `fov`?"),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn a_malformed_position_says_what_a_position_looks_like() {
+        let text =
+            "(camera: (position: Spherical(r: 10.0, polr: 80.0, azimuth: 0.0)), outputs: [])";
+        let error = parse(text, Path::new("p.ron")).unwrap_err().to_string();
+        assert!(
+            error.contains("expected a position: (x, y, z) or Spherical("),
             "{error}"
         );
     }

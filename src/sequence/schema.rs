@@ -4,6 +4,8 @@
 
 use serde::Deserialize;
 
+use super::keys::{Ease, Interpolation};
+
 /// A vector or a point: `(x, y, z)`.
 pub type Vector = [f64; 3];
 /// A linear RGB colour: `(r, g, b)`.
@@ -13,6 +15,13 @@ pub type Colour = [f32; 3];
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct SequenceFile {
+    /// Number of frames (1 for a still). Give this or `duration`.
+    pub frames: Option<u32>,
+    /// Length in seconds; frames = round(duration · fps). Give this or `frames`.
+    pub duration: Option<f64>,
+    /// Frames per second.
+    #[serde(default = "default_fps")]
+    pub fps: f64,
     /// Image size `(width, height)` in pixels.
     #[serde(default = "default_resolution")]
     pub resolution: (u32, u32),
@@ -24,11 +33,18 @@ pub struct SequenceFile {
     /// What there is to see.
     #[serde(default)]
     pub scene: SceneConfig,
+    /// Animated scene parameters.
+    #[serde(default)]
+    pub animate: AnimateConfig,
     /// How rays are traced.
     #[serde(default)]
     pub tracer: TracerConfig,
     /// The files to write.
     pub outputs: Vec<OutputConfig>,
+}
+
+fn default_fps() -> f64 {
+    24.0
 }
 
 fn default_resolution() -> (u32, u32) {
@@ -39,21 +55,182 @@ fn default_samples() -> u32 {
     1
 }
 
-/// A static observer's pinhole camera.
+/// A static observer's pinhole camera, possibly moving.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct CameraConfig {
-    /// Where the observer is (Cartesian, r_s units, y up).
-    pub position: Vector,
-    /// The point at the image centre.
+    /// Where the observer is, where no key or generator sets it.
+    #[serde(default = "default_position")]
+    pub position: PositionConfig,
+    /// The point at the image centre, where no key or generator sets it.
     #[serde(default)]
     pub look_at: Vector,
-    /// Which way is up in the image.
+    /// Which way is up in the image, where no key or generator sets it.
     #[serde(default = "default_up")]
     pub up: Vector,
-    /// Vertical field of view in degrees.
+    /// Vertical field of view in degrees, where no key sets it.
     #[serde(default = "default_fov")]
     pub fov: f64,
+    /// Default interpolation of each camera track.
+    #[serde(default)]
+    pub interpolation: CameraInterpolation,
+    /// Keyframes, each setting any of position, look-at, up and field of view.
+    #[serde(default)]
+    pub keys: Vec<CameraKey>,
+    /// An adiabatic orbit: sets position, look-at and up at every frame.
+    pub orbit: Option<OrbitConfig>,
+    /// A dolly towards (or away from) the hole: sets the position.
+    pub dolly: Option<DollyConfig>,
+    /// A stereo rig: two eyes instead of one camera.
+    pub stereo: Option<StereoConfig>,
+}
+
+/// A position: Cartesian `(x, y, z)`, or `Spherical(r, polar, azimuth)` around the hole
+/// (degrees; polar from +y, azimuth counter-clockwise from +x seen from +y).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum PositionConfig {
+    /// `(x, y, z)`.
+    Cartesian(Vector),
+    /// `Spherical(r: …, polar: …, azimuth: …)`.
+    Spherical(SphericalConfig),
+}
+
+/// Spherical coordinates around the hole.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum SphericalConfig {
+    /// r in r_s, polar angle from +y and azimuth in degrees.
+    Spherical {
+        /// Distance from the hole.
+        r: f64,
+        /// Angle from +y in degrees (90 is the disk plane).
+        polar: f64,
+        /// Angle in the disk plane from +x, counter-clockwise seen from +y, in degrees.
+        azimuth: f64,
+    },
+}
+
+fn default_position() -> PositionConfig {
+    PositionConfig::Cartesian([0.0, 1.0, -20.0])
+}
+
+/// One camera keyframe.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct CameraKey {
+    /// Frame number, from 0 (give this or `time`).
+    pub frame: Option<f64>,
+    /// Time in seconds (give this or `frame`).
+    pub time: Option<f64>,
+    /// Observer position.
+    pub position: Option<PositionConfig>,
+    /// Point at the image centre.
+    pub look_at: Option<Vector>,
+    /// Image up direction.
+    pub up: Option<Vector>,
+    /// Vertical field of view in degrees (interpolated in log space).
+    pub fov: Option<f64>,
+    /// How the properties this key sets move on to their next keys (default: the track's).
+    pub interpolation: Option<Interpolation>,
+    /// Easing of those segments.
+    #[serde(default)]
+    pub ease: Ease,
+}
+
+/// Default interpolation of each camera track.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(deny_unknown_fields, default)]
+pub struct CameraInterpolation {
+    /// Of the position.
+    pub position: Interpolation,
+    /// Of the look-at point.
+    pub look_at: Interpolation,
+    /// Of the up vector.
+    pub up: Interpolation,
+    /// Of the field of view.
+    pub fov: Interpolation,
+}
+
+impl Default for CameraInterpolation {
+    fn default() -> CameraInterpolation {
+        CameraInterpolation {
+            position: Interpolation::Smooth,
+            look_at: Interpolation::Smooth,
+            up: Interpolation::Smooth,
+            fov: Interpolation::Smooth,
+        }
+    }
+}
+
+/// Which way round an orbit goes, seen from +y.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum Direction {
+    /// Counter-clockwise: with the disk's rotation.
+    #[default]
+    CounterClockwise,
+    /// Clockwise: against it.
+    Clockwise,
+}
+
+/// The adiabatic orbit: static observers photographed at successive points of a circle
+/// around the hole, looking at it.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OrbitConfig {
+    /// Radius of the circle.
+    pub radius: f64,
+    /// Tilt of the circle to the disk plane in degrees; the camera starts at the highest
+    /// point, this far above the disk.
+    #[serde(default)]
+    pub inclination: f64,
+    /// Azimuth of the starting point in degrees (counter-clockwise from +x seen from +y).
+    #[serde(default = "default_start_azimuth")]
+    pub start_azimuth: f64,
+    /// Turns over the whole sequence.
+    #[serde(default = "default_turns")]
+    pub turns: f64,
+    /// Which way round.
+    #[serde(default)]
+    pub direction: Direction,
+}
+
+fn default_start_azimuth() -> f64 {
+    90.0
+}
+
+fn default_turns() -> f64 {
+    1.0
+}
+
+/// A move along the line of sight from the hole through the camera's position, from one
+/// radius to another.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DollyConfig {
+    /// Radius at the start.
+    pub from: f64,
+    /// Radius at the end.
+    pub to: f64,
+    /// First frame of the move (default 0).
+    #[serde(default)]
+    pub start: f64,
+    /// Last frame of the move (default: the last frame).
+    pub end: Option<f64>,
+    /// Timing of the move.
+    #[serde(default)]
+    pub ease: Ease,
+}
+
+/// Two static observers side by side instead of one camera.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct StereoConfig {
+    /// Distance between the eyes along the camera's right axis, in r_s.
+    pub baseline: f64,
+    /// Distance at which the eyes' (parallel, shifted) frustums converge; default: the
+    /// distance from the camera to the hole at each frame.
+    pub convergence: Option<f64>,
 }
 
 fn default_up() -> Vector {
@@ -320,6 +497,89 @@ fn default_dust_colour() -> Colour {
     [1.0, 0.75, 0.5]
 }
 
+/// Animated scene parameters: keys and the gravity toggle.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct AnimateConfig {
+    /// Default interpolation of each scene track.
+    pub interpolation: SceneInterpolation,
+    /// Keyframes, each setting any of the parameters.
+    pub keys: Vec<SceneKey>,
+    /// Gravity switched on and off (sets the gravity of every frame).
+    pub gravity_toggle: Option<GravityToggleConfig>,
+}
+
+/// One keyframe of scene parameters; each value replaces the scene's at that frame.
+#[derive(Clone, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SceneKey {
+    /// Frame number, from 0 (give this or `time`).
+    pub frame: Option<f64>,
+    /// Time in seconds (give this or `frame`).
+    pub time: Option<f64>,
+    /// Gravity strength in [0, 1].
+    pub gravity: Option<f64>,
+    /// Disk inner radius.
+    pub disk_inner: Option<f64>,
+    /// Disk outer radius.
+    pub disk_outer: Option<f64>,
+    /// Dust strength.
+    pub dust_strength: Option<f64>,
+    /// Exposure in stops.
+    pub exposure: Option<f64>,
+    /// Sky rotation about x, y, z in degrees.
+    pub sky_rotation: Option<[f64; 3]>,
+    /// How the parameters this key sets move on to their next keys (default: the track's).
+    pub interpolation: Option<Interpolation>,
+    /// Easing of those segments.
+    pub ease: Ease,
+}
+
+/// Default interpolation of each scene track.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+#[serde(deny_unknown_fields, default)]
+pub struct SceneInterpolation {
+    /// Of the gravity strength.
+    pub gravity: Interpolation,
+    /// Of the disk inner radius.
+    pub disk_inner: Interpolation,
+    /// Of the disk outer radius.
+    pub disk_outer: Interpolation,
+    /// Of the dust strength.
+    pub dust_strength: Interpolation,
+    /// Of the exposure.
+    pub exposure: Interpolation,
+    /// Of the sky rotation.
+    pub sky_rotation: Interpolation,
+}
+
+impl Default for SceneInterpolation {
+    fn default() -> SceneInterpolation {
+        SceneInterpolation {
+            gravity: Interpolation::Linear,
+            disk_inner: Interpolation::Linear,
+            disk_outer: Interpolation::Linear,
+            dust_strength: Interpolation::Linear,
+            exposure: Interpolation::Linear,
+            sky_rotation: Interpolation::Linear,
+        }
+    }
+}
+
+/// Gravity on for `on` frames, off (flat space) for `off` frames, repeated from frame 0;
+/// with `morph` > 0 each switch is a smooth ease over that many frames instead of a cut.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct GravityToggleConfig {
+    /// Frames with gravity on, per cycle.
+    pub on: u32,
+    /// Frames with gravity off, per cycle.
+    pub off: u32,
+    /// Frames of each smooth transition (0: switch instantly).
+    #[serde(default)]
+    pub morph: u32,
+}
+
 /// How rays are traced.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -382,18 +642,161 @@ fn default_rk4_step() -> f64 {
     0.02
 }
 
-/// A file to write.
+/// A file (or numbered sequence of files) to write.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum OutputConfig {
-    /// An 8-bit sRGB PNG still.
+    /// 8-bit or 16-bit sRGB PNG: one file for a still, numbered files for a sequence.
     Png {
-        /// Where to write it, relative to the working directory.
+        /// Where to write it, relative to the working directory. A run of `#` is replaced by
+        /// the zero-padded frame number; multi-frame sequences without one get `.####`
+        /// before the extension.
         path: String,
         /// Deflate effort.
         #[serde(default)]
         compression: PngCompressionConfig,
+        /// 8 or 16 bits per channel.
+        #[serde(default = "default_bit_depth")]
+        bit_depth: u8,
+        /// Number written for frame 0.
+        #[serde(default = "default_start_number")]
+        start_number: u32,
+        /// How the two eyes of a stereo camera are arranged (stereo cameras only; default
+        /// side by side).
+        layout: Option<StereoLayoutConfig>,
     },
+    /// An animated GIF of the whole sequence.
+    Gif {
+        /// Where to write it.
+        path: String,
+        /// How often to repeat: `None`/left out loops forever.
+        #[serde(default)]
+        loop_count: Option<u16>,
+        /// Dithering down to the palette.
+        #[serde(default)]
+        dither: GifDitherConfig,
+        /// One palette for all frames, or one per frame.
+        #[serde(default)]
+        palette: GifPaletteConfig,
+        /// How the two eyes of a stereo camera are arranged (stereo cameras only; default
+        /// side by side).
+        layout: Option<StereoLayoutConfig>,
+    },
+    /// OpenEXR: linear scene-referred values with render passes.
+    Exr {
+        /// Where to write it, numbered like PNG sequences.
+        path: String,
+        /// Sample precision of colour channels.
+        #[serde(default)]
+        precision: ExrPrecisionConfig,
+        /// Compression.
+        #[serde(default)]
+        compression: ExrCompressionConfig,
+        /// Which groups of channels to write (default: all).
+        #[serde(default = "all_passes")]
+        passes: Vec<ExrPassConfig>,
+        /// Number written for frame 0.
+        #[serde(default = "default_start_number")]
+        start_number: u32,
+        /// How the two eyes of a stereo camera are arranged (stereo cameras only; default
+        /// side by side).
+        layout: Option<StereoLayoutConfig>,
+    },
+}
+
+fn default_bit_depth() -> u8 {
+    8
+}
+
+fn default_start_number() -> u32 {
+    1
+}
+
+fn all_passes() -> Vec<ExrPassConfig> {
+    vec![
+        ExrPassConfig::Beauty,
+        ExrPassConfig::Emission,
+        ExrPassConfig::Disk,
+        ExrPassConfig::Sky,
+        ExrPassConfig::Horizon,
+    ]
+}
+
+/// How the two eyes of a stereo camera are arranged in an output.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum StereoLayoutConfig {
+    /// Left eye on the left: for parallel (wall-eyed) viewing.
+    #[default]
+    SideBySide,
+    /// Right eye on the left: for cross-eyed viewing.
+    CrossEye,
+    /// Left eye above the right.
+    OverUnder,
+    /// One red-cyan anaglyph image.
+    Anaglyph,
+    /// Two files, `name.left.ext` and `name.right.ext`.
+    Separate,
+}
+
+/// GIF dithering.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum GifDitherConfig {
+    /// Error diffusion.
+    #[default]
+    FloydSteinberg,
+    /// A fixed screen-space pattern that does not crawl between frames.
+    Ordered,
+    /// Nearest palette colour.
+    None,
+}
+
+/// GIF palettes.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum GifPaletteConfig {
+    /// One palette built from samples of every frame.
+    #[default]
+    Global,
+    /// A palette per frame.
+    PerFrame,
+}
+
+/// EXR sample precision.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum ExrPrecisionConfig {
+    /// 16-bit half floats.
+    #[default]
+    Half,
+    /// 32-bit floats.
+    Float,
+}
+
+/// EXR compression.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum ExrCompressionConfig {
+    /// None.
+    None,
+    /// Lossless ZIP.
+    #[default]
+    Zip,
+    /// Lossless PIZ wavelet.
+    Piz,
+    /// Lossy DWAA.
+    Dwaa,
+}
+
+/// Groups of EXR channels.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
+pub enum ExrPassConfig {
+    /// R, G, B, A.
+    Beauty,
+    /// sky.*, disk.*, dust.*, horizon.* RGB emission.
+    Emission,
+    /// disk.r, disk.phi, disk.order.
+    Disk,
+    /// sky.u, sky.v, sky.dir.x/y/z.
+    Sky,
+    /// horizon.mask.
+    Horizon,
 }
 
 /// Deflate effort of PNG outputs.

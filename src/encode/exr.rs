@@ -1,0 +1,631 @@
+//! OpenEXR frames for compositing: the film's linear, scene-referred values, unclipped and
+//! without exposure or tone mapping, with optional render passes (emission split by source,
+//! disk coordinates, sky STMap and escape directions, horizon mask).
+//!
+//! One single-part scan-line file per frame, channels in EXR's alphabetical order, line order
+//! increasing Y, data window = display window = the film, pixel aspect 1, Rec.709 / sRGB
+//! primaries with a D65 white in the `chromaticities` attribute. Nothing time-dependent is
+//! written, so the same film and settings always give the same bytes. Blocks are built one at
+//! a time straight from the film and compressed on the calling thread (the renderer
+//! parallelises over frames).
+
+use std::io::{self, Seek, Write};
+use std::path::Path;
+
+use exr::block::lines::LineRefMut;
+use exr::block::writer::ChunksWriter;
+use exr::block::{BlockIndex, UncompressedBlock};
+use exr::math::Vec2;
+use exr::meta::BlockDescription;
+use exr::meta::attribute::{
+    ChannelDescription, ChannelList, Chromaticities, Compression, LineOrder, SampleType, Text,
+};
+use exr::meta::header::{Header, LayerAttributes};
+use exr::prelude::{SmallVec, f16};
+
+use super::atomic::write_atomically;
+use crate::render::{Film, PixelValue};
+
+/// Sample type of the colour channels (RGB, alpha, emission, horizon mask, disk order).
+/// Data channels (disk radius and azimuth, sky coordinates and directions) are always f32.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ExrPrecision {
+    /// 16-bit half floats: ample for light, half the size. Values above 65504 become +∞.
+    #[default]
+    Half,
+    /// 32-bit floats.
+    Float,
+}
+
+/// How the pixel blocks are compressed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ExrCompression {
+    /// Uncompressed scan lines: largest files, fastest to write.
+    None,
+    /// Lossless deflate in blocks of 16 lines (ZIP): the usual choice.
+    #[default]
+    Zip,
+    /// Lossless wavelet compression in blocks of 32 lines (PIZ): good on noisy images.
+    Piz,
+    /// Lossy DCT compression in blocks of 32 lines (DWAA, default level 45). Only RGB channels
+    /// (`R G B` and `*.R *.G *.B`) are compressed lossily; alpha and every data channel are
+    /// stored losslessly.
+    Dwaa,
+}
+
+/// Groups of channels to write.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum ExrPass {
+    /// `R G B A`: the beauty image and its alpha. The colour is emission composited over
+    /// the background, so it is already premultiplied by alpha, as EXR expects.
+    Beauty,
+    /// `sky.* disk.* dust.* horizon.*` RGB: the light of each source; they sum to the beauty.
+    Emission,
+    /// `disk.r disk.phi disk.order`: where the first visible disk hit lies, and its image order.
+    Disk,
+    /// `sky.u sky.v sky.dir.*`: an equirectangular STMap of the escape direction, and the
+    /// direction itself.
+    Sky,
+    /// `horizon.mask`: the fraction of the pixel's samples that fell into the horizon.
+    Horizon,
+}
+
+impl ExrPass {
+    /// Every pass, in the order of the documentation.
+    pub const ALL: [ExrPass; 5] = [
+        ExrPass::Beauty,
+        ExrPass::Emission,
+        ExrPass::Disk,
+        ExrPass::Sky,
+        ExrPass::Horizon,
+    ];
+
+    /// The channels of this pass.
+    fn channels(self) -> &'static [Channel] {
+        match self {
+            ExrPass::Beauty => &BEAUTY,
+            ExrPass::Emission => &EMISSION,
+            ExrPass::Disk => &DISK,
+            ExrPass::Sky => &SKY,
+            ExrPass::Horizon => &HORIZON,
+        }
+    }
+}
+
+/// What to write into an EXR file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ExrSettings {
+    /// Sample type of the colour channels.
+    pub precision: ExrPrecision,
+    /// Block compression.
+    pub compression: ExrCompression,
+    /// The passes to write; must not be empty. A pass listed twice is written once.
+    pub passes: Vec<ExrPass>,
+}
+
+impl Default for ExrSettings {
+    /// Half, ZIP, the beauty pass only.
+    fn default() -> Self {
+        ExrSettings {
+            precision: ExrPrecision::default(),
+            compression: ExrCompression::default(),
+            passes: vec![ExrPass::Beauty],
+        }
+    }
+}
+
+/// How a channel is stored.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Kind {
+    /// Radiance: the chosen precision, quantised perceptually by lossy compression.
+    Light,
+    /// Coverage fractions and image orders: the chosen precision (small integers are exact
+    /// in half), quantised linearly.
+    Amount,
+    /// Radii, angles, texture coordinates and directions: always f32. Half resolves only
+    /// 1/2048 just below 1, two pixels of a 4K STMap, and 1/64 radian near 2π.
+    Coordinate,
+}
+
+/// One channel of the file: its name, storage, and where its value comes from.
+struct Channel {
+    name: &'static str,
+    kind: Kind,
+    value: fn(&PixelValue) -> f32,
+}
+
+impl Channel {
+    /// The sample type this channel is written with.
+    fn sample_type(&self, precision: ExrPrecision) -> SampleType {
+        match (self.kind, precision) {
+            (Kind::Coordinate, _) | (_, ExrPrecision::Float) => SampleType::F32,
+            (_, ExrPrecision::Half) => SampleType::F16,
+        }
+    }
+
+    /// The header's description of this channel.
+    fn description(&self, precision: ExrPrecision) -> ChannelDescription {
+        let linear = self.kind != Kind::Light;
+        ChannelDescription::new(self.name, self.sample_type(precision), linear)
+    }
+}
+
+/// Shorthand for the channel tables.
+const fn channel(name: &'static str, kind: Kind, value: fn(&PixelValue) -> f32) -> Channel {
+    Channel { name, kind, value }
+}
+
+const BEAUTY: [Channel; 4] = [
+    channel("R", Kind::Light, |p| p.beauty.x),
+    channel("G", Kind::Light, |p| p.beauty.y),
+    channel("B", Kind::Light, |p| p.beauty.z),
+    channel("A", Kind::Amount, |p| p.alpha),
+];
+
+const EMISSION: [Channel; 12] = [
+    channel("sky.R", Kind::Light, |p| p.sky.x),
+    channel("sky.G", Kind::Light, |p| p.sky.y),
+    channel("sky.B", Kind::Light, |p| p.sky.z),
+    channel("disk.R", Kind::Light, |p| p.disk.x),
+    channel("disk.G", Kind::Light, |p| p.disk.y),
+    channel("disk.B", Kind::Light, |p| p.disk.z),
+    channel("dust.R", Kind::Light, |p| p.dust.x),
+    channel("dust.G", Kind::Light, |p| p.dust.y),
+    channel("dust.B", Kind::Light, |p| p.dust.z),
+    channel("horizon.R", Kind::Light, |p| p.horizon.x),
+    channel("horizon.G", Kind::Light, |p| p.horizon.y),
+    channel("horizon.B", Kind::Light, |p| p.horizon.z),
+];
+
+const DISK: [Channel; 3] = [
+    channel("disk.r", Kind::Coordinate, |p| p.data.disk_radius),
+    channel("disk.phi", Kind::Coordinate, |p| p.data.disk_azimuth),
+    channel("disk.order", Kind::Amount, |p| p.data.disk_order),
+];
+
+const SKY: [Channel; 5] = [
+    channel("sky.u", Kind::Coordinate, |p| p.data.sky_uv.x),
+    channel("sky.v", Kind::Coordinate, |p| p.data.sky_uv.y),
+    channel("sky.dir.x", Kind::Coordinate, |p| p.data.sky_direction.x),
+    channel("sky.dir.y", Kind::Coordinate, |p| p.data.sky_direction.y),
+    channel("sky.dir.z", Kind::Coordinate, |p| p.data.sky_direction.z),
+];
+
+const HORIZON: [Channel; 1] = [channel("horizon.mask", Kind::Amount, |p| p.horizon_mask)];
+
+/// Rec.709 / sRGB primaries with a D65 white point.
+const REC709_D65: Chromaticities = Chromaticities {
+    red: Vec2(0.64, 0.33),
+    green: Vec2(0.30, 0.60),
+    blue: Vec2(0.15, 0.06),
+    white: Vec2(0.3127, 0.3290),
+};
+
+/// The largest width or height an EXR data window can hold.
+const MAX_SIDE: u32 = i32::MAX as u32 / 2;
+
+/// The channels of `passes`, each once, in file order (sorted by name, as EXR stores them).
+fn channels(passes: &[ExrPass]) -> Vec<&'static Channel> {
+    let mut list: Vec<&'static Channel> = passes.iter().flat_map(|p| p.channels()).collect();
+    list.sort_by_key(|c| c.name);
+    list.dedup_by_key(|c| c.name);
+    list
+}
+
+/// The channel names a set of passes writes, in file order (for docs, `lensing check`,
+/// tests): sorted by name as EXR stores them, each once.
+pub fn channel_names(passes: &[ExrPass]) -> Vec<&'static str> {
+    channels(passes).into_iter().map(|c| c.name).collect()
+}
+
+/// Writes `film` to `path` as an OpenEXR file with the passes of `settings`, atomically.
+/// Values are linear and unclipped. Fails with `InvalidInput` (before touching the disk) if
+/// no pass is selected or the film is empty, too large, or inconsistent.
+pub fn write_exr(film: &Film, settings: &ExrSettings, path: &Path) -> io::Result<()> {
+    validate(film, settings)?;
+    let channels = channels(&settings.passes);
+    let header = header(film, settings, &channels);
+    write_atomically(path, |writer| {
+        encode(film, &channels, header, writer).map_err(io_error)
+    })
+}
+
+/// Rejects what cannot make a valid file.
+fn validate(film: &Film, settings: &ExrSettings) -> io::Result<()> {
+    let invalid = |message: &str| Err(io::Error::new(io::ErrorKind::InvalidInput, message));
+    if settings.passes.is_empty() {
+        return invalid("no EXR passes selected");
+    }
+    if film.width == 0 || film.height == 0 {
+        return invalid("cannot write an empty film as EXR");
+    }
+    if film.width > MAX_SIDE || film.height > MAX_SIDE {
+        return invalid("film too large for EXR");
+    }
+    if film.pixels.len() as u64 != u64::from(film.width) * u64::from(film.height) {
+        return invalid("film pixel count does not match its size");
+    }
+    Ok(())
+}
+
+/// The header of the single part: channels, encoding and colour attributes.
+fn header(film: &Film, settings: &ExrSettings, channels: &[&Channel]) -> Header {
+    let descriptions: SmallVec<[ChannelDescription; 5]> = channels
+        .iter()
+        .map(|c| c.description(settings.precision))
+        .collect();
+    let size = Vec2(film.width as usize, film.height as usize);
+    let mut header = Header::new(Text::default(), size, descriptions)
+        .with_encoding(
+            compression(settings.compression),
+            BlockDescription::ScanLines,
+            LineOrder::Increasing,
+        )
+        .with_attributes(LayerAttributes {
+            software_name: Some(Text::from(concat!("lensing ", env!("CARGO_PKG_VERSION")))),
+            ..LayerAttributes::default()
+        });
+    header.shared_attributes.chromaticities = Some(REC709_D65);
+    header
+}
+
+/// The exr crate's compression for ours.
+fn compression(compression: ExrCompression) -> Compression {
+    match compression {
+        ExrCompression::None => Compression::Uncompressed,
+        ExrCompression::Zip => Compression::ZIP16,
+        ExrCompression::Piz => Compression::PIZ,
+        ExrCompression::Dwaa => Compression::DWAA(None),
+    }
+}
+
+/// Writes the header and every block, built from the film one at a time.
+fn encode(
+    film: &Film,
+    channels: &[&Channel],
+    header: Header,
+    writer: impl Write + Seek,
+) -> exr::error::UnitResult {
+    exr::block::write(
+        writer,
+        SmallVec::from_elem(header, 1),
+        true,
+        |meta, chunks| {
+            let list = &meta.headers[0].channels;
+            let blocks = meta.collect_ordered_blocks(|index: BlockIndex| {
+                UncompressedBlock::from_lines(list, index, |line| {
+                    fill_line(film, channels, list, line);
+                })
+            });
+            let mut compressor = chunks.sequential_blocks_compressor(&meta);
+            for (index_in_header, block) in blocks {
+                compressor.compress_block(index_in_header, block)?;
+            }
+            Ok(())
+        },
+    )
+}
+
+/// Fills one line of one channel with the film's values, in native byte order, as the
+/// sample type the header `list` gives that channel. (`channels` is in the header's order.)
+fn fill_line(film: &Film, channels: &[&Channel], list: &ChannelList, line: LineRefMut<'_>) {
+    let at = line.location;
+    let start = at.position.y() * film.width as usize + at.position.x();
+    let (Some(channel), Some(description), Some(pixels)) = (
+        channels.get(at.channel),
+        list.list.get(at.channel),
+        film.pixels.get(start..start + at.sample_count),
+    ) else {
+        return;
+    };
+    let value = channel.value;
+    match description.sample_type {
+        SampleType::F32 => put_samples(line.value, pixels, |p| value(p).to_ne_bytes()),
+        SampleType::F16 => put_samples(line.value, pixels, |p| {
+            f16::from_f32(value(p)).to_ne_bytes()
+        }),
+        SampleType::U32 => {}
+    }
+}
+
+/// Writes `encode(pixel)` for each pixel into consecutive `N`-byte slots of `bytes`.
+fn put_samples<const N: usize>(
+    bytes: &mut [u8],
+    pixels: &[PixelValue],
+    encode: impl Fn(&PixelValue) -> [u8; N],
+) {
+    for (slot, pixel) in bytes.chunks_exact_mut(N).zip(pixels) {
+        slot.copy_from_slice(&encode(pixel));
+    }
+}
+
+/// An exr crate error as an I/O error.
+fn io_error(error: exr::error::Error) -> io::Error {
+    use exr::error::Error;
+    match error {
+        Error::Io(error) => error,
+        Error::NotSupported(message) => io::Error::new(io::ErrorKind::Unsupported, message),
+        Error::Invalid(message) => io::Error::new(io::ErrorKind::InvalidInput, message),
+        Error::Aborted => io::Error::from(io::ErrorKind::Interrupted),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use exr::image::{AnyChannels, FlatSamples, Image, Layer};
+    use exr::meta::MetaData;
+    use exr::prelude::{ReadChannels, ReadLayers, read};
+    use glam::{Vec2 as V2, Vec3};
+    use std::fs;
+    use std::path::PathBuf;
+
+    type FlatImage = Image<Layer<AnyChannels<FlatSamples>>>;
+
+    /// A fresh folder for one test.
+    fn scratch(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("lensing-exr-{}-{name}", std::process::id()));
+        let _ = fs::remove_dir_all(&dir);
+        dir
+    }
+
+    /// A film whose every field differs per pixel, with unclipped highlights (37.5, 1000)
+    /// and tiny values (1e-4). 37 × 41 spans partial ZIP (16) and PIZ/DWAA (32) blocks.
+    fn film(width: u32, height: u32) -> Film {
+        let pixels = (0..width * height)
+            .map(|i| {
+                let t = i as f32;
+                let light = |k: f32| Vec3::new(t * 0.013 + k, 37.5 + k, 1e-4 * (k + 1.0));
+                PixelValue {
+                    beauty: light(0.0) * Vec3::new(1.0, 1.0, 1.0 + t),
+                    alpha: (i % 7) as f32 / 6.0,
+                    sky: light(1.0),
+                    disk: light(2.0) + Vec3::splat(1000.0),
+                    dust: light(3.0),
+                    horizon: light(4.0) * 0.5,
+                    horizon_mask: (i % 5) as f32 / 4.0,
+                    data: crate::render::PixelData {
+                        disk_radius: 3.0 + t * 0.001_234_5,
+                        disk_azimuth: (t * 0.1) % std::f32::consts::TAU,
+                        disk_order: (i % 4) as f32,
+                        sky_uv: V2::new((t * 0.000_123_4) % 1.0, 1.0 - (t * 0.000_321) % 1.0),
+                        sky_direction: Vec3::new(0.6, -0.8, t * 1e-5).normalize(),
+                    },
+                }
+            })
+            .collect();
+        Film {
+            width,
+            height,
+            pixels,
+        }
+    }
+
+    fn settings(precision: ExrPrecision, compression: ExrCompression) -> ExrSettings {
+        ExrSettings {
+            precision,
+            compression,
+            passes: ExrPass::ALL.to_vec(),
+        }
+    }
+
+    /// Reads a file with the exr crate's reader.
+    fn read_back(path: &Path) -> FlatImage {
+        read()
+            .no_deep_data()
+            .largest_resolution_level()
+            .all_channels()
+            .first_valid_layer()
+            .all_attributes()
+            .non_parallel()
+            .pedantic()
+            .from_file(path)
+            .unwrap()
+    }
+
+    /// The film's values of the channel called `name`.
+    fn expected(film: &Film, name: &str) -> Vec<f32> {
+        let channel = channels(&ExrPass::ALL)
+            .into_iter()
+            .find(|c| c.name == name)
+            .unwrap();
+        film.pixels.iter().map(channel.value).collect()
+    }
+
+    /// Checks names, sample types and values: those of lossy channels within `tolerance`
+    /// (relative to |value| + 1, as DWA's error is perceptual), all others bit for bit
+    /// (after rounding to half where the file holds half).
+    fn check_channels(image: &FlatImage, film: &Film, settings: &ExrSettings, tolerance: f32) {
+        let layer = &image.layer_data;
+        let names: Vec<String> = layer
+            .channel_data
+            .list
+            .iter()
+            .map(|c| c.name.to_string())
+            .collect();
+        assert_eq!(names, channel_names(&settings.passes));
+        for channel in &layer.channel_data.list {
+            let name = channel.name.to_string();
+            let plan = channels(&settings.passes)
+                .into_iter()
+                .find(|c| c.name == name)
+                .unwrap();
+            let (values, sample_type): (Vec<f32>, _) = match &channel.sample_data {
+                FlatSamples::F16(v) => (v.iter().map(|h| h.to_f32()).collect(), SampleType::F16),
+                FlatSamples::F32(v) => (v.clone(), SampleType::F32),
+                FlatSamples::U32(_) => panic!("{name} is u32"),
+            };
+            assert_eq!(sample_type, plan.sample_type(settings.precision), "{name}");
+            let lossy = settings.compression == ExrCompression::Dwaa && plan.kind == Kind::Light;
+            for (i, (&got, want)) in values.iter().zip(expected(film, &name)).enumerate() {
+                let want = match sample_type {
+                    SampleType::F16 => f16::from_f32(want).to_f32(),
+                    _ => want,
+                };
+                if lossy {
+                    let error = (got - want).abs() / (want.abs() + 1.0);
+                    assert!(error <= tolerance, "{name}[{i}]: {got} vs {want}");
+                } else {
+                    assert_eq!(
+                        got.to_bits(),
+                        want.to_bits(),
+                        "{name}[{i}]: {got} vs {want}"
+                    );
+                }
+            }
+            assert_eq!(values.len(), film.pixels.len(), "{name}");
+        }
+    }
+
+    fn round_trip(precision: ExrPrecision, compression: ExrCompression, tolerance: f32) {
+        let dir = scratch(&format!("{precision:?}-{compression:?}"));
+        let path = dir.join("frame.exr");
+        let film = film(37, 41);
+        let settings = settings(precision, compression);
+        write_exr(&film, &settings, &path).unwrap();
+        check_channels(&read_back(&path), &film, &settings, tolerance);
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn channel_names_are_sorted_and_unique() {
+        let all = channel_names(&ExrPass::ALL);
+        assert_eq!(all.len(), 25);
+        assert!(all.windows(2).all(|w| w[0] < w[1]));
+        assert_eq!(channel_names(&[ExrPass::Beauty]), ["A", "B", "G", "R"]);
+        assert_eq!(
+            channel_names(&[ExrPass::Horizon, ExrPass::Disk, ExrPass::Horizon]),
+            ["disk.order", "disk.phi", "disk.r", "horizon.mask"]
+        );
+    }
+
+    #[test]
+    fn lossless_compressions_round_trip_exactly_in_half() {
+        for compression in [
+            ExrCompression::None,
+            ExrCompression::Zip,
+            ExrCompression::Piz,
+        ] {
+            round_trip(ExrPrecision::Half, compression, 0.0);
+        }
+    }
+
+    #[test]
+    fn lossless_compressions_round_trip_exactly_in_float() {
+        for compression in [
+            ExrCompression::None,
+            ExrCompression::Zip,
+            ExrCompression::Piz,
+        ] {
+            round_trip(ExrPrecision::Float, compression, 0.0);
+        }
+    }
+
+    #[test]
+    fn dwaa_decodes_with_small_colour_error_and_exact_data() {
+        round_trip(ExrPrecision::Half, ExrCompression::Dwaa, 0.02);
+        round_trip(ExrPrecision::Float, ExrCompression::Dwaa, 0.02);
+    }
+
+    #[test]
+    fn unclipped_values_survive_in_float() {
+        let dir = scratch("unclipped");
+        let path = dir.join("frame.exr");
+        let mut film = film(3, 2);
+        film.pixels[4].beauty = Vec3::new(37.5, 1e-4, 70000.0);
+        let settings = ExrSettings {
+            precision: ExrPrecision::Float,
+            ..ExrSettings::default()
+        };
+        write_exr(&film, &settings, &path).unwrap();
+        let image = read_back(&path);
+        let value =
+            |name: &str| match &image.layer_data.channel_data.list[channel_names(&settings.passes)
+                .iter()
+                .position(|n| *n == name)
+                .unwrap()]
+            .sample_data
+            {
+                FlatSamples::F32(v) => v[4],
+                _ => panic!("{name} is not f32"),
+            };
+        assert_eq!([value("R"), value("G"), value("B")], [37.5, 1e-4, 70000.0]);
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn header_describes_the_film() {
+        let dir = scratch("header");
+        let path = dir.join("frame.exr");
+        let film = film(37, 41);
+        let settings = settings(ExrPrecision::Half, ExrCompression::Piz);
+        write_exr(&film, &settings, &path).unwrap();
+        let image = read_back(&path);
+        let c = image.attributes.chromaticities.unwrap();
+        let values = [c.red, c.green, c.blue, c.white].map(|v| [v.x(), v.y()]);
+        assert_eq!(
+            values,
+            [[0.64, 0.33], [0.30, 0.60], [0.15, 0.06], [0.3127, 0.3290]]
+        );
+        assert_eq!(image.attributes.pixel_aspect, 1.0);
+        let meta = MetaData::read_from_file(&path, true).unwrap();
+        let header = &meta.headers[0];
+        assert_eq!(meta.headers.len(), 1);
+        assert_eq!(header.line_order, LineOrder::Increasing);
+        assert_eq!(header.compression, Compression::PIZ);
+        assert_eq!(header.blocks, BlockDescription::ScanLines);
+        assert_eq!(
+            header.data_window(),
+            header.shared_attributes.display_window
+        );
+        assert_eq!(header.data_window().position, Vec2(0, 0));
+        assert_eq!(header.layer_size, Vec2(37, 41));
+        assert_eq!(header.own_attributes.layer_name, None);
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn the_same_film_gives_the_same_bytes() {
+        let dir = scratch("deterministic");
+        let film = film(37, 41);
+        for compression in [
+            ExrCompression::Zip,
+            ExrCompression::Piz,
+            ExrCompression::Dwaa,
+        ] {
+            let settings = settings(ExrPrecision::Half, compression);
+            let (a, b) = (dir.join("a.exr"), dir.join("b.exr"));
+            write_exr(&film, &settings, &a).unwrap();
+            write_exr(&film, &settings, &b).unwrap();
+            assert_eq!(
+                fs::read(a).unwrap(),
+                fs::read(b).unwrap(),
+                "{compression:?}"
+            );
+        }
+        fs::remove_dir_all(dir).unwrap();
+    }
+
+    #[test]
+    fn invalid_input_errors_and_leaves_no_file() {
+        let dir = scratch("invalid");
+        let path = dir.join("frame.exr");
+        let no_passes = ExrSettings {
+            passes: Vec::new(),
+            ..ExrSettings::default()
+        };
+        let mut short = film(4, 4);
+        short.pixels.pop();
+        let cases = [
+            (film(4, 4), no_passes),
+            (film(0, 4), ExrSettings::default()),
+            (film(4, 0), ExrSettings::default()),
+            (short, ExrSettings::default()),
+        ];
+        for (film, settings) in cases {
+            let error = write_exr(&film, &settings, &path).unwrap_err();
+            assert_eq!(error.kind(), io::ErrorKind::InvalidInput);
+            assert!(!dir.exists());
+        }
+    }
+}

@@ -1,0 +1,150 @@
+//! Renders the frames of a sequence through the one shared tracer and feeds every output:
+//! PNG and EXR files as each frame completes, GIFs once all their frames are in.
+
+use std::ops::Range;
+use std::path::PathBuf;
+use std::time::Instant;
+
+use crate::encode::png::beauty_srgb8;
+use crate::encode::stereo::arrange;
+use crate::encode::{Output, OutputKind, gif};
+use crate::error::Error;
+use crate::render::{Film, Stats, render};
+use crate::sequence::Sequence;
+
+/// How far a run has got, reported after every frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Progress {
+    /// Frames finished so far.
+    pub done: u32,
+    /// Frames to render in all.
+    pub total: u32,
+    /// Rays traced per second so far.
+    pub rays_per_second: f64,
+}
+
+/// What a run did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Summary {
+    /// Frames rendered.
+    pub frames: u32,
+    /// Counts over all frames.
+    pub stats: Stats,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+    /// Files written.
+    pub written: Vec<PathBuf>,
+}
+
+/// The GIF frames gathered for one image of an output's layout.
+struct GifView {
+    /// The eye's name for separate files, else `None`.
+    name: Option<&'static str>,
+    width: u32,
+    height: u32,
+    /// 8-bit sRGB frames.
+    frames: Vec<Vec<u8>>,
+}
+
+/// The GIF frames gathered for one output.
+struct GifFrames {
+    output: usize,
+    views: Vec<GifView>,
+}
+
+/// Renders `frames` of `sequence` into its outputs, calling `progress` after each frame.
+pub fn run(
+    sequence: &Sequence,
+    frames: Range<u32>,
+    mut progress: impl FnMut(Progress),
+) -> Result<Summary, Error> {
+    let started = Instant::now();
+    let mut summary = Summary::default();
+    let mut gifs: Vec<GifFrames> = Vec::new();
+    let total = frames.len() as u32;
+    for index in frames {
+        let spec = sequence.frame(index)?;
+        let mut films = Vec::with_capacity(spec.views.len());
+        for view in 0..spec.views.len() {
+            let (film, stats) = render(&spec.frame(view, sequence.integrator), &sequence.settings);
+            summary.stats.add(&stats);
+            films.push(film);
+        }
+        for (number, output) in sequence.outputs.iter().enumerate() {
+            let images = images_for(output, &films);
+            match output.kind {
+                OutputKind::Gif(_) => gather_gif(&mut gifs, number, images, spec.exposure),
+                _ => {
+                    for (view, film) in images {
+                        let path = output.names.file(output.start_number + index, view);
+                        output.write_image(&film, spec.exposure, &path)?;
+                        summary.written.push(path);
+                    }
+                }
+            }
+        }
+        summary.frames += 1;
+        progress(Progress {
+            done: summary.frames,
+            total,
+            rays_per_second: summary.stats.rays as f64 / started.elapsed().as_secs_f64(),
+        });
+    }
+    for gathered in gifs {
+        write_gif(&sequence.outputs[gathered.output], gathered, &mut summary)?;
+    }
+    summary.seconds = started.elapsed().as_secs_f64();
+    Ok(summary)
+}
+
+/// The images an output writes for one frame: the single film, or the eyes arranged.
+fn images_for(output: &Output, films: &[Film]) -> Vec<(Option<&'static str>, Film)> {
+    match films {
+        [left, right] => arrange(left.clone(), right.clone(), output.layout),
+        _ => vec![(None, films[0].clone())],
+    }
+}
+
+fn gather_gif(
+    gifs: &mut Vec<GifFrames>,
+    output: usize,
+    images: Vec<(Option<&'static str>, Film)>,
+    exposure: f32,
+) {
+    if !gifs.iter().any(|g| g.output == output) {
+        let views = images
+            .iter()
+            .map(|(name, film)| GifView {
+                name: *name,
+                width: film.width,
+                height: film.height,
+                frames: Vec::new(),
+            })
+            .collect();
+        gifs.push(GifFrames { output, views });
+    }
+    let gathered = gifs
+        .iter_mut()
+        .find(|g| g.output == output)
+        .expect("just added");
+    for (view, (_, film)) in gathered.views.iter_mut().zip(images) {
+        view.frames.push(beauty_srgb8(&film, exposure));
+    }
+}
+
+fn write_gif(output: &Output, gathered: GifFrames, summary: &mut Summary) -> Result<(), Error> {
+    let OutputKind::Gif(settings) = &output.kind else {
+        return Ok(());
+    };
+    for view in gathered.views {
+        let path = output.names.file(0, view.name);
+        gif::write_gif(&view.frames, view.width, view.height, settings, &path).map_err(
+            |source| Error::Write {
+                path: path.clone(),
+                source,
+            },
+        )?;
+        summary.written.push(path);
+    }
+    Ok(())
+}

@@ -1,0 +1,331 @@
+//! Sequences end to end: generators and keys evaluated through the RON format, stereo rigs,
+//! and the files of GIF, PNG and EXR outputs read back by decoders this project did not write
+//! (the image crate's PNG decoder, Pillow, the OpenEXR library's Python bindings).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::oracle::run_oracle;
+use glam::DVec3;
+use lensing::sequence::{Overrides, Sequence};
+
+fn load(ron: &str) -> Sequence {
+    Sequence::from_ron(ron, Path::new("test.ron"), &Overrides::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lensing-seq-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+fn lensing(args: &[&str]) -> Output {
+    let output = Command::new(env!("CARGO_BIN_EXE_lensing"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the lensing binary runs");
+    assert!(
+        output.status.success(),
+        "lensing {args:?} failed: {}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
+}
+
+#[test]
+fn every_orbit_frame_is_at_the_radius_and_looks_at_the_hole() {
+    let s = load(
+        "(frames: 40, camera: (fov: 50.0, orbit: (radius: 10.0, inclination: 25.0, turns: 2.0)),
+          outputs: [Png(path: \"x.png\")])",
+    );
+    let positions: Vec<DVec3> = (0..40)
+        .map(|i| {
+            let camera = s.frame(i).unwrap().views[0];
+            assert!((camera.position.length() - 10.0).abs() < 1e-9);
+            assert!((camera.forward + camera.position.normalize()).length() < 1e-9);
+            camera.position
+        })
+        .collect();
+    // Seamless: the step from the last frame back to the first is an ordinary step.
+    let step = (positions[1] - positions[0]).length();
+    assert!(((positions[0] - positions[39]).length() - step).abs() < 1e-9);
+    assert!(
+        (positions[0] - positions[20]).length() < 1e-9,
+        "two turns: frame 20 is frame 0"
+    );
+}
+
+#[test]
+fn the_gravity_toggle_switches_on_the_right_frames() {
+    let s = load(
+        "(frames: 10, camera: (position: (0.0, 1.0, -20.0)),
+          animate: (gravity_toggle: (on: 2, off: 3)), outputs: [Png(path: \"x.png\")])",
+    );
+    let gravity: Vec<f64> = (0..10).map(|i| s.frame(i).unwrap().gravity).collect();
+    assert_eq!(gravity, [1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
+}
+
+#[test]
+fn keys_are_hit_exactly_and_spherical_keys_keep_the_radius() {
+    let s = load(
+        "(frames: 30, fps: 10.0, camera: (
+            keys: [
+                (frame: 0, position: Spherical(r: 10.0, polar: 80.0, azimuth: 0.0), fov: 80.0),
+                (time: 1.0, position: Spherical(r: 10.0, polar: 60.0, azimuth: 150.0)),
+                (frame: 29, position: Spherical(r: 10.0, polar: 85.0, azimuth: 300.0), fov: 5.0, interpolation: Step),
+            ]),
+          outputs: [Png(path: \"x.png\")])",
+    );
+    let at = |i| s.frame(i).unwrap().views[0];
+    let expected = lensing::sequence::camera_path::from_spherical(10.0, 60.0, 150.0);
+    assert!(
+        (at(10).position - expected).length() < 1e-9,
+        "the key at 1 s is frame 10"
+    );
+    for i in 0..30 {
+        assert!((at(i).position.length() - 10.0).abs() < 1e-9);
+    }
+    // Field of view: log-space, so the geometric mean is reached halfway (at frame 14.5).
+    let fov = |i| 2.0 * at(i).tan_half_fov.atan().to_degrees();
+    assert!((fov(0) - 80.0).abs() < 1e-9 && (fov(29) - 5.0).abs() < 1e-9);
+    let ratio = fov(1) / fov(0);
+    assert!(ratio < 1.0 && fov(2) / fov(1) < 1.0);
+}
+
+#[test]
+fn a_path_that_would_cross_the_horizon_is_refused_naming_the_frame() {
+    let error = Sequence::from_ron(
+        "(frames: 11, camera: (interpolation: (position: Linear), keys: [
+            (frame: 0, position: (0.0, 0.5, -10.0), look_at: (5.0, 0.0, 0.0)),
+            (frame: 10, position: (0.0, 0.5, 10.0))]),
+          outputs: [Png(path: \"x.png\")])",
+        Path::new("path.ron"),
+        &Overrides::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        error.contains("at frame 5") && error.contains("outside the horizon"),
+        "{error}"
+    );
+}
+
+#[test]
+fn stereo_eyes_are_a_baseline_apart_along_the_right_axis() {
+    let s = load(
+        "(camera: (position: (0.0, 1.0, -16.0), up: (0.2, 1.0, 0.0), stereo: (baseline: 0.6)),
+          outputs: [Png(path: \"x.png\")])",
+    );
+    let frame = s.frame(0).unwrap();
+    let [left, right] = [frame.views[0], frame.views[1]];
+    let separation = right.position - left.position;
+    assert!((separation.length() - 0.6).abs() < 1e-12);
+    assert!(separation.normalize().dot(left.right) > 1.0 - 1e-12);
+    assert_eq!(left.forward, right.forward, "parallel axes");
+}
+
+#[test]
+fn stereo_layouts_have_the_right_dimensions_on_disk() {
+    let dir = scratch("layouts");
+    let file = dir.join("pair.ron");
+    std::fs::write(
+        &file,
+        format!(
+            "(resolution: (40, 30), camera: (position: (0.0, 1.0, -16.0), stereo: (baseline: 0.5)),
+              scene: (disk: (inner: 3.0, outer: 9.0)),
+              outputs: [
+                Png(path: {:?}, layout: SideBySide), Png(path: {:?}, layout: OverUnder),
+                Png(path: {:?}, layout: Anaglyph), Png(path: {:?}, layout: Separate)])",
+            dir.join("sbs.png"),
+            dir.join("ou.png"),
+            dir.join("ana.png"),
+            dir.join("sep.png")
+        ),
+    )
+    .unwrap();
+    lensing(&["render", file.to_str().unwrap()]);
+    let size = |name: &str| {
+        let image = image::open(dir.join(name)).unwrap();
+        (image.width(), image.height())
+    };
+    assert_eq!(size("sbs.png"), (80, 30));
+    assert_eq!(size("ou.png"), (40, 60));
+    assert_eq!(size("ana.png"), (40, 30));
+    assert_eq!(size("sep.left.png"), (40, 30));
+    assert_eq!(size("sep.right.png"), (40, 30));
+}
+
+#[test]
+fn gif_reads_back_in_pillow_with_its_frames_delay_and_loop() {
+    let dir = scratch("gif");
+    let file = dir.join("spin.ron");
+    let gif = dir.join("spin.gif");
+    std::fs::write(
+        &file,
+        format!(
+            "(frames: 5, fps: 20.0, resolution: (36, 24),
+              camera: (orbit: (radius: 12.0, inclination: 10.0)),
+              scene: (disk: (inner: 3.0, outer: 9.0)),
+              outputs: [Gif(path: {gif:?}, dither: Ordered)])"
+        ),
+    )
+    .unwrap();
+    lensing(&["render", file.to_str().unwrap()]);
+    let args = [gif.to_str().unwrap(), "36", "24", "5", "50", "0"];
+    if let Some(out) = run_oracle("check_gif.py", &["PIL"], &args) {
+        assert!(out.contains("ok"), "{out}");
+    }
+}
+
+/// The numbered files of a PNG and an EXR sequence.
+fn sequence_files(dir: &Path) -> Vec<PathBuf> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "png" || e == "exr"))
+        .collect();
+    files.sort();
+    files
+}
+
+#[test]
+fn a_frame_range_renders_the_same_bytes_as_those_frames_of_a_full_render() {
+    let dir = scratch("range");
+    let ron = |out: &Path| {
+        format!(
+            "(frames: 6, resolution: (32, 24),
+              camera: (keys: [(frame: 0, position: Spherical(r: 14.0, polar: 80.0, azimuth: 80.0)),
+                              (frame: 5, position: Spherical(r: 12.0, polar: 84.0, azimuth: 100.0))]),
+              scene: (disk: (inner: 3.0, outer: 9.0), dust: (strength: 0.05)),
+              outputs: [Png(path: {:?}), Exr(path: {:?})])",
+            out.join("f.####.png"),
+            out.join("f.####.exr")
+        )
+    };
+    let (full, part) = (dir.join("full"), dir.join("part"));
+    for (out, frames) in [(&full, None), (&part, Some("2..5"))] {
+        let file = dir.join(format!(
+            "{}.ron",
+            out.file_name().unwrap().to_string_lossy()
+        ));
+        std::fs::write(&file, ron(out)).unwrap();
+        let mut args = vec!["render", file.to_str().unwrap()];
+        if let Some(range) = frames {
+            args.extend(["--frames", range]);
+        }
+        lensing(&args);
+    }
+    let full_files = sequence_files(&full);
+    let part_files = sequence_files(&part);
+    assert_eq!(full_files.len(), 12);
+    assert_eq!(part_files.len(), 6);
+    for file in &part_files {
+        let name = file.file_name().unwrap();
+        assert!(
+            ["f.0003", "f.0004", "f.0005"]
+                .iter()
+                .any(|n| name.to_string_lossy().starts_with(n))
+        );
+        assert_eq!(
+            std::fs::read(file).unwrap(),
+            std::fs::read(full.join(name)).unwrap(),
+            "{name:?}"
+        );
+    }
+}
+
+/// The value of EXR channel `name` at one pixel of the film, and whether it is stored as
+/// 32-bit float (data channels) rather than at the chosen precision.
+fn channel_value(p: &lensing::render::PixelValue, name: &str) -> (f32, bool) {
+    let rgb = |v: glam::Vec3, c: &str| match c {
+        "R" => v.x,
+        "G" => v.y,
+        _ => v.z,
+    };
+    let d = &p.data;
+    match name.rsplit_once('.') {
+        None if name == "A" => (p.alpha, false),
+        None => (rgb(p.beauty, name), false),
+        Some(("sky", c @ ("R" | "G" | "B"))) => (rgb(p.sky, c), false),
+        Some(("disk", c @ ("R" | "G" | "B"))) => (rgb(p.disk, c), false),
+        Some(("dust", c)) => (rgb(p.dust, c), false),
+        Some(("horizon", "mask")) => (p.horizon_mask, false),
+        Some(("horizon", c)) => (rgb(p.horizon, c), false),
+        Some(("disk", "r")) => (d.disk_radius, true),
+        Some(("disk", "phi")) => (d.disk_azimuth, true),
+        Some(("disk", "order")) => (d.disk_order, false),
+        Some(("sky", "u")) => (d.sky_uv.x, true),
+        Some(("sky", "v")) => (d.sky_uv.y, true),
+        Some(("sky.dir", "x")) => (d.sky_direction.x, true),
+        Some(("sky.dir", "y")) => (d.sky_direction.y, true),
+        Some(("sky.dir", "z")) => (d.sky_direction.z, true),
+        _ => panic!("unexpected channel {name}"),
+    }
+}
+
+#[test]
+fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
+    use lensing::encode::exr::{
+        ExrCompression, ExrPass, ExrPrecision, ExrSettings, channel_names, write_exr,
+    };
+    use lensing::render::render;
+    let s = load(
+        "(resolution: (24, 16), samples: 2, camera: (position: (0.0, 2.0, -9.0), fov: 70.0),
+          scene: (horizon: Grid(), disk: (inner: 3.0, outer: 8.0), dust: (strength: 0.1)),
+          outputs: [Exr(path: \"x.exr\")])",
+    );
+    let spec = s.frame(0).unwrap();
+    let (film, _) = render(&spec.frame(0, s.integrator), &s.settings);
+    let dir = scratch("exr");
+    let file = dir.join("frame.exr");
+    let passes = ExrPass::ALL.to_vec();
+    let settings = ExrSettings {
+        precision: ExrPrecision::Half,
+        compression: ExrCompression::Piz,
+        passes: passes.clone(),
+    };
+    write_exr(&film, &settings, &file).unwrap();
+    let names = channel_names(&passes);
+    assert_eq!(names.len(), 25);
+    let mut channels = Vec::new();
+    for name in names {
+        let mut float = false;
+        let values: Vec<String> = film
+            .pixels
+            .iter()
+            .map(|p| {
+                let (v, is_float) = channel_value(p, name);
+                float = is_float;
+                let stored = if is_float {
+                    v
+                } else {
+                    exr::prelude::f16::from_f32(v).to_f32()
+                };
+                format!("{stored:?}")
+            })
+            .collect();
+        let kind = if float { "float" } else { "half" };
+        channels.push(format!(
+            "{name:?}: {{\"type\": \"{kind}\", \"values\": [{}]}}",
+            values.join(", ")
+        ));
+    }
+    let expected = format!(
+        "{{\"width\": 24, \"height\": 16, \"channels\": {{{}}}, \"chromaticities\": [0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.3127, 0.329]}}",
+        channels.join(", ")
+    );
+    let json = dir.join("expected.json");
+    std::fs::write(&json, expected).unwrap();
+    let args = [file.to_str().unwrap(), json.to_str().unwrap()];
+    if let Some(out) = run_oracle("check_exr.py", &["numpy", "OpenEXR"], &args) {
+        assert!(out.contains("ok"), "{out}");
+    }
+    // The film actually saw what the passes describe.
+    assert!(film.pixels.iter().any(|p| p.data.disk_order == 1.0));
+    assert!(film.pixels.iter().any(|p| p.horizon_mask > 0.0));
+}

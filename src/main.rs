@@ -29,6 +29,16 @@ enum Command {
         /// The RON sequence file.
         file: PathBuf,
     },
+    /// Render fixed standard scenes and print the speed of each tracer back-end on this
+    /// machine (medians of several runs).
+    Bench {
+        /// Runs per measurement.
+        #[arg(long, default_value_t = 5, value_parser = clap::value_parser!(u16).range(1..))]
+        runs: u16,
+        /// Worker threads (default: one per core).
+        #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
+        threads: Option<u16>,
+    },
 }
 
 #[derive(Args)]
@@ -66,7 +76,7 @@ fn parse_frames(text: &str) -> Result<Range<u32>, String> {
         number(a)?..number(b)?
     } else {
         let n = number(text)?;
-        n..n + 1
+        n..n.checked_add(1).ok_or_else(rule)?
     };
     if range.is_empty() {
         return Err(format!("the frame range {text} is empty"));
@@ -90,6 +100,11 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => run_render(args),
         Command::Check { file } => run_check(file),
+        Command::Bench { runs, threads } => {
+            set_threads(threads);
+            run_bench(usize::from(runs));
+            Ok(())
+        }
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -121,12 +136,7 @@ fn run_render(args: RenderArgs) -> Result<(), Error> {
             ),
         });
     }
-    if let Some(threads) = args.threads {
-        // Only fails if a pool already exists, which cannot happen this early.
-        let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(usize::from(threads))
-            .build_global();
-    }
+    set_threads(args.threads);
     let bar = progress_bar(frames.len() as u64);
     let summary = run(&sequence, frames, |p: Progress| {
         bar.set_position(u64::from(p.done));
@@ -135,6 +145,65 @@ fn run_render(args: RenderArgs) -> Result<(), Error> {
     bar.finish_and_clear();
     report(&sequence, &summary?);
     Ok(())
+}
+
+/// Sizes the worker pool, if asked to.
+fn set_threads(threads: Option<u16>) {
+    if let Some(threads) = threads {
+        // Only fails if a pool already exists, which cannot happen this early.
+        let _ = rayon::ThreadPoolBuilder::new()
+            .num_threads(usize::from(threads))
+            .build_global();
+    }
+}
+
+/// `lensing bench`: the standard scenes with each back-end.
+fn run_bench(runs: usize) {
+    use lensing::benchmark::{default_scene, median, time_frame, time_table_build};
+    use lensing::tracer::TracerMode;
+    println!(
+        "lensing bench: medians of {runs} runs on {} threads",
+        rayon::current_num_threads()
+    );
+    let cases = [
+        (
+            "default scene 1024x786, 1 spp, table",
+            1024,
+            786,
+            TracerMode::Table,
+            runs,
+        ),
+        (
+            "default scene 1920x1080, 1 spp, table",
+            1920,
+            1080,
+            TracerMode::Table,
+            runs,
+        ),
+        (
+            "default scene 1024x786, 1 spp, integrate",
+            1024,
+            786,
+            TracerMode::Integrate,
+            runs.min(3),
+        ),
+    ];
+    for (name, width, height, mode, runs) in cases {
+        let sequence = default_scene(width, height, mode);
+        let mut rays = 0;
+        let seconds = median(runs, || {
+            let (seconds, stats) = time_frame(&sequence);
+            rays = stats.rays;
+            seconds
+        });
+        println!(
+            "  {name:44} {:8.3} s  {:7.2} Mrays/s",
+            seconds,
+            rays as f64 / seconds / 1e6
+        );
+    }
+    let build = median(runs, || time_table_build(20.0));
+    println!("  {:44} {:8.3} s", "ray table build (r = 20)", build);
 }
 
 /// A progress bar on standard error, hidden when that is not a terminal.
@@ -189,14 +258,16 @@ fn run_check(file: PathBuf) -> Result<(), Error> {
         s.width, s.height, s.samples, s.samples
     );
     print_camera_path(&sequence)?;
+    let stereo = sequence.stereo.is_some();
     for output in &sequence.outputs {
-        let last = sequence.frames - 1;
-        let first = output.names.file(output.start_number, None);
-        let final_file = output.names.file(output.start_number + last, None);
-        if first == final_file {
-            println!("  output: {}", first.display());
-        } else {
-            println!("  output: {} … {}", first.display(), final_file.display());
+        let first = output.files(0, stereo);
+        let last = output.files(sequence.frames - 1, stereo);
+        for (first, last) in first.iter().zip(&last) {
+            if first == last {
+                println!("  output: {}", first.display());
+            } else {
+                println!("  output: {} … {}", first.display(), last.display());
+            }
         }
     }
     Ok(())

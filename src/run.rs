@@ -1,6 +1,7 @@
 //! Renders the frames of a sequence through the one shared tracer and feeds every output:
 //! PNG and EXR files as each frame completes, GIFs once all their frames are in.
 
+use std::borrow::Cow;
 use std::ops::Range;
 use std::path::PathBuf;
 use std::time::Instant;
@@ -58,26 +59,28 @@ pub fn run(
     frames: Range<u32>,
     mut progress: impl FnMut(Progress),
 ) -> Result<Summary, Error> {
+    sequence.check_outputs_writable()?;
     let started = Instant::now();
     let mut summary = Summary::default();
     let mut gifs: Vec<GifFrames> = Vec::new();
     let total = frames.len() as u32;
+    let tracers = sequence.tracers();
     for index in frames {
         let spec = sequence.frame(index)?;
         let mut films = Vec::with_capacity(spec.views.len());
         for view in 0..spec.views.len() {
-            let (film, stats) = render(&spec.frame(view, sequence.integrator), &sequence.settings);
+            let (film, stats) = render(&spec.frame(view, &tracers), &sequence.settings);
             summary.stats.add(&stats);
             films.push(film);
         }
         for (number, output) in sequence.outputs.iter().enumerate() {
             let images = images_for(output, &films);
             match output.kind {
-                OutputKind::Gif(_) => gather_gif(&mut gifs, number, images, spec.exposure),
+                OutputKind::Gif(_) => gather_gif(&mut gifs, number, &images, spec.exposure),
                 _ => {
-                    for (view, film) in images {
-                        let path = output.names.file(output.start_number + index, view);
-                        output.write_image(&film, spec.exposure, &path)?;
+                    let files = output.files(index, films.len() == 2);
+                    for ((_, film), path) in images.iter().zip(files) {
+                        output.write_image(film, spec.exposure, &path)?;
                         summary.written.push(path);
                     }
                 }
@@ -98,17 +101,20 @@ pub fn run(
 }
 
 /// The images an output writes for one frame: the single film, or the eyes arranged.
-fn images_for(output: &Output, films: &[Film]) -> Vec<(Option<&'static str>, Film)> {
+fn images_for<'a>(
+    output: &Output,
+    films: &'a [Film],
+) -> Vec<(Option<&'static str>, Cow<'a, Film>)> {
     match films {
-        [left, right] => arrange(left.clone(), right.clone(), output.layout),
-        _ => vec![(None, films[0].clone())],
+        [left, right] => arrange(left, right, output.layout),
+        _ => vec![(None, Cow::Borrowed(&films[0]))],
     }
 }
 
 fn gather_gif(
     gifs: &mut Vec<GifFrames>,
     output: usize,
-    images: Vec<(Option<&'static str>, Film)>,
+    images: &[(Option<&'static str>, Cow<Film>)],
     exposure: f32,
 ) {
     if !gifs.iter().any(|g| g.output == output) {
@@ -128,7 +134,7 @@ fn gather_gif(
         .find(|g| g.output == output)
         .expect("just added");
     for (view, (_, film)) in gathered.views.iter_mut().zip(images) {
-        view.frames.push(beauty_srgb8(&film, exposure));
+        view.frames.push(beauty_srgb8(film, exposure));
     }
 }
 

@@ -90,11 +90,33 @@ fn keys_are_hit_exactly_and_spherical_keys_keep_the_radius() {
     for i in 0..30 {
         assert!((at(i).position.length() - 10.0).abs() < 1e-9);
     }
-    // Field of view: log-space, so the geometric mean is reached halfway (at frame 14.5).
     let fov = |i| 2.0 * at(i).tan_half_fov.atan().to_degrees();
     assert!((fov(0) - 80.0).abs() < 1e-9 && (fov(29) - 5.0).abs() < 1e-9);
+}
+
+#[test]
+fn the_field_of_view_is_interpolated_in_log_space() {
+    let s = load(
+        "(frames: 11, camera: (interpolation: (fov: Linear),
+            keys: [(frame: 0, fov: 80.0), (frame: 10, fov: 5.0)]),
+          outputs: [Png(path: \"x.png\")])",
+    );
+    let fov = |i| {
+        2.0 * s.frame(i).unwrap().views[0]
+            .tan_half_fov
+            .atan()
+            .to_degrees()
+    };
+    // Halfway the geometric mean, and every frame the same zoom ratio.
+    assert!(
+        (fov(5) - (80.0_f64 * 5.0).sqrt()).abs() < 1e-9,
+        "{}",
+        fov(5)
+    );
     let ratio = fov(1) / fov(0);
-    assert!(ratio < 1.0 && fov(2) / fov(1) < 1.0);
+    for i in 1..10 {
+        assert!((fov(i + 1) / fov(i) - ratio).abs() < 1e-9);
+    }
 }
 
 #[test]
@@ -280,7 +302,7 @@ fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
           outputs: [Exr(path: \"x.exr\")])",
     );
     let spec = s.frame(0).unwrap();
-    let (film, _) = render(&spec.frame(0, s.integrator), &s.settings);
+    let (film, _) = render(&spec.frame(0, &s.tracers()), &s.settings);
     let dir = scratch("exr");
     let file = dir.join("frame.exr");
     let passes = ExrPass::ALL.to_vec();
@@ -328,4 +350,111 @@ fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
     // The film actually saw what the passes describe.
     assert!(film.pixels.iter().any(|p| p.data.disk_order == 1.0));
     assert!(film.pixels.iter().any(|p| p.horizon_mask > 0.0));
+}
+
+fn lensing_status(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_lensing"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("the lensing binary runs")
+}
+
+#[test]
+fn a_frame_range_past_the_end_is_refused() {
+    let result = lensing_status(&["render", "sequences/orbit.ron", "--frames", "70..80"]);
+    assert_eq!(result.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(
+        stderr.contains("--frames") && stderr.contains("0 to 71"),
+        "{stderr}"
+    );
+}
+
+#[test]
+fn one_and_two_threads_render_the_same_bytes() {
+    let dir = scratch("threads");
+    let file = dir.join("t.ron");
+    std::fs::write(
+        &file,
+        format!(
+            "(frames: 2, resolution: (40, 30), samples: 2,
+              camera: (orbit: (radius: 12.0, inclination: 12.0)),
+              scene: (disk: (inner: 3.0, outer: 9.0), dust: (strength: 0.05)),
+              outputs: [Png(path: {:?}), Exr(path: {:?})])",
+            dir.join("t.####.png"),
+            dir.join("t.####.exr")
+        ),
+    )
+    .unwrap();
+    let mut runs = Vec::new();
+    for threads in ["1", "2"] {
+        lensing(&["render", file.to_str().unwrap(), "--threads", threads]);
+        runs.push(
+            sequence_files(&dir)
+                .iter()
+                .map(|f| std::fs::read(f).unwrap())
+                .collect::<Vec<_>>(),
+        );
+    }
+    assert_eq!(runs[0].len(), 4);
+    assert!(
+        runs[0] == runs[1],
+        "the files differ between 1 and 2 threads"
+    );
+}
+
+#[test]
+fn check_lists_the_files_a_stereo_sequence_writes() {
+    let dir = scratch("check");
+    let file = dir.join("c.ron");
+    std::fs::write(
+        &file,
+        "(frames: 3, camera: (stereo: (baseline: 0.3)),
+          outputs: [Png(path: \"out/s.png\", layout: Separate), Gif(path: \"out/a.gif\", layout: Separate)])",
+    )
+    .unwrap();
+    let result = lensing(&["check", file.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    for expected in [
+        "out/s.left.0001.png … out/s.left.0003.png",
+        "out/s.right.0001.png … out/s.right.0003.png",
+        "out/a.left.gif",
+        "out/a.right.gif",
+    ] {
+        assert!(
+            stdout.contains(expected),
+            "missing {expected} in:\n{stdout}"
+        );
+    }
+}
+
+#[test]
+fn exr_passes_mean_what_the_format_docs_say() {
+    use lensing::render::render;
+    let s = load(
+        "(resolution: (32, 24), samples: 1, camera: (position: (0.0, 2.0, -9.0), fov: 70.0),
+          scene: (sky_rotation: (0.0, 30.0, 0.0), horizon: Grid(), disk: (inner: 3.0, outer: 8.0), dust: (strength: 0.1)),
+          outputs: [Exr(path: \"x.exr\")])",
+    );
+    let spec = s.frame(0).unwrap();
+    let (film, _) = render(&spec.frame(0, &s.tracers()), &s.settings);
+    let to_sky = glam::Mat3::from_rotation_y(-30f32.to_radians());
+    for p in &film.pixels {
+        let sum = p.sky + p.disk + p.dust + p.horizon;
+        assert!((p.beauty - sum).length() < 1e-5 * (1.0 + sum.length()));
+        let d = p.data.sky_direction;
+        if d != glam::Vec3::ZERO {
+            // u from the panorama's left (+z at its centre, -x at u = 0.75), v from its bottom.
+            let local = to_sky * d;
+            let u = 0.5 + (-local.x).atan2(local.z) / std::f32::consts::TAU;
+            let v = 1.0 - local.y.clamp(-1.0, 1.0).acos() / std::f32::consts::PI;
+            let du = (p.data.sky_uv.x - u).abs();
+            assert!(du.min(1.0 - du) < 1e-5 && (p.data.sky_uv.y - v).abs() < 1e-5);
+        }
+        if p.data.disk_order > 0.0 {
+            assert!(p.data.disk_radius >= 3.0 && p.data.disk_radius <= 8.0);
+            assert!((0.0..std::f32::consts::TAU).contains(&p.data.disk_azimuth));
+        }
+    }
 }

@@ -8,7 +8,10 @@ use lensing::scene::grid::LatLongGrid;
 use lensing::scene::horizon::Horizon;
 use lensing::scene::sky::{Sky, SkyKind};
 use lensing::spacetime::exact::shadow_angular_radius;
-use lensing::tracer::Integrator;
+use std::sync::Arc;
+
+use lensing::tracer::table::RayTable;
+use lensing::tracer::{Integrator, Tracer};
 
 /// A uniformly white sky (a grid whose lines and background are both white) around a black
 /// horizon: by surface-brightness conservation the lensed sky stays uniformly white, so the
@@ -30,14 +33,18 @@ fn white_sky_scene() -> Scene {
 
 /// Width in pixels of the dark chord along the image's central row (partially covered
 /// pixels count by their coverage).
-fn shadow_chord(r: f64, fov: f64, size: u32, gravity: f64) -> f64 {
+fn shadow_chord(r: f64, fov: f64, size: u32, gravity: f64, table: bool) -> f64 {
     let scene = white_sky_scene();
     let camera = Camera::look_at(DVec3::new(0.0, 0.0, -r), DVec3::ZERO, DVec3::Y, fov).unwrap();
     let frame = Frame {
         camera,
         scene: &scene,
         gravity,
-        integrator: Integrator::default(),
+        tracer: if table {
+            Tracer::Table(Arc::new(RayTable::build(r, gravity)))
+        } else {
+            Tracer::Integrate(Integrator::default())
+        },
     };
     let settings = Settings {
         width: size,
@@ -59,19 +66,20 @@ fn shadow_diameter_matches_synge_within_a_pixel() {
         let alpha = shadow_angular_radius(r).unwrap();
         let pixels_per_tan = 0.5 * f64::from(size) / (0.5 * fov).to_radians().tan();
         let expected = 2.0 * alpha.tan() * pixels_per_tan;
-        let measured = shadow_chord(r, fov, size, 1.0);
-        eprintln!("r = {r}: {measured:.3} vs {expected:.3}");
-        assert!(
-            (measured - expected).abs() < 1.0,
-            "r = {r}: shadow chord {measured:.2} px, Synge says {expected:.2} px"
-        );
+        for table in [false, true] {
+            let measured = shadow_chord(r, fov, size, 1.0, table);
+            assert!(
+                (measured - expected).abs() < 1.0,
+                "r = {r}, table {table}: shadow chord {measured:.2} px, Synge says {expected:.2} px"
+            );
+        }
     }
 }
 
 #[test]
 fn flat_space_shows_the_horizon_ball_at_its_geometric_size() {
     let (r, fov, size) = (5.0, 40.0_f64, 201);
-    let measured = shadow_chord(r, fov, size, 0.0);
+    let measured = shadow_chord(r, fov, size, 0.0, false);
     // A ball of radius 1 seen from distance r subtends sin α = 1/r.
     let alpha = (1.0 / r).asin();
     let expected = 2.0 * alpha.tan() * 0.5 * f64::from(size) / (0.5 * fov).to_radians().tan();

@@ -52,11 +52,26 @@ pub struct Output {
 }
 
 impl Output {
-    /// The files this output writes for frame `index` (one per image of its layout).
-    pub fn files(&self, index: u32, views: &[Option<&str>]) -> Vec<PathBuf> {
-        views
+    /// The names of the images this output writes per frame: one, or with a stereo camera
+    /// and the `Separate` layout the two eyes'.
+    pub fn views(&self, stereo: bool) -> &'static [Option<&'static str>] {
+        if stereo && self.layout == StereoLayout::Separate {
+            &[Some("left"), Some("right")]
+        } else {
+            &[None]
+        }
+    }
+
+    /// The files this output writes for frame `index` (every frame of a GIF goes into the
+    /// same file).
+    pub fn files(&self, index: u32, stereo: bool) -> Vec<PathBuf> {
+        let number = match self.kind {
+            OutputKind::Gif(_) => 0,
+            _ => self.start_number.saturating_add(index),
+        };
+        self.views(stereo)
             .iter()
-            .map(|view| self.names.file(self.start_number + index, *view))
+            .map(|view| self.names.file(number, *view))
             .collect()
     }
 

@@ -1,5 +1,7 @@
 //! Stereo layouts: how the films of the two eyes become the images an output writes.
 
+use std::borrow::Cow;
+
 use glam::{Mat3, Vec3};
 
 use crate::render::{Film, PixelValue};
@@ -36,14 +38,22 @@ const DUBOIS_RIGHT: [[f32; 3]; 3] = [
 ];
 
 /// The images of an output for one frame: `(view name, film)`, the name `None` for a
-/// single combined image.
-pub fn arrange(left: Film, right: Film, layout: StereoLayout) -> Vec<(Option<&'static str>, Film)> {
+/// single combined image; separate eyes are borrowed, combined images made anew.
+pub fn arrange<'a>(
+    left: &'a Film,
+    right: &'a Film,
+    layout: StereoLayout,
+) -> Vec<(Option<&'static str>, Cow<'a, Film>)> {
+    let made = |film| vec![(None, Cow::Owned(film))];
     match layout {
-        StereoLayout::SideBySide => vec![(None, side_by_side(&left, &right))],
-        StereoLayout::CrossEye => vec![(None, side_by_side(&right, &left))],
-        StereoLayout::OverUnder => vec![(None, over_under(&left, &right))],
-        StereoLayout::Anaglyph => vec![(None, anaglyph(&left, &right))],
-        StereoLayout::Separate => vec![(Some("left"), left), (Some("right"), right)],
+        StereoLayout::SideBySide => made(side_by_side(left, right)),
+        StereoLayout::CrossEye => made(side_by_side(right, left)),
+        StereoLayout::OverUnder => made(over_under(left, right)),
+        StereoLayout::Anaglyph => made(anaglyph(left, right)),
+        StereoLayout::Separate => vec![
+            (Some("left"), Cow::Borrowed(left)),
+            (Some("right"), Cow::Borrowed(right)),
+        ],
     }
 }
 
@@ -111,7 +121,7 @@ mod tests {
     fn layouts_have_the_right_dimensions() {
         let (l, r) = (film(4, 3, Vec3::X), film(4, 3, Vec3::Y));
         let size = |layout| {
-            arrange(l.clone(), r.clone(), layout)
+            arrange(&l, &r, layout)
                 .iter()
                 .map(|(view, f)| (*view, f.width, f.height))
                 .collect::<Vec<_>>()
@@ -132,7 +142,7 @@ mod tests {
         let parallel = side_by_side(&l, &r);
         assert_eq!(parallel.pixel(0, 1).beauty, Vec3::X);
         assert_eq!(parallel.pixel(3, 1).beauty, Vec3::Y);
-        let (_, cross) = arrange(l, r, StereoLayout::CrossEye).remove(0);
+        let (_, cross) = arrange(&l, &r, StereoLayout::CrossEye).remove(0);
         assert_eq!(cross.pixel(0, 0).beauty, Vec3::Y);
     }
 

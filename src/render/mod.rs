@@ -20,14 +20,13 @@ use crate::camera::Camera;
 use crate::scene::footprint::Footprint;
 use crate::scene::texture::equirect_uv;
 use crate::scene::{End, FrontShading, Scene};
-use crate::spacetime::coordinate_direction;
-use crate::tracer::{Ending, Integrator};
+use crate::tracer::{Ending, Tracer};
 
 /// Sample rows per chunk (about; chunks hold whole pixel rows).
 const CHUNK_SAMPLE_ROWS: u32 = 64;
 
 /// One frame's worth of inputs.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct Frame<'a> {
     /// The observer's camera.
     pub camera: Camera,
@@ -35,8 +34,8 @@ pub struct Frame<'a> {
     pub scene: &'a Scene,
     /// Gravity strength s in [0, 1].
     pub gravity: f64,
-    /// The tracer.
-    pub integrator: Integrator,
+    /// The tracer back-end for this observer.
+    pub tracer: Tracer,
 }
 
 /// Image size and sampling.
@@ -167,11 +166,10 @@ impl<'a> SampleWindow<'a> {
             self.settings.width,
             self.settings.height,
         );
-        let direction = coordinate_direction(camera.position, local, self.frame.gravity);
         let path = self
             .frame
-            .integrator
-            .trace(camera.position, direction, self.frame.gravity);
+            .tracer
+            .trace(camera.position, local, self.frame.gravity);
         stats.rays += 1;
         stats.steps += u64::from(path.steps);
         match path.ending {

@@ -1,6 +1,7 @@
 //! Animated scene parameters: gravity strength, disk radii, dust strength, exposure and sky
 //! rotation, each a keyframe track (or constant), and the gravity-toggle generator.
 
+use super::camera_path::constant;
 use super::keys::{Ease, Interpolation, Key, Track};
 
 /// The animatable scene parameters at one frame.
@@ -53,23 +54,29 @@ impl SceneTracks {
 
 /// Gravity on for `on` frames and off for `off` frames, repeated from frame 0 to cover
 /// `frames` frames; with `morph` > 0 frames, each switch eases smoothly (in and out) over
-/// `morph` frames starting where the cut would be.
+/// `morph` frames starting where the cut would be. `on` or `off` of 0 is gravity always off
+/// or always on.
 pub fn gravity_toggle(on: u32, off: u32, morph: u32, frames: u32) -> Track<1> {
-    let period = on + off + 2 * morph;
+    match (on, off) {
+        (0, _) => return constant([0.0]),
+        (_, 0) => return constant([1.0]),
+        _ => {}
+    }
     let (interpolation, ease) = if morph == 0 {
         (Interpolation::Step, Ease::None)
     } else {
         (Interpolation::Linear, Ease::InOut)
     };
-    let key = |frame: u32, value: f64| Key {
-        frame: f64::from(frame),
+    let key = |frame: u64, value: f64| Key {
+        frame: frame as f64,
         value: [value],
         interpolation,
         ease,
     };
+    let (on, off, morph) = (u64::from(on), u64::from(off), u64::from(morph));
     let mut keys = Vec::new();
     let mut start = 0;
-    while start < frames.max(1) {
+    while start < u64::from(frames) {
         keys.push(key(start, 1.0));
         if morph > 0 {
             keys.push(key(start + on, 1.0));
@@ -78,9 +85,8 @@ pub fn gravity_toggle(on: u32, off: u32, morph: u32, frames: u32) -> Track<1> {
         if morph > 0 {
             keys.push(key(start + on + morph + off, 0.0));
         }
-        start += period;
+        start += on + off + 2 * morph;
     }
-    keys.dedup_by(|b, a| a.frame == b.frame);
     Track::new(keys)
 }
 
@@ -96,6 +102,16 @@ mod tests {
             values,
             [1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 1.0, 1.0]
         );
+    }
+
+    #[test]
+    fn zero_frames_on_or_off_mean_always_off_or_always_on() {
+        let off = gravity_toggle(0, 3, 0, 10);
+        let on = gravity_toggle(3, 0, 2, 10);
+        for f in 0..10 {
+            assert_eq!(off.at(f64::from(f)), [0.0]);
+            assert_eq!(on.at(f64::from(f)), [1.0]);
+        }
     }
 
     #[test]

@@ -19,7 +19,7 @@ use crate::error::Error;
 use crate::render::{Frame, Settings};
 use crate::scene::Scene;
 use crate::scene::sky::Sky;
-use crate::tracer::Integrator;
+use crate::tracer::{Integrator, TracerMode, Tracers};
 use animation::{SceneParams, SceneTracks};
 use build::Context;
 use camera_path::CameraPath;
@@ -58,7 +58,9 @@ pub struct Sequence {
     pub scene: Scene,
     /// The animated scene parameters.
     pub animation: SceneTracks,
-    /// How rays are traced.
+    /// Which tracer back-end renders the rays.
+    pub tracer: TracerMode,
+    /// The integrating back-end's settings.
     pub integrator: Integrator,
     /// The files to write.
     pub outputs: Vec<Output>,
@@ -80,13 +82,15 @@ pub struct FrameSpec {
 }
 
 impl FrameSpec {
-    /// The renderer's input for view `view` (0, or 0 and 1 for stereo).
-    pub fn frame(&self, view: usize, integrator: Integrator) -> Frame<'_> {
+    /// The renderer's input for view `view` (0, or 0 and 1 for stereo), with the tracer
+    /// back-end `tracers` choose for that observer.
+    pub fn frame(&self, view: usize, tracers: &Tracers) -> Frame<'_> {
+        let camera = self.views[view];
         Frame {
-            camera: self.views[view],
+            camera,
             scene: &self.scene,
             gravity: self.gravity,
-            integrator,
+            tracer: tracers.for_observer(camera.position, self.gravity),
         }
     }
 }
@@ -118,13 +122,26 @@ impl Sequence {
             stereo,
             scene: build::scene(&ctx, &config.scene)?,
             animation: build::scene_tracks(&ctx, &config.animate, &config.scene, frames, fps)?,
-            integrator: build::integrator(&ctx, &config.tracer)?,
+            tracer: build::tracer_mode(config.tracer),
+            integrator: build::integrator(&ctx, &config.integrator)?,
             outputs: build::outputs(&ctx, &config.outputs, frames, fps, stereo.is_some())?,
         };
+        let views = if sequence.stereo.is_some() { 2 } else { 1 };
+        build::check_memory(&ctx, &sequence.settings, frames, views, &sequence.outputs)?;
         for index in 0..frames {
             sequence.checked_frame(&ctx, index)?;
         }
         Ok(sequence)
+    }
+
+    /// Checks that every output can be written, creating missing folders.
+    pub fn check_outputs_writable(&self) -> Result<(), Error> {
+        build::check_writable(&Context { file: &self.file }, &self.outputs)
+    }
+
+    /// The tracer back-ends of a run of this sequence.
+    pub fn tracers(&self) -> Tracers {
+        Tracers::new(self.tracer, self.integrator)
     }
 
     /// Frame `index` (which must be below [`Sequence::frames`]).
@@ -138,6 +155,9 @@ impl Sequence {
         let views = build::views(ctx, &self.camera.at(at), self.stereo.as_ref(), &place)?;
         let params = self.animation.at(at);
         build::check_params(ctx, &params, self.scene.disk.is_some(), &place)?;
+        if self.tracer == TracerMode::Table {
+            build::check_table_serves(ctx, &views, params.gravity, &place)?;
+        }
         Ok(FrameSpec {
             index,
             views,
@@ -164,10 +184,28 @@ impl Sequence {
 }
 
 fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Result<(), Error> {
-    if let Some(resolution) = overrides.resolution {
-        config.resolution = resolution;
+    let flag = |field: &str, rule: String| Error::Invalid {
+        file: file.to_path_buf(),
+        field: field.into(),
+        rule,
+    };
+    if let Some((width, height)) = overrides.resolution {
+        let max = build::MAX_SIDE;
+        if !(1..=max).contains(&width) || !(1..=max).contains(&height) {
+            let rule =
+                format!("width and height must be between 1 and {max}, got {width}x{height}");
+            return Err(flag("--resolution", rule));
+        }
+        config.resolution = (width, height);
     }
     if let Some(samples) = overrides.samples {
+        if !(1..=build::MAX_SAMPLES).contains(&samples) {
+            let rule = format!(
+                "must be between 1 and {}, got {samples}",
+                build::MAX_SAMPLES
+            );
+            return Err(flag("--samples", rule));
+        }
         config.samples = samples;
     }
     if let Some(output) = &overrides.output {
@@ -185,7 +223,8 @@ fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Resul
     }
     if overrides.preview {
         let (width, height) = config.resolution;
-        config.resolution = ((width / 4).max(16), (height / 4).max(16));
+        let smaller = |side: u32| (side / 4).max(16).min(side);
+        config.resolution = (smaller(width), smaller(height));
         config.samples = 1;
         for output in &mut config.outputs {
             let path = output_path(output);

@@ -29,6 +29,7 @@ pub struct SequenceFile {
     #[serde(default = "default_samples")]
     pub samples: u32,
     /// The camera.
+    #[serde(default)]
     pub camera: CameraConfig,
     /// What there is to see.
     #[serde(default)]
@@ -36,9 +37,13 @@ pub struct SequenceFile {
     /// Animated scene parameters.
     #[serde(default)]
     pub animate: AnimateConfig,
-    /// How rays are traced.
+    /// Which tracer back-end renders the rays.
     #[serde(default)]
     pub tracer: TracerConfig,
+    /// Settings of the integrating back-end (used by `Integrate`, and by `Auto` where the
+    /// table cannot serve).
+    #[serde(default)]
+    pub integrator: IntegratorConfig,
     /// The files to write.
     pub outputs: Vec<OutputConfig>,
 }
@@ -109,6 +114,22 @@ pub enum SphericalConfig {
         /// Angle in the disk plane from +x, counter-clockwise seen from +y, in degrees.
         azimuth: f64,
     },
+}
+
+impl Default for CameraConfig {
+    fn default() -> CameraConfig {
+        CameraConfig {
+            position: default_position(),
+            look_at: [0.0; 3],
+            up: default_up(),
+            fov: default_fov(),
+            interpolation: CameraInterpolation::default(),
+            keys: Vec::new(),
+            orbit: None,
+            dolly: None,
+            stereo: None,
+        }
+    }
 }
 
 fn default_position() -> PositionConfig {
@@ -427,7 +448,10 @@ fn default_opacity() -> f32 {
 #[serde(deny_unknown_fields)]
 pub enum DiskShadingConfig {
     /// One colour.
-    Solid(Colour),
+    Solid {
+        /// The colour.
+        colour: Colour,
+    },
     /// A checkerboard in r and φ, with its own colours on each face.
     Checker {
         /// Radial bands.
@@ -580,24 +604,32 @@ pub struct GravityToggleConfig {
     pub morph: u32,
 }
 
-/// How rays are traced.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
+/// Which tracer back-end renders the rays.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 pub enum TracerConfig {
-    /// Integrate each ray's geodesic.
-    Integrate {
-        /// The integration scheme.
-        #[serde(default)]
-        scheme: SchemeConfig,
-        /// Step attempts before a ray is given up (and counted as a fault).
-        #[serde(default = "default_max_steps")]
-        max_steps: u32,
-    },
+    /// The ray table wherever it can serve (the observer outside the photon sphere),
+    /// integration elsewhere.
+    #[default]
+    Auto,
+    /// Integrate every ray.
+    Integrate,
+    /// The ray table only; frames where it cannot serve are an error.
+    Table,
 }
 
-impl Default for TracerConfig {
-    fn default() -> TracerConfig {
-        TracerConfig::Integrate {
+/// The integrating back-end's settings.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct IntegratorConfig {
+    /// The integration scheme.
+    pub scheme: SchemeConfig,
+    /// Step attempts before a ray is given up (and counted as a fault).
+    pub max_steps: u32,
+}
+
+impl Default for IntegratorConfig {
+    fn default() -> IntegratorConfig {
+        IntegratorConfig {
             scheme: SchemeConfig::default(),
             max_steps: default_max_steps(),
         }
@@ -741,10 +773,10 @@ pub enum StereoLayoutConfig {
 /// GIF dithering.
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 pub enum GifDitherConfig {
-    /// Error diffusion.
-    #[default]
+    /// Error diffusion: the finest for stills, but its pattern shimmers between frames.
     FloydSteinberg,
     /// A fixed screen-space pattern that does not crawl between frames.
+    #[default]
     Ordered,
     /// Nearest palette colour.
     None,

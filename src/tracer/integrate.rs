@@ -11,6 +11,7 @@ use glam::DVec3;
 
 use super::medium::{dust_density, straight_column_to_infinity};
 use super::path::{DiskCrossing, Ending, Face, Path};
+use super::runge_kutta::{self, OdeState};
 use crate::spacetime::HORIZON_RADIUS;
 
 /// Rays escape once they are moving outwards beyond this radius (or beyond
@@ -67,8 +68,15 @@ pub struct State {
     pub column: f64,
 }
 
-impl State {
-    /// self + h·Σ cᵢ·kᵢ
+impl OdeState for State {
+    fn zero() -> State {
+        State {
+            x: DVec3::ZERO,
+            v: DVec3::ZERO,
+            column: 0.0,
+        }
+    }
+
     fn plus(&self, h: f64, terms: &[(f64, &State)]) -> State {
         let mut out = *self;
         for &(c, k) in terms {
@@ -78,7 +86,9 @@ impl State {
         }
         out
     }
+}
 
+impl State {
     fn radius(&self) -> f64 {
         self.x.length()
     }
@@ -115,37 +125,10 @@ impl Field {
     }
 }
 
-// Dormand–Prince 5(4) tableau (Dormand & Prince 1980).
-const A21: f64 = 1.0 / 5.0;
-const A31: f64 = 3.0 / 40.0;
-const A32: f64 = 9.0 / 40.0;
-const A41: f64 = 44.0 / 45.0;
-const A42: f64 = -56.0 / 15.0;
-const A43: f64 = 32.0 / 9.0;
-const A51: f64 = 19372.0 / 6561.0;
-const A52: f64 = -25360.0 / 2187.0;
-const A53: f64 = 64448.0 / 6561.0;
-const A54: f64 = -212.0 / 729.0;
-const A61: f64 = 9017.0 / 3168.0;
-const A62: f64 = -355.0 / 33.0;
-const A63: f64 = 46732.0 / 5247.0;
-const A64: f64 = 49.0 / 176.0;
-const A65: f64 = -5103.0 / 18656.0;
-const B1: f64 = 35.0 / 384.0;
-const B3: f64 = 500.0 / 1113.0;
-const B4: f64 = 125.0 / 192.0;
-const B5: f64 = -2187.0 / 6784.0;
-const B6: f64 = 11.0 / 84.0;
-// Fifth- minus fourth-order weights: the embedded error estimate.
-const E1: f64 = 71.0 / 57600.0;
-const E3: f64 = -71.0 / 16695.0;
-const E4: f64 = 71.0 / 1920.0;
-const E5: f64 = -17253.0 / 339200.0;
-const E6: f64 = 22.0 / 525.0;
-const E7: f64 = -1.0 / 40.0;
+/// Dust columns are kept to the tolerance relative to the column so far plus this much.
+const COLUMN_SCALE: f64 = 1e-2;
 
-/// One step of a scheme: the new state, the derivative there, and the error norm (≤ 1 means
-/// the step meets the tolerance; always 0 for RK4).
+/// One step of a scheme with its error norm (≤ 1 meets the tolerance; 0 for RK4).
 struct Step {
     state: State,
     derivative: State,
@@ -153,58 +136,23 @@ struct Step {
 }
 
 fn dormand_prince(field: &Field, y: &State, k1: &State, h: f64, tolerance: f64) -> Step {
-    let k2 = field.derivative(&y.plus(h, &[(A21, k1)]));
-    let k3 = field.derivative(&y.plus(h, &[(A31, k1), (A32, &k2)]));
-    let k4 = field.derivative(&y.plus(h, &[(A41, k1), (A42, &k2), (A43, &k3)]));
-    let k5 = field.derivative(&y.plus(h, &[(A51, k1), (A52, &k2), (A53, &k3), (A54, &k4)]));
-    let k6 = field.derivative(&y.plus(
-        h,
-        &[(A61, k1), (A62, &k2), (A63, &k3), (A64, &k4), (A65, &k5)],
-    ));
-    let state = y.plus(h, &[(B1, k1), (B3, &k3), (B4, &k4), (B5, &k5), (B6, &k6)]);
-    let k7 = field.derivative(&state);
-    let e = State {
-        x: DVec3::ZERO,
-        v: DVec3::ZERO,
-        column: 0.0,
-    }
-    .plus(
-        h,
-        &[
-            (E1, k1),
-            (E3, &k3),
-            (E4, &k4),
-            (E5, &k5),
-            (E6, &k6),
-            (E7, &k7),
-        ],
-    );
+    let step = runge_kutta::dormand_prince(|s| field.derivative(s), y, k1, h);
+    let e = step.error;
     let position_error = e.x.length_squared() / y.x.length_squared();
     let velocity_error = e.v.length_squared() / y.v.length_squared();
-    let error = position_error.max(velocity_error).sqrt() / tolerance;
+    let column_error = (e.column / (y.column + COLUMN_SCALE)).powi(2);
     Step {
-        state,
-        derivative: k7,
-        error,
+        state: step.state,
+        derivative: step.derivative,
+        error: position_error.max(velocity_error).max(column_error).sqrt() / tolerance,
     }
 }
 
 fn runge_kutta4(field: &Field, y: &State, k1: &State, h: f64) -> Step {
-    let k2 = field.derivative(&y.plus(h, &[(0.5, k1)]));
-    let k3 = field.derivative(&y.plus(h, &[(0.5, &k2)]));
-    let k4 = field.derivative(&y.plus(h, &[(1.0, &k3)]));
-    let state = y.plus(
-        h,
-        &[
-            (1.0 / 6.0, k1),
-            (1.0 / 3.0, &k2),
-            (1.0 / 3.0, &k3),
-            (1.0 / 6.0, &k4),
-        ],
-    );
+    let step = runge_kutta::runge_kutta4(|s| field.derivative(s), y, k1, h);
     Step {
-        derivative: field.derivative(&state),
-        state,
+        state: step.state,
+        derivative: step.derivative,
         error: 0.0,
     }
 }
@@ -370,7 +318,7 @@ impl Integrator {
             state = step.state;
             k1 = step.derivative;
             if state.radius() > escape_radius && state.x.dot(state.v) > 0.0 {
-                escape(&mut path, &state, strength, column_at_last_event);
+                escape(&mut path, &state, strength, (order, column_at_last_event));
                 return path;
             }
         }
@@ -405,8 +353,9 @@ fn record(path: &mut Path, at: &State, order: u8, column_at_last_event: &mut f64
 ///
 /// δ = s d³ (2 + c) / (2 r⁴ (1 + c)²),  d = |x × v̂|, c = x·v̂ / r,
 ///
-/// towards the hole; the dust column to infinity is added the same way.
-fn escape(path: &mut Path, s: &State, strength: f64, column_at_last_event: f64) {
+/// towards the hole. A last crossing of the disk plane on the straight way out, and the dust
+/// column to infinity, are added the same way.
+fn escape(path: &mut Path, s: &State, strength: f64, (order, column_at_last_event): (u8, f64)) {
     let unit = s.v.normalize();
     let r = s.radius();
     let along = s.x.dot(unit);
@@ -418,6 +367,27 @@ fn escape(path: &mut Path, s: &State, strength: f64, column_at_last_event: f64) 
         let delta = strength * d * d * d * (2.0 + c) / (2.0 * r.powi(4) * (1.0 + c) * (1.0 + c));
         direction = (unit * delta.cos() - offset / d * delta.sin()).normalize();
     }
-    path.dust_after = s.column - column_at_last_event + straight_column_to_infinity(s.x, unit);
+    let since_last_event = s.column - column_at_last_event;
+    let tail = straight_column_to_infinity(s.x, direction);
+    path.dust_after = since_last_event + tail;
+    let to_plane = -s.x.y / direction.y;
+    if to_plane > 0.0 {
+        let at = s.x + direction * to_plane;
+        let beyond = straight_column_to_infinity(at, direction);
+        let recorded = path.push_crossing(DiskCrossing {
+            position: DVec3::new(at.x, 0.0, at.z),
+            direction,
+            face: if direction.y < 0.0 {
+                Face::Top
+            } else {
+                Face::Bottom
+            },
+            order: order.saturating_add(1),
+            dust_before: since_last_event + tail - beyond,
+        });
+        if recorded {
+            path.dust_after = beyond;
+        }
+    }
     path.ending = Ending::Escaped { direction };
 }

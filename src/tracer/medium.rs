@@ -7,12 +7,16 @@ use crate::spacetime::exact::PHOTON_SPHERE_RADIUS;
 /// here it fades smoothly to zero.
 pub const DUST_FADE_OUTER_RADIUS: f64 = 3.0;
 
-/// Dust density ρ(r) = S(r) / r², where S rises smoothly (a smoothstep) from 0 at the photon
-/// sphere r = 3/2 to 1 at r = 3, so the medium fades out towards the photon sphere.
-pub fn dust_density(r: f64) -> f64 {
+/// The fade S(r) of the dust: a smoothstep from 0 at the photon sphere r = 3/2 to 1 at r = 3.
+pub fn dust_fade(r: f64) -> f64 {
     let t = ((r - PHOTON_SPHERE_RADIUS) / (DUST_FADE_OUTER_RADIUS - PHOTON_SPHERE_RADIUS))
         .clamp(0.0, 1.0);
-    t * t * (3.0 - 2.0 * t) / (r * r)
+    t * t * (3.0 - 2.0 * t)
+}
+
+/// Dust density ρ(r) = S(r) / r², so the medium fades out towards the photon sphere.
+pub fn dust_density(r: f64) -> f64 {
+    dust_fade(r) / (r * r)
 }
 
 /// Dust column ∫ρ dl from `position` to infinity along the straight line with unit

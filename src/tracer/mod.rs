@@ -1,10 +1,119 @@
 //! Traces light backwards along null geodesics and reports what each ray meets as a
 //! [`Path`] of events: disk-plane crossings, dust columns, and how the ray ended. The tracer
 //! knows nothing of colours; the scene shades paths.
+//!
+//! Two back-ends give the same events: direct integration of each ray ([`integrate`]) and a
+//! precomputed table of the rays of one static observer ([`table`]).
 
 pub mod integrate;
 pub mod medium;
 pub mod path;
+pub mod runge_kutta;
+pub mod table;
+
+use std::sync::{Arc, Mutex};
+
+use glam::DVec3;
 
 pub use integrate::{Integrator, Scheme};
 pub use path::{DiskCrossing, Ending, Face, MAX_CROSSINGS, Path};
+use table::RayTable;
+
+use crate::spacetime::coordinate_direction;
+
+/// A back-end ready to trace the rays of one observer.
+#[derive(Clone, Debug)]
+pub enum Tracer {
+    /// Integrate every ray.
+    Integrate(Integrator),
+    /// Look rays up in a table built for the observer's radius and gravity strength.
+    Table(Arc<RayTable>),
+}
+
+impl Tracer {
+    /// The path of the ray leaving the static observer at `position` in the unit
+    /// local-frame direction `local`, in gravity strength `strength`.
+    pub fn trace(&self, position: DVec3, local: DVec3, strength: f64) -> Path {
+        let position = onto_disk_plane_if_within_rounding(position);
+        match self {
+            Tracer::Integrate(integrator) => {
+                let direction = coordinate_direction(position, local, strength);
+                integrator.trace(position, direction, strength)
+            }
+            Tracer::Table(table) => table.trace(position, local),
+        }
+    }
+}
+
+/// An observer within rounding error of the disk plane (such as one placed at a polar
+/// angle of exactly 90°, whose y comes out as 1e-16·r) is put on it, so that its rays do not
+/// meet the plane at their very start and the picture does not flip with the sign of a
+/// rounding error.
+fn onto_disk_plane_if_within_rounding(position: DVec3) -> DVec3 {
+    if position.y.abs() <= 1e-12 * position.length() {
+        DVec3::new(position.x, 0.0, position.z)
+    } else {
+        position
+    }
+}
+
+/// Which back-end a sequence asks for.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum TracerMode {
+    /// The table wherever it can serve, integration elsewhere.
+    #[default]
+    Auto,
+    /// Always integrate.
+    Integrate,
+    /// Always the table (the sequence is refused where it cannot serve).
+    Table,
+}
+
+/// How many tables [`Tracers`] keeps (stereo eyes, and a few radii revisited).
+const CACHED_TABLES: usize = 4;
+
+/// Chooses a back-end per observer, building ray tables as needed and keeping the last few
+/// so that a sequence at a fixed radius (an orbit) builds its table once.
+#[derive(Debug, Default)]
+pub struct Tracers {
+    mode: TracerMode,
+    integrator: Integrator,
+    tables: Mutex<Vec<Arc<RayTable>>>,
+}
+
+impl Tracers {
+    /// Back-ends for `mode`, integrating with `integrator`.
+    pub fn new(mode: TracerMode, integrator: Integrator) -> Tracers {
+        Tracers {
+            mode,
+            integrator,
+            tables: Mutex::new(Vec::new()),
+        }
+    }
+
+    /// Whether the table back-end will be used for an observer at `radius` in `strength`.
+    pub fn uses_table(&self, radius: f64, strength: f64) -> bool {
+        self.mode != TracerMode::Integrate && RayTable::serves(radius, strength)
+    }
+
+    /// The back-end for an observer at `position` in gravity strength `strength`.
+    pub fn for_observer(&self, position: DVec3, strength: f64) -> Tracer {
+        let radius = position.length();
+        if !self.uses_table(radius, strength) {
+            return Tracer::Integrate(self.integrator);
+        }
+        let mut tables = self.tables.lock().unwrap_or_else(|e| e.into_inner());
+        let cached = tables
+            .iter()
+            .position(|t| t.radius() == radius && t.strength() == strength);
+        let table = match cached {
+            Some(i) => tables.remove(i),
+            None => Arc::new(RayTable::build(radius, strength)),
+        };
+        tables.push(Arc::clone(&table));
+        if tables.len() > CACHED_TABLES {
+            tables.remove(0);
+        }
+        Tracer::Table(table)
+    }
+}

@@ -44,13 +44,6 @@ pub enum Ending {
     NonFinite,
 }
 
-impl Ending {
-    /// True for the endings that are numerical faults, not physics.
-    pub fn is_fault(&self) -> bool {
-        matches!(self, Ending::StepLimit | Ending::NonFinite)
-    }
-}
-
 /// A traced ray: its disk-plane crossings in order from the camera, the dust column after
 /// the last of them, and how it ended.
 #[derive(Clone, Debug, PartialEq)]

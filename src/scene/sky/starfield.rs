@@ -22,7 +22,7 @@ use crate::scene::stars::StarIndex;
 const KERNEL_RADIUS: f32 = 1.5;
 /// Largest sky cone searched per sample (radians), bounding the cost where the footprint
 /// explodes (next to the shadow, where a pixel sees much of the sky).
-const MAX_SEARCH_RADIUS: f32 = 0.035;
+const MAX_SEARCH_RADIUS: f32 = 0.1;
 /// Flux (radiance × steradian) of a magnitude-0 star at `brightness` 1.
 pub const MAGNITUDE_ZERO_FLUX: f32 = 1e-5;
 

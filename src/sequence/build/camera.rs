@@ -1,0 +1,280 @@
+//! The camera: its tracks (from keys and generators), the stereo rig, and the views of
+//! one frame.
+
+use glam::DVec3;
+
+use super::tracks::{KeyTimes, track};
+use super::{Context, Result};
+use crate::camera::{Camera, StereoRig};
+use crate::sequence::camera_path::{
+    CameraPath, CameraPose, Orbit, PositionTrack, Sense, constant, dolly, from_spherical,
+};
+use crate::sequence::schema::*;
+use crate::spacetime::HORIZON_RADIUS;
+use crate::tracer::table::RayTable;
+
+/// Whether a key sets any camera property.
+fn sets_anything(k: &CameraKey) -> bool {
+    k.position.is_some() || k.look_at.is_some() || k.up.is_some() || k.fov.is_some()
+}
+
+fn spherical_array(ctx: &Context, p: &SphericalConfig, field: &str) -> Result<[f64; 3]> {
+    let SphericalConfig::Spherical { r, polar, azimuth } = *p;
+    ctx.require(
+        DVec3::new(r, polar, azimuth).is_finite() && r > 0.0,
+        field,
+        format!("r must be positive and all numbers finite, got r = {r}, polar = {polar}, azimuth = {azimuth}"),
+    )?;
+    Ok([r, polar, azimuth])
+}
+
+fn position_value(ctx: &Context, p: &PositionConfig, field: &str) -> Result<DVec3> {
+    match p {
+        PositionConfig::Cartesian(v) => ctx.finite_vector(*v, field),
+        PositionConfig::Spherical(s) => {
+            let [r, polar, azimuth] = spherical_array(ctx, s, field)?;
+            Ok(from_spherical(r, polar, azimuth))
+        }
+    }
+}
+
+/// The position track from the keys that set a position: all Cartesian or all spherical.
+fn position_track(
+    ctx: &Context,
+    config: &CameraConfig,
+    times: &KeyTimes,
+) -> Result<Option<PositionTrack>> {
+    let mode = config.interpolation.position;
+    let cartesian = track(
+        ctx,
+        &config.keys,
+        times,
+        "position",
+        mode,
+        |k| match k.position {
+            Some(PositionConfig::Cartesian(v)) => Some(v),
+            _ => None,
+        },
+        |v, field| Ok(ctx.finite_vector(v, field)?.to_array()),
+    )?;
+    let spherical = track(
+        ctx,
+        &config.keys,
+        times,
+        "position",
+        mode,
+        |k| match k.position {
+            Some(PositionConfig::Spherical(s)) => Some(s),
+            _ => None,
+        },
+        |s, field| spherical_array(ctx, &s, field),
+    )?;
+    match (cartesian, spherical) {
+        (Some(_), Some(_)) => Err(ctx.invalid(
+            "camera.keys",
+            "position keys must all be Cartesian or all Spherical (a track is interpolated in one kind of coordinates)",
+        )),
+        (Some(t), None) => Ok(Some(PositionTrack::Cartesian(t))),
+        (None, Some(t)) => Ok(Some(PositionTrack::Spherical(t))),
+        (None, None) => Ok(None),
+    }
+}
+
+/// The camera's tracks: keys, generators (orbit, dolly) and base values.
+pub fn camera_path(
+    ctx: &Context,
+    config: &CameraConfig,
+    frames: u32,
+    fps: f64,
+) -> Result<CameraPath> {
+    let times = KeyTimes::new(ctx, &config.keys, fps, "camera.keys", sets_anything)?;
+    let base_position = position_value(ctx, &config.position, "camera.position")?;
+    let base_look_at = ctx.finite_vector(config.look_at, "camera.look_at")?;
+    let base_up = ctx.finite_vector(config.up, "camera.up")?;
+    let vector = |v: Vector, field: &str| Ok(ctx.finite_vector(v, field)?.to_array());
+    let modes = &config.interpolation;
+    let mut position = position_track(ctx, config, &times)?;
+    let mut look_at = track(
+        ctx,
+        &config.keys,
+        &times,
+        "look_at",
+        modes.look_at,
+        |k| k.look_at,
+        vector,
+    )?;
+    let mut up = track(ctx, &config.keys, &times, "up", modes.up, |k| k.up, vector)?;
+    if let Some(orbit) = &config.orbit {
+        let keyed = [
+            ("position", position.is_some()),
+            ("look_at", look_at.is_some()),
+            ("up", up.is_some()),
+        ];
+        if let Some((name, _)) = keyed.iter().find(|(_, keyed)| *keyed) {
+            return Err(ctx.invalid(
+                "camera.orbit",
+                format!("an orbit sets the {name} of every frame, so no key may set it"),
+            ));
+        }
+        let (p, l, u) = orbit_generator(ctx, orbit)?.tracks(frames);
+        (position, look_at, up) = (Some(p), Some(l), Some(u));
+    }
+    if let Some(d) = &config.dolly {
+        ctx.require(
+            position.is_none(),
+            "camera.dolly",
+            "a dolly sets the position, so neither keys nor an orbit may set it",
+        )?;
+        position = Some(dolly_track(ctx, d, base_position, frames)?);
+    }
+    if position.is_none() {
+        let r = base_position.length();
+        ctx.require(
+            r > HORIZON_RADIUS,
+            "camera.position",
+            format!("the observer must be outside the horizon (r > 1), got r = {r}"),
+        )?;
+    }
+    ctx.in_range(config.fov, 1e-3, 179.0, "camera.fov")?;
+    let log_fov = track(
+        ctx,
+        &config.keys,
+        &times,
+        "fov",
+        modes.fov,
+        |k| k.fov,
+        |fov, field| {
+            ctx.in_range(fov, 1e-3, 179.0, field)?;
+            Ok([fov.ln()])
+        },
+    )?;
+    Ok(CameraPath {
+        position: position
+            .unwrap_or_else(|| PositionTrack::Cartesian(constant(base_position.to_array()))),
+        look_at: look_at.unwrap_or_else(|| constant(base_look_at.to_array())),
+        up: up.unwrap_or_else(|| constant(base_up.to_array())),
+        log_fov: log_fov.unwrap_or_else(|| constant([config.fov.ln()])),
+    })
+}
+
+fn dolly_track(
+    ctx: &Context,
+    d: &DollyConfig,
+    through: DVec3,
+    frames: u32,
+) -> Result<PositionTrack> {
+    for (value, field) in [(d.from, "camera.dolly.from"), (d.to, "camera.dolly.to")] {
+        ctx.require(
+            value.is_finite() && value > HORIZON_RADIUS,
+            field,
+            format!("must be outside the horizon (> 1), got {value}"),
+        )?;
+    }
+    ctx.require(through.length() > 0.0, "camera.position", "a dolly moves along the line from the hole through the camera's position, which must not be the hole itself")?;
+    ctx.require(
+        frames > 1 || d.end.is_some(),
+        "camera.dolly",
+        "a dolly needs a sequence of at least two frames (or an explicit end)",
+    )?;
+    let end = d.end.unwrap_or(f64::from(frames - 1));
+    ctx.require(
+        d.start.is_finite() && end.is_finite() && end > d.start,
+        "camera.dolly.end",
+        format!("must come after start ({}), got {end}", d.start),
+    )?;
+    Ok(dolly(through, d.from, d.to, (d.start, end), d.ease))
+}
+
+fn orbit_generator(ctx: &Context, o: &OrbitConfig) -> Result<Orbit> {
+    ctx.require(
+        o.radius.is_finite() && o.radius > 1.0,
+        "camera.orbit.radius",
+        format!("must be outside the horizon (> 1), got {}", o.radius),
+    )?;
+    ctx.in_range(o.inclination, -90.0, 90.0, "camera.orbit.inclination")?;
+    ctx.in_range(o.start_azimuth, -1e6, 1e6, "camera.orbit.start_azimuth")?;
+    ctx.in_range(o.turns, -1e6, 1e6, "camera.orbit.turns")?;
+    Ok(Orbit {
+        radius: o.radius,
+        inclination: o.inclination,
+        start_azimuth: o.start_azimuth,
+        turns: o.turns,
+        sense: match o.direction {
+            Direction::CounterClockwise => Sense::CounterClockwise,
+            Direction::Clockwise => Sense::Clockwise,
+        },
+    })
+}
+
+/// The stereo rig, if any.
+pub fn stereo(ctx: &Context, config: &CameraConfig) -> Result<Option<StereoRig>> {
+    let Some(s) = &config.stereo else {
+        return Ok(None);
+    };
+    ctx.require(
+        s.baseline.is_finite() && s.baseline > 0.0 && s.baseline < 10.0,
+        "camera.stereo.baseline",
+        format!("must be between 0 and 10 r_s, got {}", s.baseline),
+    )?;
+    if let Some(c) = s.convergence {
+        ctx.require(
+            c.is_finite() && c >= s.baseline,
+            "camera.stereo.convergence",
+            format!("must be at least the baseline ({}), got {c}", s.baseline),
+        )?;
+    }
+    Ok(Some(StereoRig {
+        baseline: s.baseline,
+        convergence: s.convergence,
+    }))
+}
+
+/// The camera (or the two eyes) at one pose, which must be outside the horizon and not
+/// degenerate. `place` names the frame in messages.
+pub fn views(
+    ctx: &Context,
+    pose: &CameraPose,
+    stereo: Option<&StereoRig>,
+    place: &str,
+) -> Result<Vec<Camera>> {
+    let camera = Camera::look_at(pose.position, pose.look_at, pose.up, pose.fov)
+        .map_err(|e| ctx.invalid("camera", format!("{place}: {e}")))?;
+    let views = match stereo {
+        None => vec![camera],
+        Some(rig) => {
+            let convergence = rig.convergence.unwrap_or_else(|| pose.position.length());
+            camera.stereo_eyes(rig.baseline, convergence).to_vec()
+        }
+    };
+    for view in &views {
+        let r = view.position.length();
+        ctx.require(
+            r > HORIZON_RADIUS,
+            "camera",
+            format!("{place}: the observer must be outside the horizon (r > 1), got r = {r}"),
+        )?;
+    }
+    Ok(views)
+}
+
+/// With `tracer: Table`, every view of a frame must be one the table can serve.
+pub fn check_table_serves(
+    ctx: &Context,
+    views: &[Camera],
+    gravity: f64,
+    place: &str,
+) -> Result<()> {
+    for view in views {
+        let r = view.position.length();
+        ctx.require(
+            RayTable::serves(r, gravity),
+            "tracer",
+            format!(
+                "{place}: the ray table cannot serve an observer at r = {r} in gravity {gravity} \
+                 (it needs the observer outside the photon sphere, r > {}); use Auto or Integrate",
+                (1.5 * gravity).max(1.0)
+            ),
+        )?;
+    }
+    Ok(())
+}

@@ -1,0 +1,180 @@
+//! Validates a parsed [`SequenceFile`] and builds what the renderer uses from it. Every
+//! rule names its field, so errors read `file: scene.disk.inner: must be …, got …`.
+
+mod camera;
+mod outputs;
+mod scene;
+mod tracks;
+
+pub use camera::{camera_path, check_table_serves, stereo, views};
+pub use outputs::{check_writable, outputs};
+pub use scene::{integrator, scene, tracer_mode};
+pub use tracks::{check_params, scene_tracks};
+
+use std::fmt::Display;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{DVec3, Vec3};
+
+use super::schema::{Colour, SequenceFile, Vector};
+use crate::encode::{Output, OutputKind};
+use crate::error::Error;
+use crate::render::{PixelValue, Settings};
+use crate::scene::texture::Texture;
+
+/// Largest image side accepted.
+pub const MAX_SIDE: u32 = 16_384;
+/// Largest k of k×k supersampling accepted.
+pub const MAX_SAMPLES: u32 = 16;
+/// Largest frame count accepted.
+pub const MAX_FRAMES: u32 = 1_000_000;
+/// Most memory a render may plan to use for its films, in bytes.
+pub const MAX_FILM_BYTES: u64 = 8 << 30;
+
+/// The file being built: for error messages and relative paths.
+pub struct Context<'a> {
+    /// The RON file.
+    pub file: &'a Path,
+}
+
+pub(super) type Result<T> = std::result::Result<T, Error>;
+
+impl Context<'_> {
+    pub(super) fn invalid(&self, field: &str, rule: impl Display) -> Error {
+        Error::Invalid {
+            file: self.file.to_path_buf(),
+            field: field.to_string(),
+            rule: rule.to_string(),
+        }
+    }
+
+    pub(super) fn require(&self, ok: bool, field: &str, rule: impl Display) -> Result<()> {
+        if ok {
+            Ok(())
+        } else {
+            Err(self.invalid(field, rule))
+        }
+    }
+
+    /// `x` must be finite and within [low, high].
+    pub(super) fn in_range(&self, x: f64, low: f64, high: f64, field: &str) -> Result<()> {
+        self.require(
+            x.is_finite() && x >= low && x <= high,
+            field,
+            format!("must be between {low} and {high}, got {x}"),
+        )
+    }
+
+    pub(super) fn finite_vector(&self, v: Vector, field: &str) -> Result<DVec3> {
+        let v = DVec3::from_array(v);
+        self.require(
+            v.is_finite(),
+            field,
+            format!("must be finite numbers, got {v}"),
+        )?;
+        Ok(v)
+    }
+
+    pub(super) fn colour(&self, c: Colour, field: &str) -> Result<Vec3> {
+        let v = Vec3::from_array(c);
+        self.require(
+            v.is_finite() && v.min_element() >= 0.0,
+            field,
+            format!("must be finite and not negative, got {v}"),
+        )?;
+        Ok(v)
+    }
+
+    /// A path in the RON file, resolved against the RON file's folder.
+    fn input_path(&self, path: &str) -> PathBuf {
+        let folder = self.file.parent().unwrap_or(Path::new(""));
+        folder.join(path)
+    }
+
+    pub(super) fn texture(&self, path: &str, field: &str) -> Result<Arc<Texture>> {
+        Texture::load(&self.input_path(path))
+            .map(Arc::new)
+            .map_err(|e| self.invalid(field, format!("{e}{}", cause(&e))))
+    }
+}
+
+/// ": <cause>" for an error with a source, so messages say why as well as what.
+fn cause(error: &dyn std::error::Error) -> String {
+    error.source().map(|s| format!(": {s}")).unwrap_or_default()
+}
+
+/// Image size and sampling.
+pub fn settings(ctx: &Context, file: &SequenceFile) -> Result<Settings> {
+    let (width, height) = file.resolution;
+    let side_rule =
+        format!("width and height must be between 1 and {MAX_SIDE}, got {width}x{height}");
+    ctx.require((1..=MAX_SIDE).contains(&width), "resolution", &side_rule)?;
+    ctx.require((1..=MAX_SIDE).contains(&height), "resolution", &side_rule)?;
+    ctx.require(
+        (1..=MAX_SAMPLES).contains(&file.samples),
+        "samples",
+        format!("must be between 1 and {MAX_SAMPLES}, got {}", file.samples),
+    )?;
+    Ok(Settings {
+        width,
+        height,
+        samples: file.samples,
+    })
+}
+
+/// Frame count and rate.
+pub fn timing(ctx: &Context, file: &SequenceFile) -> Result<(u32, f64)> {
+    ctx.in_range(file.fps, 0.01, 1000.0, "fps")?;
+    let frames = match (file.frames, file.duration) {
+        (Some(_), Some(_)) => {
+            return Err(ctx.invalid("duration", "give either frames or duration, not both"));
+        }
+        (Some(frames), None) => frames,
+        (None, Some(duration)) => {
+            ctx.in_range(duration, 0.0, 1e6, "duration")?;
+            (duration * file.fps).round() as u32
+        }
+        (None, None) => 1,
+    };
+    ctx.require(
+        (1..=MAX_FRAMES).contains(&frames),
+        if file.frames.is_some() {
+            "frames"
+        } else {
+            "duration"
+        },
+        format!("the sequence must have between 1 and {MAX_FRAMES} frames, got {frames}"),
+    )?;
+    Ok((frames, file.fps))
+}
+
+/// Checks that the films a render holds at once fit in [`MAX_FILM_BYTES`]: per view the
+/// film and its arranged copy, and every frame of every GIF (8-bit RGB per pixel).
+pub fn check_memory(
+    ctx: &Context,
+    settings: &Settings,
+    frames: u32,
+    views: u32,
+    outputs: &[Output],
+) -> Result<()> {
+    let pixels = u64::from(settings.width) * u64::from(settings.height) * u64::from(views);
+    let films = pixels * 2 * std::mem::size_of::<PixelValue>() as u64;
+    let gifs = outputs
+        .iter()
+        .filter(|o| matches!(o.kind, OutputKind::Gif(_)))
+        .count() as u64;
+    let needed = films + gifs * pixels * 3 * u64::from(frames);
+    ctx.require(
+        needed <= MAX_FILM_BYTES,
+        "resolution",
+        format!(
+            "{}x{} would need about {:.1} GB of memory for its images, more than the {} GB allowed; \
+             lower the resolution (or the GIF's frame count)",
+            settings.width,
+            settings.height,
+            needed as f64 / 1e9,
+            MAX_FILM_BYTES >> 30
+        ),
+    )
+}

@@ -1,0 +1,326 @@
+//! The ray-table back-end. For a static observer at radius r_o in spacetime strength s, every
+//! ray lies in a plane through the hole and is fixed, up to a rotation of that plane, by its
+//! angle ψ to the outward radial direction. The table holds the orbit u(φ) of rays at a set
+//! of angles ψ, spaced logarithmically towards the critical angle ψ_c (the shadow's edge),
+//! where orbits wind many times; a pixel is then a few look-ups: the plane of its ray, the
+//! swept angles where that plane meets the disk plane, r and the dust column there, and the
+//! swept angle of the end (the escape direction or the horizon point). It yields the same
+//! [`Path`] events as the integrator, so all shading is shared.
+
+mod row;
+
+use glam::DVec3;
+use rayon::prelude::*;
+
+use super::path::{DiskCrossing, Ending, Face, MAX_CROSSINGS, Path};
+use crate::spacetime::exact::CRITICAL_IMPACT_PARAMETER;
+use row::{Row, integrate_row};
+
+/// Rows on each side of the critical angle.
+pub const ROWS_PER_SIDE: usize = 512;
+/// Samples per row, evenly spaced in the fraction of the row's total sweep.
+pub const SAMPLES_PER_ROW: usize = 64;
+/// Closest a row comes to the critical angle (radians).
+const CRITICAL_GAP: f64 = 1e-10;
+/// Closest a row comes to the radial directions (radians), where the plane is undefined.
+const RADIAL_GAP: f64 = 1e-7;
+
+/// The rows on one side of the critical angle. Row i sits at the distance δ from it where
+/// the mapping w(δ) = ln(δ/δ₀) + δ/δ₁ equals i·w(span)/(N - 1): geometric spacing towards the
+/// critical angle, where orbits wind and change fastest, and even spacing far from it, with
+/// a smooth change between (so that cubic interpolation across rows keeps its order).
+/// δ₀ = [`CRITICAL_GAP`], δ₁ = [`KNEE`].
+#[derive(Clone, Debug)]
+struct Side {
+    rows: Vec<Row>,
+    /// w(span): the mapped coordinate of the last row.
+    extent: f64,
+}
+
+/// Where the row spacing turns from geometric to even (radians from the critical angle).
+const KNEE: f64 = 0.05;
+
+/// The mapping w(δ) of row positions (see [`Side`]).
+fn mapped(delta: f64) -> f64 {
+    let delta = delta.max(CRITICAL_GAP);
+    (delta / CRITICAL_GAP).ln() + delta / KNEE
+}
+
+/// The inverse of [`mapped`], by Newton's method from the log-dominated side.
+fn unmapped(w: f64) -> f64 {
+    let mut delta = (CRITICAL_GAP * w.exp()).min(KNEE * w);
+    for _ in 0..60 {
+        let step = (mapped(delta) - w) / (1.0 / delta + 1.0 / KNEE);
+        delta = (delta - step).max(0.5 * delta);
+        if step.abs() <= 1e-15 * delta {
+            break;
+        }
+    }
+    delta
+}
+
+impl Side {
+    /// Distance from the critical angle of row `i` of a side reaching `extent`.
+    fn delta(i: usize, extent: f64) -> f64 {
+        unmapped(extent * i as f64 / (ROWS_PER_SIDE - 1) as f64)
+    }
+
+    /// Fractional row index of distance `delta` from the critical angle.
+    fn position(&self, delta: f64) -> f64 {
+        (mapped(delta) / self.extent).clamp(0.0, 1.0) * (ROWS_PER_SIDE - 1) as f64
+    }
+}
+
+/// A precomputed table of rays for one observer radius and gravity strength.
+#[derive(Clone, Debug)]
+pub struct RayTable {
+    radius: f64,
+    strength: f64,
+    /// ψ_c: rays at larger angles from the outward radial direction fall in.
+    critical: f64,
+    /// Rows with ψ < ψ_c.
+    escaping: Side,
+    /// Rows with ψ > ψ_c.
+    captured: Side,
+}
+
+/// The impact parameter below which rays meet the horizon sphere r = 1 in strength s: the
+/// critical s·b_c while the photon sphere 3s/2 lies outside the sphere (s ≥ 2/3), else the
+/// ray that grazes the sphere, 1/sqrt(1 - s).
+pub fn capture_impact_parameter(strength: f64) -> f64 {
+    if strength >= 2.0 / 3.0 {
+        strength * CRITICAL_IMPACT_PARAMETER
+    } else {
+        1.0 / (1.0 - strength).sqrt()
+    }
+}
+
+impl RayTable {
+    /// Whether a table can serve an observer at radius `r` in strength `s`: it needs every
+    /// outgoing ray to escape, so the observer must be outside the photon sphere.
+    pub fn serves(radius: f64, strength: f64) -> bool {
+        radius.is_finite() && radius > (1.5 * strength).max(1.0) * 1.001 && radius < 1e7
+    }
+
+    /// Builds the table for an observer at `radius` in strength `strength` (rows in
+    /// parallel). The caller checks [`RayTable::serves`].
+    pub fn build(radius: f64, strength: f64) -> RayTable {
+        let sin_critical =
+            capture_impact_parameter(strength) * (1.0 - strength / radius).sqrt() / radius;
+        let critical = std::f64::consts::PI - sin_critical.min(1.0).asin();
+        let side = |span: f64, sign: f64| {
+            let extent = mapped(span);
+            let rows = (0..ROWS_PER_SIDE)
+                .into_par_iter()
+                .map(|i| {
+                    let psi = critical + sign * Side::delta(i, extent);
+                    Self::row(radius, strength, psi)
+                })
+                .collect();
+            Side { rows, extent }
+        };
+        RayTable {
+            radius,
+            strength,
+            critical,
+            escaping: side(critical - RADIAL_GAP, -1.0),
+            captured: side(std::f64::consts::PI - RADIAL_GAP - critical, 1.0),
+        }
+    }
+
+    /// The orbit of the ray launched at angle `psi` from the outward radial direction:
+    /// u0 = 1/r_o and u0' = -u0 sqrt(1 - s u0) cot ψ (the local-frame angle converted to
+    /// the coordinate one, tan ψ_loc = sqrt(1 - s/r) tan ψ_c).
+    fn row(radius: f64, strength: f64, psi: f64) -> Row {
+        let u0 = 1.0 / radius;
+        let slope = -u0 * (1.0 - strength * u0).sqrt() * psi.cos() / psi.sin();
+        integrate_row(u0, slope, strength, SAMPLES_PER_ROW)
+    }
+
+    /// The observer radius the table was built for.
+    pub fn radius(&self) -> f64 {
+        self.radius
+    }
+
+    /// The gravity strength the table was built for.
+    pub fn strength(&self) -> f64 {
+        self.strength
+    }
+
+    /// The path of the ray leaving `position` (at the table's radius) in the unit
+    /// local-frame direction `local`.
+    pub fn trace(&self, position: DVec3, local: DVec3) -> Path {
+        let radial = position.normalize();
+        let along = local.dot(radial);
+        let tangential = local - along * radial;
+        let sin = tangential.length();
+        let across = if sin > 1e-12 {
+            tangential / sin
+        } else {
+            radial.any_orthonormal_vector()
+        };
+        let psi = sin.atan2(along);
+        let lookup = self.lookup(psi);
+        let mut path = Path::new();
+        let mut last_column = 0.0;
+        let first = first_plane_crossing(radial.y, across.y);
+        for k in 0..MAX_CROSSINGS {
+            let phi = first + k as f64 * std::f64::consts::PI;
+            if phi >= lookup.end_angle {
+                break;
+            }
+            let [u, slope, column] = lookup.at(phi / lookup.end_angle, self.strength);
+            if u <= 1e-9 {
+                break;
+            }
+            let (direction, position) = plane_point(radial, across, phi, u, slope);
+            path.push_crossing(DiskCrossing {
+                position: DVec3::new(position.x, 0.0, position.z),
+                face: if direction.y < 0.0 {
+                    Face::Top
+                } else {
+                    Face::Bottom
+                },
+                direction,
+                order: k as u8 + 1,
+                dust_before: column - last_column,
+            });
+            last_column = column;
+        }
+        let (sin_end, cos_end) = lookup.end_angle.sin_cos();
+        let end = cos_end * radial + sin_end * across;
+        path.dust_after = lookup.end_column - last_column;
+        path.ending = if lookup.captured {
+            Ending::Horizon { position: end }
+        } else {
+            Ending::Escaped { direction: end }
+        };
+        path
+    }
+
+    /// The interpolated row of angle `psi`.
+    fn lookup(&self, psi: f64) -> Lookup<'_> {
+        let (side, delta, captured) = if psi < self.critical {
+            (&self.escaping, self.critical - psi, false)
+        } else {
+            (&self.captured, psi - self.critical, true)
+        };
+        let x = side.position(delta);
+        let base = (x.floor() as usize).min(ROWS_PER_SIDE - 2);
+        let (rows, weights) = neighbours(&side.rows, base, catmull_rom(x - base as f64));
+        let blend = |f: fn(&Row) -> f64| -> f64 { (0..4).map(|k| weights[k] * f(rows[k])).sum() };
+        Lookup {
+            end_angle: blend(|r| r.end_angle),
+            end_column: blend(|r| r.end_column),
+            captured,
+            rows,
+            weights,
+        }
+    }
+}
+
+/// Four neighbouring rows and their Catmull-Rom weights.
+struct Lookup<'a> {
+    end_angle: f64,
+    end_column: f64,
+    captured: bool,
+    rows: [&'a Row; 4],
+    weights: [f64; 4],
+}
+
+impl Lookup<'_> {
+    /// (u, u', C) at fraction `t` of the sweep.
+    fn at(&self, t: f64, strength: f64) -> [f64; 3] {
+        let mut out = [0.0; 3];
+        for (row, weight) in self.rows.iter().zip(self.weights) {
+            let value = sample(row, t, strength);
+            for c in 0..3 {
+                out[c] += weight * value[c];
+            }
+        }
+        out
+    }
+}
+
+/// The four rows around `base`, `base + 1` with their weights; past either end of the side
+/// the missing row is extrapolated linearly (2·first - second), so that linear functions
+/// are still reproduced exactly there.
+fn neighbours(rows: &[Row], base: usize, mut weights: [f64; 4]) -> ([&Row; 4], [f64; 4]) {
+    let last = rows.len() - 1;
+    if base == 0 {
+        // row(-1) = 2·row(0) - row(1)
+        weights = [
+            0.0,
+            weights[1] + 2.0 * weights[0],
+            weights[2] - weights[0],
+            weights[3],
+        ];
+    }
+    if base + 1 == last {
+        // row(last + 1) = 2·row(last) - row(last - 1)
+        weights = [
+            weights[0],
+            weights[1] - weights[3],
+            weights[2] + 2.0 * weights[3],
+            0.0,
+        ];
+    }
+    let row = |k: usize| &rows[(base + k).saturating_sub(1).min(last)];
+    ([row(0), row(1), row(2), row(3)], weights)
+}
+
+/// Catmull-Rom weights of the four points around fraction `f` between the middle two.
+fn catmull_rom(f: f64) -> [f64; 4] {
+    let (f2, f3) = (f * f, f * f * f);
+    [
+        0.5 * (-f3 + 2.0 * f2 - f),
+        0.5 * (3.0 * f3 - 5.0 * f2 + 2.0),
+        0.5 * (-3.0 * f3 + 4.0 * f2 + f),
+        0.5 * (f3 - f2),
+    ]
+}
+
+/// (u, u', C) of a row at fraction `t` of its sweep: cubic Hermite in each, with the
+/// derivatives u', -u + (3/2)s u² and the stored dC/dφ.
+fn sample(row: &Row, t: f64, strength: f64) -> [f64; 3] {
+    let last = SAMPLES_PER_ROW - 1;
+    let x = t.clamp(0.0, 1.0) * last as f64;
+    let j = (x.floor() as usize).min(last - 1);
+    let s = x - j as f64;
+    let [a, b] = [row.samples[j], row.samples[j + 1]].map(|v| v.map(f64::from));
+    let h = row.end_angle / last as f64;
+    let curvature = |u: f64| -u + 1.5 * strength * u * u;
+    let (s2, s3) = (s * s, s * s * s);
+    let (h00, h10, h01, h11) = (
+        2.0 * s3 - 3.0 * s2 + 1.0,
+        s3 - 2.0 * s2 + s,
+        -2.0 * s3 + 3.0 * s2,
+        s3 - s2,
+    );
+    [
+        h00 * a[0] + h10 * h * a[1] + h01 * b[0] + h11 * h * b[1],
+        h00 * a[1] + h10 * h * curvature(a[0]) + h01 * b[1] + h11 * h * curvature(b[0]),
+        h00 * a[2] + h10 * h * a[3] + h01 * b[2] + h11 * h * b[3],
+    ]
+}
+
+/// The first swept angle in (0, π] where the plane spanned by `radial` and `across` meets
+/// y = 0: y(φ) ∝ cos φ·a + sin φ·b vanishes at φ = atan2(a, -b) (mod π).
+fn first_plane_crossing(a: f64, b: f64) -> f64 {
+    let phi = a.atan2(-b).rem_euclid(std::f64::consts::PI);
+    if phi <= 1e-12 {
+        std::f64::consts::PI
+    } else {
+        phi
+    }
+}
+
+/// The unit tangent and the position of the orbit at swept angle `phi` with u and u'.
+fn plane_point(radial: DVec3, across: DVec3, phi: f64, u: f64, slope: f64) -> (DVec3, DVec3) {
+    let (sin, cos) = phi.sin_cos();
+    let outward = cos * radial + sin * across;
+    let ahead = -sin * radial + cos * across;
+    let r = 1.0 / u;
+    let tangent = (-slope * r * r) * outward + r * ahead;
+    (tangent.normalize(), r * outward)
+}

@@ -1,0 +1,123 @@
+//! The ray-table back-end against the integrating one: the same events for the same rays,
+//! and the same pictures.
+
+use std::path::Path;
+
+use glam::DVec3;
+use lensing::encode::png::beauty_srgb8;
+use lensing::render::render;
+use lensing::sequence::{Overrides, Sequence};
+use lensing::spacetime::{coordinate_direction, impact_parameter_of};
+use lensing::tracer::table::{RayTable, capture_impact_parameter};
+use lensing::tracer::{Ending, Integrator, Scheme, TracerMode};
+
+/// Directions spread evenly over the sphere (a golden-angle spiral).
+fn directions(n: usize) -> impl Iterator<Item = DVec3> {
+    (0..n).map(move |i| {
+        let z = 1.0 - 2.0 * (i as f64 + 0.5) / n as f64;
+        let phi = i as f64 * 2.399963229728653;
+        let s = (1.0 - z * z).sqrt();
+        DVec3::new(s * phi.cos(), s * phi.sin(), z)
+    })
+}
+
+#[test]
+fn table_and_integrator_agree_on_escape_directions_disk_radii_and_capture() {
+    let integrator = Integrator {
+        scheme: Scheme::DormandPrince { tolerance: 1e-10 },
+        max_steps: 100_000,
+    };
+    for (r, strength) in [(20.0, 1.0), (4.0, 1.0), (10.0, 0.5), (8.0, 0.0)] {
+        let table = RayTable::build(r, strength);
+        let position = DVec3::new(0.3, 1.0, -r).normalize() * r;
+        let b_capture = capture_impact_parameter(strength);
+        let (mut directions_checked, mut radii_checked) = (0, 0);
+        for local in directions(4000) {
+            let v = coordinate_direction(position, local, strength);
+            let b = impact_parameter_of(position, v, strength);
+            if (b - b_capture).abs() <= 1e-3 * b_capture {
+                continue; // the shadow's edge
+            }
+            let integrated = integrator.trace(position, v, strength);
+            let looked_up = table.trace(position, local);
+            match (integrated.ending, looked_up.ending) {
+                (Ending::Escaped { direction: a }, Ending::Escaped { direction: b }) => {
+                    assert!(a.angle_between(b) < 1e-4, "r {r} s {strength}: {a} vs {b}");
+                    directions_checked += 1;
+                }
+                (Ending::Horizon { position: a }, Ending::Horizon { position: b }) => {
+                    assert!(a.angle_between(b) < 1e-3, "r {r} s {strength}: {a} vs {b}");
+                }
+                (x, y) => panic!("r {r} s {strength}, b = {b}: {x:?} vs {y:?}"),
+            }
+            assert_eq!(integrated.crossings().len(), looked_up.crossings().len());
+            for (a, b) in integrated.crossings().iter().zip(looked_up.crossings()) {
+                assert_eq!((a.order, a.face), (b.order, b.face));
+                let (ra, rb) = (a.position.length(), b.position.length());
+                if ra < 100.0 {
+                    assert!(
+                        (ra - rb).abs() < 1e-4 * ra,
+                        "r {r} s {strength}: {ra} vs {rb}"
+                    );
+                    assert!(
+                        (a.dust_before - b.dust_before).abs() < 1e-4 * (1.0 + a.dust_before),
+                        "dust {} vs {} at r {ra}",
+                        a.dust_before,
+                        b.dust_before
+                    );
+                    radii_checked += 1;
+                }
+            }
+        }
+        assert!(
+            directions_checked > 1000 && radii_checked > 500,
+            "{directions_checked} {radii_checked}"
+        );
+    }
+}
+
+const DEFAULT_SCENE: &str = include_str!("../sequences/default.ron");
+
+fn default_scene_bytes(tracer: TracerMode) -> Vec<u8> {
+    let overrides = Overrides {
+        resolution: Some((320, 240)),
+        samples: Some(1),
+        ..Overrides::default()
+    };
+    let mut s = Sequence::from_ron(DEFAULT_SCENE, Path::new("default.ron"), &overrides).unwrap();
+    s.tracer = tracer;
+    let spec = s.frame(0).unwrap();
+    let (film, _) = render(&spec.frame(0, &s.tracers()), &s.settings);
+    beauty_srgb8(&film, spec.exposure)
+}
+
+#[test]
+fn the_default_scene_looks_the_same_with_both_back_ends() {
+    let table = default_scene_bytes(TracerMode::Table);
+    let integrated = default_scene_bytes(TracerMode::Integrate);
+    let pixels = table.len() / 3;
+    let close = table
+        .chunks(3)
+        .zip(integrated.chunks(3))
+        .filter(|(a, b)| a.iter().zip(*b).all(|(x, y)| x.abs_diff(*y) <= 2))
+        .count();
+    assert!(
+        close as f64 >= 0.99 * pixels as f64,
+        "{close} of {pixels} pixels within 2/255"
+    );
+}
+
+#[test]
+fn auto_falls_back_to_integration_inside_the_photon_sphere_and_table_refuses() {
+    let inside = "(camera: (position: (0.0, 0.0, -1.3), look_at: (1.0, 0.0, 0.0)), outputs: [Png(path: \"x.png\")])";
+    let auto = Sequence::from_ron(inside, Path::new("a.ron"), &Overrides::default()).unwrap();
+    assert!(!auto.tracers().uses_table(1.3, 1.0));
+    let table = inside.replace("outputs:", "tracer: Table, outputs:");
+    let error = Sequence::from_ron(&table, Path::new("t.ron"), &Overrides::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        error.contains("tracer") && error.contains("photon sphere"),
+        "{error}"
+    );
+}

@@ -20,6 +20,18 @@ pub enum CameraError {
     FieldOfView(f64),
 }
 
+/// An observer within rounding error of the disk plane (such as one placed at a polar
+/// angle of exactly 90°, whose y comes out as 1e-16·r) is put on it, so that its rays do not
+/// meet the plane at their very start and the picture does not flip with the sign of a
+/// rounding error.
+fn onto_disk_plane_if_within_rounding(position: DVec3) -> DVec3 {
+    if position.y.abs() <= 1e-12 * position.length() {
+        DVec3::new(position.x, 0.0, position.z)
+    } else {
+        position
+    }
+}
+
 /// A stereo rig: two eyes `baseline` apart along the camera's right axis, their frustums
 /// converging at `convergence` (by default the camera's distance from the hole).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -71,7 +83,7 @@ impl Camera {
         }
         let right = side.normalize();
         Ok(Camera {
-            position,
+            position: onto_disk_plane_if_within_rounding(position),
             forward,
             right,
             up: right.cross(forward),
@@ -87,7 +99,7 @@ impl Camera {
     pub fn stereo_eyes(&self, baseline: f64, convergence: f64) -> [Camera; 2] {
         let half = 0.5 * baseline;
         let eye = |side: f64| Camera {
-            position: self.position + side * half * self.right,
+            position: onto_disk_plane_if_within_rounding(self.position + side * half * self.right),
             shift: self.shift + DVec2::new(-side * half / convergence, 0.0),
             ..*self
         };

@@ -9,6 +9,15 @@ use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use lensing::error::Error;
+
+/// Prints a line to standard output, ignoring a closed pipe (as in `lensing check f | head`),
+/// which `println!` would turn into a panic.
+macro_rules! say {
+    ($($arg:tt)*) => {{
+        use std::io::Write;
+        let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
 use lensing::run::{Progress, Summary, run};
 use lensing::sequence::{Overrides, Sequence};
 
@@ -160,50 +169,65 @@ fn set_threads(threads: Option<u16>) {
 /// `lensing bench`: the standard scenes with each back-end.
 fn run_bench(runs: usize) {
     use lensing::benchmark::{default_scene, median, time_frame, time_table_build};
-    use lensing::tracer::TracerMode;
-    println!(
-        "lensing bench: medians of {runs} runs on {} threads",
+    use lensing::tracer::{Scheme, TracerMode};
+    say!(
+        "lensing bench: medians of {runs} runs on {} threads, 1 sample per pixel",
         rayon::current_num_threads()
     );
+    let tolerance = |tolerance| Some(Scheme::DormandPrince { tolerance });
     let cases = [
         (
-            "default scene 1024x786, 1 spp, table",
-            1024,
-            786,
+            "default scene 1024x786, table",
+            (1024, 786),
             TracerMode::Table,
+            None,
             runs,
         ),
         (
-            "default scene 1920x1080, 1 spp, table",
-            1920,
-            1080,
+            "default scene 1920x1080, table",
+            (1920, 1080),
             TracerMode::Table,
+            None,
             runs,
         ),
         (
-            "default scene 1024x786, 1 spp, integrate",
-            1024,
-            786,
+            "default scene 1024x786, integrate (tol 1e-7)",
+            (1024, 786),
             TracerMode::Integrate,
+            tolerance(1e-7),
+            runs.min(3),
+        ),
+        (
+            "default scene 1024x786, integrate (tol 1e-4)",
+            (1024, 786),
+            TracerMode::Integrate,
+            tolerance(1e-4),
+            runs.min(3),
+        ),
+        (
+            "default scene 1024x786, integrate (tol 1e-3)",
+            (1024, 786),
+            TracerMode::Integrate,
+            tolerance(1e-3),
             runs.min(3),
         ),
     ];
-    for (name, width, height, mode, runs) in cases {
-        let sequence = default_scene(width, height, mode);
+    for (name, (width, height), mode, scheme, runs) in cases {
+        let mut sequence = default_scene(width, height, mode);
+        if let Some(scheme) = scheme {
+            sequence.integrator.scheme = scheme;
+        }
         let mut rays = 0;
         let seconds = median(runs, || {
             let (seconds, stats) = time_frame(&sequence);
             rays = stats.rays;
             seconds
         });
-        println!(
-            "  {name:44} {:8.3} s  {:7.2} Mrays/s",
-            seconds,
-            rays as f64 / seconds / 1e6
-        );
+        let rate = rays as f64 / seconds / 1e6;
+        say!("  {name:46} {seconds:8.3} s  {rate:7.2} Mrays/s");
     }
     let build = median(runs, || time_table_build(20.0));
-    println!("  {:44} {:8.3} s", "ray table build (r = 20)", build);
+    say!("  {:46} {build:8.3} s", "ray table build (r = 20)");
 }
 
 /// A progress bar on standard error, hidden when that is not a terminal.
@@ -246,16 +270,19 @@ fn report(sequence: &Sequence, summary: &Summary) {
 fn run_check(file: PathBuf) -> Result<(), Error> {
     let sequence = Sequence::load(&file, &Overrides::default())?;
     let s = &sequence.settings;
-    println!("{}: valid", file.display());
-    println!(
+    say!("{}: valid", file.display());
+    say!(
         "  frames: {} at {} fps ({:.2} s)",
         sequence.frames,
         sequence.fps,
         f64::from(sequence.frames) / sequence.fps
     );
-    println!(
+    say!(
         "  resolution: {}x{}, {}x{} samples per pixel",
-        s.width, s.height, s.samples, s.samples
+        s.width,
+        s.height,
+        s.samples,
+        s.samples
     );
     print_camera_path(&sequence)?;
     let stereo = sequence.stereo.is_some();
@@ -264,9 +291,9 @@ fn run_check(file: PathBuf) -> Result<(), Error> {
         let last = output.files(sequence.frames - 1, stereo);
         for (first, last) in first.iter().zip(&last) {
             if first == last {
-                println!("  output: {}", first.display());
+                say!("  output: {}", first.display());
             } else {
-                println!("  output: {} … {}", first.display(), last.display());
+                say!("  output: {} … {}", first.display(), last.display());
             }
         }
     }
@@ -291,15 +318,16 @@ fn print_camera_path(sequence: &Sequence) -> Result<(), Error> {
     }
     let start = sequence.camera.at(0.0);
     let end = sequence.camera.at(f64::from(sequence.frames - 1));
-    println!(
+    say!(
         "  camera: from {:.3} to {:.3}, r between {r_min:.3} and {r_max:.3}",
-        start.position, end.position
+        start.position,
+        end.position
     );
-    println!("  field of view: {fov_min:.2} to {fov_max:.2} degrees");
+    say!("  field of view: {fov_min:.2} to {fov_max:.2} degrees");
     if let Some(rig) = &sequence.stereo {
-        println!("  stereo: baseline {} r_s", rig.baseline);
+        say!("  stereo: baseline {} r_s", rig.baseline);
     }
-    println!("  gravity: {g_min} to {g_max}");
+    say!("  gravity: {g_min} to {g_max}");
     Ok(())
 }
 

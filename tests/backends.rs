@@ -50,7 +50,13 @@ fn table_and_integrator_agree_on_escape_directions_disk_radii_and_capture() {
                 }
                 (x, y) => panic!("r {r} s {strength}, b = {b}: {x:?} vs {y:?}"),
             }
-            assert_eq!(integrated.crossings().len(), looked_up.crossings().len());
+            assert_eq!(
+                integrated.crossings().len(),
+                looked_up.crossings().len(),
+                "r {r} s {strength} b {b}: {:?} vs {:?}",
+                integrated.crossings(),
+                looked_up.crossings()
+            );
             for (a, b) in integrated.crossings().iter().zip(looked_up.crossings()) {
                 assert_eq!((a.order, a.face), (b.order, b.face));
                 let (ra, rb) = (a.position.length(), b.position.length());

@@ -44,18 +44,23 @@ fn rk4_with_small_steps_matches_darwin_too() {
     }
 }
 
+/// In flat space rays are straight to rounding error: the tangent never changes (the force
+/// is exactly zero) and positions move along it.
 #[test]
 fn flat_space_rays_are_exactly_straight() {
     let integrator = Integrator::default();
     let origin = DVec3::new(0.3, 2.0, -15.0);
     let direction = DVec3::new(0.05, -0.2, 1.0).normalize();
     let path = integrator.trace(origin, direction, 0.0);
-    assert_eq!(path.ending, Ending::Escaped { direction });
+    let Ending::Escaped { direction: escaped } = path.ending else {
+        panic!("{:?}", path.ending);
+    };
+    assert!((escaped - direction).length() < 1e-14);
     let crossing = path.crossings()[0];
     // The straight line meets y = 0 at t = 2 / 0.2 along the unnormalised direction.
     let expected = origin + DVec3::new(0.05, -0.2, 1.0) * 10.0;
     assert!((crossing.position - expected).length() < 1e-12);
-    assert_eq!(crossing.direction, direction);
+    assert!((crossing.direction - direction).length() < 1e-14);
 }
 
 #[test]

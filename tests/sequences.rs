@@ -318,10 +318,9 @@ fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
     for name in names {
         let mut float = false;
         let values: Vec<String> = film
-            .pixels
-            .iter()
+            .pixels()
             .map(|p| {
-                let (v, is_float) = channel_value(p, name);
+                let (v, is_float) = channel_value(&p, name);
                 float = is_float;
                 let stored = if is_float {
                     v
@@ -348,8 +347,8 @@ fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
         assert!(out.contains("ok"), "{out}");
     }
     // The film actually saw what the passes describe.
-    assert!(film.pixels.iter().any(|p| p.data.disk_order == 1.0));
-    assert!(film.pixels.iter().any(|p| p.horizon_mask > 0.0));
+    assert!(film.pixels().any(|p| p.data.disk_order == 1.0));
+    assert!(film.pixels().any(|p| p.horizon_mask > 0.0));
 }
 
 fn lensing_status(args: &[&str]) -> Output {
@@ -362,11 +361,11 @@ fn lensing_status(args: &[&str]) -> Output {
 
 #[test]
 fn a_frame_range_past_the_end_is_refused() {
-    let result = lensing_status(&["render", "sequences/orbit.ron", "--frames", "70..80"]);
+    let result = lensing_status(&["render", "sequences/orbit.ron", "--frames", "110..130"]);
     assert_eq!(result.status.code(), Some(2));
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert!(
-        stderr.contains("--frames") && stderr.contains("0 to 71"),
+        stderr.contains("--frames") && stderr.contains("0 to 119"),
         "{stderr}"
     );
 }
@@ -440,7 +439,8 @@ fn exr_passes_mean_what_the_format_docs_say() {
     let spec = s.frame(0).unwrap();
     let (film, _) = render(&spec.frame(0, &s.tracers()), &s.settings);
     let to_sky = glam::Mat3::from_rotation_y(-30f32.to_radians());
-    for p in &film.pixels {
+    assert!(film.has_passes());
+    for p in film.pixels() {
         let sum = p.sky + p.disk + p.dust + p.horizon;
         assert!((p.beauty - sum).length() < 1e-5 * (1.0 + sum.length()));
         let d = p.data.sky_direction;

@@ -50,6 +50,7 @@ fn shadow_chord(r: f64, fov: f64, size: u32, gravity: f64, table: bool) -> f64 {
         width: size,
         height: size,
         samples: 2,
+        passes: false,
     };
     let (film, _) = render(&frame, &settings);
     let row = size / 2;

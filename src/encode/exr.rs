@@ -24,7 +24,7 @@ use exr::meta::header::{Header, LayerAttributes};
 use exr::prelude::{SmallVec, f16};
 
 use super::atomic::write_atomically;
-use crate::render::{Film, PixelValue};
+use crate::render::{Beauty, Film, Passes};
 
 /// Sample type of the colour channels (RGB, alpha, emission, horizon mask, disk order).
 /// Data channels (disk radius and azimuth, sky coordinates and directions) are always f32.
@@ -127,11 +127,18 @@ enum Kind {
     Coordinate,
 }
 
+/// Where a channel's value comes from: the film's beauty image or its passes.
+#[derive(Clone, Copy)]
+enum Source {
+    Beauty(fn(&Beauty) -> f32),
+    Passes(fn(&Passes) -> f32),
+}
+
 /// One channel of the file: its name, storage, and where its value comes from.
 struct Channel {
     name: &'static str,
     kind: Kind,
-    value: fn(&PixelValue) -> f32,
+    source: Source,
 }
 
 impl Channel {
@@ -150,16 +157,29 @@ impl Channel {
     }
 }
 
-/// Shorthand for the channel tables.
-const fn channel(name: &'static str, kind: Kind, value: fn(&PixelValue) -> f32) -> Channel {
-    Channel { name, kind, value }
+/// Shorthand for the channel tables: a beauty channel.
+const fn beauty(name: &'static str, kind: Kind, value: fn(&Beauty) -> f32) -> Channel {
+    Channel {
+        name,
+        kind,
+        source: Source::Beauty(value),
+    }
+}
+
+/// Shorthand for the channel tables: a pass channel.
+const fn channel(name: &'static str, kind: Kind, value: fn(&Passes) -> f32) -> Channel {
+    Channel {
+        name,
+        kind,
+        source: Source::Passes(value),
+    }
 }
 
 const BEAUTY: [Channel; 4] = [
-    channel("R", Kind::Light, |p| p.beauty.x),
-    channel("G", Kind::Light, |p| p.beauty.y),
-    channel("B", Kind::Light, |p| p.beauty.z),
-    channel("A", Kind::Amount, |p| p.alpha),
+    beauty("R", Kind::Light, |p| p.rgb.x),
+    beauty("G", Kind::Light, |p| p.rgb.y),
+    beauty("B", Kind::Light, |p| p.rgb.z),
+    beauty("A", Kind::Amount, |p| p.alpha),
 ];
 
 const EMISSION: [Channel; 12] = [
@@ -242,7 +262,11 @@ fn validate(film: &Film, settings: &ExrSettings) -> io::Result<()> {
     if film.width > MAX_SIDE || film.height > MAX_SIDE {
         return invalid("film too large for EXR");
     }
-    if film.pixels.len() as u64 != u64::from(film.width) * u64::from(film.height) {
+    let needs_passes = settings.passes.iter().any(|p| *p != ExrPass::Beauty);
+    if needs_passes && !film.has_passes() {
+        return invalid("the film was rendered without the passes this EXR output writes");
+    }
+    if film.beauty.len() as u64 != u64::from(film.width) * u64::from(film.height) {
         return invalid("film pixel count does not match its size");
     }
     Ok(())
@@ -311,29 +335,36 @@ fn encode(
 fn fill_line(film: &Film, channels: &[&Channel], list: &ChannelList, line: LineRefMut<'_>) {
     let at = line.location;
     let start = at.position.y() * film.width as usize + at.position.x();
-    let (Some(channel), Some(description), Some(pixels)) = (
-        channels.get(at.channel),
-        list.list.get(at.channel),
-        film.pixels.get(start..start + at.sample_count),
-    ) else {
+    let range = start..start + at.sample_count;
+    let (Some(channel), Some(description)) = (channels.get(at.channel), list.list.get(at.channel))
+    else {
         return;
     };
-    let value = channel.value;
-    match description.sample_type {
-        SampleType::F32 => put_samples(line.value, pixels, |p| value(p).to_ne_bytes()),
-        SampleType::F16 => put_samples(line.value, pixels, |p| {
-            f16::from_f32(value(p)).to_ne_bytes()
-        }),
+    match channel.source {
+        Source::Beauty(value) => {
+            if let Some(pixels) = film.beauty.get(range) {
+                put_line(line.value, pixels, value, description.sample_type);
+            }
+        }
+        Source::Passes(value) => {
+            if let Some(pixels) = film.passes.get(range) {
+                put_line(line.value, pixels, value, description.sample_type);
+            }
+        }
+    }
+}
+
+/// Writes `value` of each pixel into `bytes` as samples of `sample_type`.
+fn put_line<P>(bytes: &mut [u8], pixels: &[P], value: fn(&P) -> f32, sample_type: SampleType) {
+    match sample_type {
+        SampleType::F32 => put_samples(bytes, pixels, |p| value(p).to_ne_bytes()),
+        SampleType::F16 => put_samples(bytes, pixels, |p| f16::from_f32(value(p)).to_ne_bytes()),
         SampleType::U32 => {}
     }
 }
 
 /// Writes `encode(pixel)` for each pixel into consecutive `N`-byte slots of `bytes`.
-fn put_samples<const N: usize>(
-    bytes: &mut [u8],
-    pixels: &[PixelValue],
-    encode: impl Fn(&PixelValue) -> [u8; N],
-) {
+fn put_samples<P, const N: usize>(bytes: &mut [u8], pixels: &[P], encode: impl Fn(&P) -> [u8; N]) {
     for (slot, pixel) in bytes.chunks_exact_mut(N).zip(pixels) {
         slot.copy_from_slice(&encode(pixel));
     }
@@ -353,6 +384,7 @@ fn io_error(error: exr::error::Error) -> io::Error {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::render::PixelValue;
     use exr::image::{AnyChannels, FlatSamples, Image, Layer};
     use exr::meta::MetaData;
     use exr::prelude::{ReadChannels, ReadLayers, read};
@@ -372,7 +404,7 @@ mod tests {
     /// A film whose every field differs per pixel, with unclipped highlights (37.5, 1000)
     /// and tiny values (1e-4). 37 × 41 spans partial ZIP (16) and PIZ/DWAA (32) blocks.
     fn film(width: u32, height: u32) -> Film {
-        let pixels = (0..width * height)
+        let pixels: Vec<PixelValue> = (0..width * height)
             .map(|i| {
                 let t = i as f32;
                 let light = |k: f32| Vec3::new(t * 0.013 + k, 37.5 + k, 1e-4 * (k + 1.0));
@@ -397,7 +429,8 @@ mod tests {
         Film {
             width,
             height,
-            pixels,
+            beauty: pixels.iter().map(PixelValue::beauty_part).collect(),
+            passes: pixels.iter().map(PixelValue::passes_part).collect(),
         }
     }
 
@@ -429,7 +462,10 @@ mod tests {
             .into_iter()
             .find(|c| c.name == name)
             .unwrap();
-        film.pixels.iter().map(channel.value).collect()
+        match channel.source {
+            Source::Beauty(value) => film.beauty.iter().map(value).collect(),
+            Source::Passes(value) => film.passes.iter().map(value).collect(),
+        }
     }
 
     /// Checks names, sample types and values: those of lossy channels within `tolerance`
@@ -473,7 +509,7 @@ mod tests {
                     );
                 }
             }
-            assert_eq!(values.len(), film.pixels.len(), "{name}");
+            assert_eq!(values.len(), film.beauty.len(), "{name}");
         }
     }
 
@@ -532,7 +568,7 @@ mod tests {
         let dir = scratch("unclipped");
         let path = dir.join("frame.exr");
         let mut film = film(3, 2);
-        film.pixels[4].beauty = Vec3::new(37.5, 1e-4, 70000.0);
+        film.beauty[4].rgb = Vec3::new(37.5, 1e-4, 70000.0);
         let settings = ExrSettings {
             precision: ExrPrecision::Float,
             ..ExrSettings::default()
@@ -615,7 +651,7 @@ mod tests {
             ..ExrSettings::default()
         };
         let mut short = film(4, 4);
-        short.pixels.pop();
+        short.beauty.pop();
         let cases = [
             (film(4, 4), no_passes),
             (film(0, 4), ExrSettings::default()),

@@ -25,18 +25,18 @@ pub enum PngCompression {
 /// The film's beauty pass as 8-bit sRGB, row by row: exposure `ev` stops, clipped.
 pub fn beauty_srgb8(film: &Film, ev: f32) -> Vec<u8> {
     let scale = exposure_scale(ev);
-    film.pixels
+    film.beauty
         .iter()
-        .flat_map(|p| display_srgb8(p.beauty, scale))
+        .flat_map(|p| display_srgb8(p.rgb, scale))
         .collect()
 }
 
 /// The film's beauty pass as 16-bit sRGB samples, big-endian as PNG stores them.
 fn beauty_srgb16_be(film: &Film, ev: f32) -> Vec<u8> {
     let scale = exposure_scale(ev);
-    film.pixels
+    film.beauty
         .iter()
-        .flat_map(|p| display_srgb16(p.beauty, scale))
+        .flat_map(|p| display_srgb16(p.rgb, scale))
         .flat_map(u16::to_be_bytes)
         .collect()
 }

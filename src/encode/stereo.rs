@@ -4,7 +4,7 @@ use std::borrow::Cow;
 
 use glam::{Mat3, Vec3};
 
-use crate::render::{Film, PixelValue};
+use crate::render::{Beauty, Film};
 
 /// How the two eyes of a stereo camera are arranged.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -57,18 +57,32 @@ pub fn arrange<'a>(
     }
 }
 
+/// Rows of `a` and `b` side by side (both `width_a`, `width_b` wide); empty if either is.
+fn rows_side_by_side<T: Copy>(a: &[T], width_a: u32, b: &[T], width_b: u32) -> Vec<T> {
+    if a.is_empty() || b.is_empty() {
+        return Vec::new();
+    }
+    a.chunks(width_a as usize)
+        .zip(b.chunks(width_b as usize))
+        .flat_map(|(row_a, row_b)| row_a.iter().chain(row_b).copied())
+        .collect()
+}
+
+/// `a` then `b`; empty if either is.
+fn stacked<T: Copy>(a: &[T], b: &[T]) -> Vec<T> {
+    if a.is_empty() || b.is_empty() {
+        return Vec::new();
+    }
+    a.iter().chain(b).copied().collect()
+}
+
 /// `a` and `b` next to each other.
 fn side_by_side(a: &Film, b: &Film) -> Film {
-    let pixels = a
-        .pixels
-        .chunks(a.width as usize)
-        .zip(b.pixels.chunks(b.width as usize))
-        .flat_map(|(row_a, row_b)| row_a.iter().chain(row_b).copied())
-        .collect();
     Film {
         width: a.width + b.width,
         height: a.height,
-        pixels,
+        beauty: rows_side_by_side(&a.beauty, a.width, &b.beauty, b.width),
+        passes: rows_side_by_side(&a.passes, a.width, &b.passes, b.width),
     }
 }
 
@@ -77,27 +91,29 @@ fn over_under(a: &Film, b: &Film) -> Film {
     Film {
         width: a.width,
         height: a.height + b.height,
-        pixels: a.pixels.iter().chain(&b.pixels).copied().collect(),
+        beauty: stacked(&a.beauty, &b.beauty),
+        passes: stacked(&a.passes, &b.passes),
     }
 }
 
-/// The red-cyan anaglyph of the beauty images; the other passes are the left eye's.
+/// The red-cyan anaglyph of the beauty images; the passes are the left eye's.
 fn anaglyph(left: &Film, right: &Film) -> Film {
     let to_left = Mat3::from_cols_array_2d(&DUBOIS_LEFT).transpose();
     let to_right = Mat3::from_cols_array_2d(&DUBOIS_RIGHT).transpose();
-    let pixels = left
-        .pixels
+    let beauty = left
+        .beauty
         .iter()
-        .zip(&right.pixels)
-        .map(|(l, r)| PixelValue {
-            beauty: (to_left * l.beauty + to_right * r.beauty).max(Vec3::ZERO),
-            ..*l
+        .zip(&right.beauty)
+        .map(|(l, r)| Beauty {
+            rgb: (to_left * l.rgb + to_right * r.rgb).max(Vec3::ZERO),
+            alpha: l.alpha,
         })
         .collect();
     Film {
         width: left.width,
         height: left.height,
-        pixels,
+        beauty,
+        passes: left.passes.clone(),
     }
 }
 
@@ -106,14 +122,15 @@ mod tests {
     use super::*;
 
     fn film(width: u32, height: u32, colour: Vec3) -> Film {
-        let pixel = PixelValue {
-            beauty: colour,
-            ..PixelValue::default()
+        let pixel = Beauty {
+            rgb: colour,
+            alpha: 1.0,
         };
         Film {
             width,
             height,
-            pixels: vec![pixel; (width * height) as usize],
+            beauty: vec![pixel; (width * height) as usize],
+            passes: Vec::new(),
         }
     }
 
@@ -151,7 +168,7 @@ mod tests {
         for level in [0.05, 0.5, 1.0] {
             let grey = Vec3::splat(level);
             let out = anaglyph(&film(1, 1, grey), &film(1, 1, grey));
-            let c = out.pixels[0].beauty;
+            let c = out.beauty[0].rgb;
             assert!(
                 (c - grey).abs().max_element() < 2e-3 * level,
                 "{c} for {level}"
@@ -162,8 +179,8 @@ mod tests {
     #[test]
     fn anaglyph_sends_the_left_eye_to_red_and_the_right_to_cyan() {
         let white = Vec3::ONE;
-        let left_only = anaglyph(&film(1, 1, white), &film(1, 1, Vec3::ZERO)).pixels[0].beauty;
-        let right_only = anaglyph(&film(1, 1, Vec3::ZERO), &film(1, 1, white)).pixels[0].beauty;
+        let left_only = anaglyph(&film(1, 1, white), &film(1, 1, Vec3::ZERO)).beauty[0].rgb;
+        let right_only = anaglyph(&film(1, 1, Vec3::ZERO), &film(1, 1, white)).beauty[0].rgb;
         assert!(left_only.x > 0.9 && left_only.y == 0.0 && left_only.z == 0.0);
         assert!(right_only.x == 0.0 && right_only.y > 0.9 && right_only.z > 0.9);
     }

@@ -1,5 +1,5 @@
-//! The film: linear, scene-referred float values per pixel, with the beauty image, the
-//! emission of each kind of object kept apart, and data passes for compositing.
+//! The film: linear, scene-referred float values per pixel: the beauty image, and when
+//! asked for, render passes (the emission of each kind of object, and data for compositing).
 
 use glam::{Vec2, Vec3};
 
@@ -21,13 +21,39 @@ pub struct PixelData {
     pub sky_direction: Vec3,
 }
 
-/// One pixel of the film: the average over its samples, plus its data.
+/// The beauty image at one pixel.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PixelValue {
-    /// Total linear radiance (the sum of the four emission passes below).
-    pub beauty: Vec3,
+pub struct Beauty {
+    /// Total linear radiance (the sum of the four emission passes).
+    pub rgb: Vec3,
     /// Coverage by everything in front of the sky background: 1 - transmittance to the sky
     /// (1 where the horizon or the disk hides the sky, 0 where the sky is seen unobstructed).
+    pub alpha: f32,
+}
+
+/// The render passes at one pixel.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Passes {
+    /// Light from the sky.
+    pub sky: Vec3,
+    /// Light from the disk.
+    pub disk: Vec3,
+    /// Light from the dust.
+    pub dust: Vec3,
+    /// Light from the horizon.
+    pub horizon: Vec3,
+    /// Fraction of the pixel's samples that fell into the horizon.
+    pub horizon_mask: f32,
+    /// What the representative sample sees.
+    pub data: PixelData,
+}
+
+/// Everything the film knows about one pixel (passes zero when not rendered).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PixelValue {
+    /// Total linear radiance.
+    pub beauty: Vec3,
+    /// Coverage, see [`Beauty::alpha`].
     pub alpha: f32,
     /// Light from the sky.
     pub sky: Vec3,
@@ -50,13 +76,63 @@ pub struct Film {
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
-    /// Pixels, row by row from the top-left.
-    pub pixels: Vec<PixelValue>,
+    /// The beauty image, row by row from the top-left.
+    pub beauty: Vec<Beauty>,
+    /// The passes, row by row; empty when the frame was rendered without them.
+    pub passes: Vec<Passes>,
 }
 
 impl Film {
-    /// The pixel at column `x`, row `y`.
-    pub fn pixel(&self, x: u32, y: u32) -> &PixelValue {
-        &self.pixels[y as usize * self.width as usize + x as usize]
+    /// Whether the film holds render passes.
+    pub fn has_passes(&self) -> bool {
+        !self.passes.is_empty()
+    }
+
+    /// Everything about the pixel at row-major `index`.
+    pub fn pixel_at(&self, index: usize) -> PixelValue {
+        let b = self.beauty[index];
+        let p = self.passes.get(index).copied().unwrap_or_default();
+        PixelValue {
+            beauty: b.rgb,
+            alpha: b.alpha,
+            sky: p.sky,
+            disk: p.disk,
+            dust: p.dust,
+            horizon: p.horizon,
+            horizon_mask: p.horizon_mask,
+            data: p.data,
+        }
+    }
+
+    /// Everything about the pixel at column `x`, row `y`.
+    pub fn pixel(&self, x: u32, y: u32) -> PixelValue {
+        self.pixel_at(y as usize * self.width as usize + x as usize)
+    }
+
+    /// Every pixel, row by row.
+    pub fn pixels(&self) -> impl Iterator<Item = PixelValue> + '_ {
+        (0..self.beauty.len()).map(|i| self.pixel_at(i))
+    }
+}
+
+impl PixelValue {
+    /// The beauty part.
+    pub fn beauty_part(&self) -> Beauty {
+        Beauty {
+            rgb: self.beauty,
+            alpha: self.alpha,
+        }
+    }
+
+    /// The passes part.
+    pub fn passes_part(&self) -> Passes {
+        Passes {
+            sky: self.sky,
+            disk: self.disk,
+            dust: self.dust,
+            horizon: self.horizon,
+            horizon_mask: self.horizon_mask,
+            data: self.data,
+        }
     }
 }

@@ -11,7 +11,7 @@
 
 mod film;
 
-pub use film::{Film, PixelData, PixelValue};
+pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
 
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
@@ -47,6 +47,9 @@ pub struct Settings {
     pub height: u32,
     /// k: each pixel gets k×k samples on a regular (stratified) grid.
     pub samples: u32,
+    /// Whether to render the passes (sky, disk, dust and horizon emission, disk and sky
+    /// data) besides the beauty image; only EXR outputs use them.
+    pub passes: bool,
 }
 
 /// Counts from a render.
@@ -82,7 +85,9 @@ pub fn render(frame: &Frame, settings: &Settings) -> (Film, Stats) {
     let k = settings.samples;
     let rows_per_chunk = (CHUNK_SAMPLE_ROWS / k).max(1);
     let mut window = SampleWindow::new(frame, settings);
-    let mut pixels = Vec::with_capacity(settings.width as usize * settings.height as usize);
+    let count = settings.width as usize * settings.height as usize;
+    let mut beauty = Vec::with_capacity(count);
+    let mut passes = Vec::with_capacity(if settings.passes { count } else { 0 });
     for start in (0..settings.height).step_by(rows_per_chunk as usize) {
         let end = (start + rows_per_chunk).min(settings.height);
         let first = (start * k).saturating_sub(1);
@@ -92,12 +97,18 @@ pub fn render(frame: &Frame, settings: &Settings) -> (Film, Stats) {
             .into_par_iter()
             .map(|y| (0..settings.width).map(|x| window.pixel(x, y)).collect())
             .collect();
-        pixels.extend(rows.into_iter().flatten());
+        for pixel in rows.iter().flatten() {
+            beauty.push(pixel.beauty_part());
+            if settings.passes {
+                passes.push(pixel.passes_part());
+            }
+        }
     }
     let film = Film {
         width: settings.width,
         height: settings.height,
-        pixels,
+        beauty,
+        passes,
     };
     (film, window.stats)
 }
@@ -200,8 +211,7 @@ impl<'a> SampleWindow<'a> {
                 let front = self
                     .record(column, row)
                     .expect("the window holds the chunk's rows");
-                let footprint = self.footprint(front.end, column, row);
-                self.add_sample(&mut sum, front, &footprint);
+                self.add_sample(&mut sum, front, (column, row));
             }
         }
         let centre = (i64::from(x * k + k / 2), i64::from(y * k + k / 2));
@@ -217,14 +227,22 @@ impl<'a> SampleWindow<'a> {
             dust: sum.dust * weight,
             horizon: sum.horizon * weight,
             horizon_mask: sum.horizon_mask * weight,
-            data: pixel_data(representative, self.frame.scene),
+            data: if self.settings.passes {
+                pixel_data(representative, self.frame.scene)
+            } else {
+                PixelData::default()
+            },
         }
     }
 
-    fn add_sample(&self, sum: &mut PixelValue, front: &FrontShading, footprint: &Footprint) {
+    /// Adds the sample at sample-grid `at` to `sum`: what lies in front of its end, and its
+    /// end shaded over its footprint (estimated only when the end is seen and shows
+    /// something that needs it).
+    fn add_sample(&self, sum: &mut PixelValue, front: &FrontShading, at: (i64, i64)) {
         let scene = self.frame.scene;
-        let end_light = if front.transmittance > 0.0 {
-            scene.shade_end(front.end, footprint) * front.transmittance
+        let end_light = if front.transmittance > 0.0 && scene.end_shows_light(front.end) {
+            let footprint = self.footprint(front.end, at.0, at.1);
+            scene.shade_end(front.end, &footprint) * front.transmittance
         } else {
             Vec3::ZERO
         };

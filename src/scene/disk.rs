@@ -46,22 +46,31 @@ pub struct Disk {
 }
 
 /// Azimuth of a point in the disk plane, counter-clockwise seen from +y (the direction the
-/// disk rotates), in [0, 2π): φ = atan2(-z, x).
-pub fn azimuth(x: f64, z: f64) -> f64 {
-    let phi = (-z).atan2(x);
+/// disk rotates), in [0, 2π): φ = atan2(-z, x), in single precision (plenty for shading).
+pub fn azimuth(x: f64, z: f64) -> f32 {
+    let phi = (-z as f32).atan2(x as f32);
     if phi < 0.0 {
-        phi + std::f64::consts::TAU
+        phi + std::f32::consts::TAU
     } else {
         phi
     }
 }
 
+/// Where a crossing meets the disk: radius and azimuth.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskPoint {
+    /// Radius (r_s).
+    pub radius: f64,
+    /// Azimuth φ in [0, 2π), see [`azimuth`].
+    pub azimuth: f32,
+}
+
 impl Disk {
-    /// Colour and opacity of the disk where `crossing` meets it, or `None` when the crossing
-    /// misses the disk (outside its radii).
-    pub fn shade(&self, crossing: &DiskCrossing) -> Option<(Vec3, f32)> {
+    /// Colour and opacity of the disk where `crossing` meets it, and where that is, or
+    /// `None` when the crossing misses the disk (outside its radii).
+    pub fn shade(&self, crossing: &DiskCrossing) -> Option<(Vec3, f32, DiskPoint)> {
         let p = crossing.position;
-        let r = p.x.hypot(p.z);
+        let r = (p.x * p.x + p.z * p.z).sqrt();
         if !(r >= self.inner && r <= self.outer) {
             return None;
         }
@@ -69,12 +78,16 @@ impl Disk {
         let v = (r - self.inner) / (self.outer - self.inner);
         let colour = match &self.shading {
             DiskShading::Solid(colour) => *colour,
-            DiskShading::Checker(checker) => checker.colour(v, phi, crossing.face),
+            DiskShading::Checker(checker) => checker.colour(v, f64::from(phi), crossing.face),
             DiskShading::Texture(texture) => {
-                texture.sample((phi / std::f64::consts::TAU) as f32, v as f32, 0.0)
+                texture.sample(phi / std::f32::consts::TAU, v as f32, 0.0)
             }
         };
-        Some((colour, self.opacity))
+        let point = DiskPoint {
+            radius: r,
+            azimuth: phi,
+        };
+        Some((colour, self.opacity, point))
     }
 }
 
@@ -124,9 +137,9 @@ mod tests {
 
     #[test]
     fn azimuth_turns_counter_clockwise_seen_from_above() {
-        assert!(azimuth(1.0, 0.0).abs() < 1e-15);
-        assert!((azimuth(0.0, -1.0) - std::f64::consts::FRAC_PI_2).abs() < 1e-15);
-        assert!((azimuth(0.0, 1.0) - 1.5 * std::f64::consts::PI).abs() < 1e-15);
+        assert!(azimuth(1.0, 0.0).abs() < 1e-7);
+        assert!((azimuth(0.0, -1.0) - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
+        assert!((azimuth(0.0, 1.0) - 1.5 * std::f32::consts::PI).abs() < 1e-6);
     }
 
     #[test]

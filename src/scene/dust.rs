@@ -16,7 +16,7 @@ pub struct Dust {
 impl Dust {
     /// Emission and transmittance of a stretch of dust with column `column`.
     pub fn stretch(&self, column: f64) -> (Vec3, f32) {
-        let transmittance = (-(self.strength as f64) * column).exp() as f32;
+        let transmittance = (-self.strength * column as f32).exp();
         (self.colour * (1.0 - transmittance), transmittance)
     }
 }

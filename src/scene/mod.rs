@@ -91,13 +91,13 @@ impl Scene {
         for crossing in path.crossings() {
             self.add_dust(&mut out, crossing.dust_before);
             if let Some(disk) = &self.disk
-                && let Some((colour, alpha)) = disk.shade(crossing)
+                && let Some((colour, alpha, point)) = disk.shade(crossing)
             {
                 out.disk += colour * (alpha * out.transmittance);
                 out.transmittance *= 1.0 - alpha;
                 out.first_disk_hit.get_or_insert(DiskHit {
-                    radius: crossing.position.x.hypot(crossing.position.z) as f32,
-                    azimuth: disk::azimuth(crossing.position.x, crossing.position.z) as f32,
+                    radius: point.radius as f32,
+                    azimuth: point.azimuth,
                     order: crossing.order,
                 });
             }
@@ -128,6 +128,16 @@ impl Scene {
                 None => Vec3::ZERO,
             },
             End::Fault => Vec3::ZERO,
+        }
+    }
+
+    /// Whether the end can send light (a black sky or horizon cannot), so that shading it
+    /// is worth its footprint.
+    pub fn end_shows_light(&self, end: End) -> bool {
+        match end {
+            End::Sky(_) => !matches!(self.sky.kind, sky::SkyKind::Black),
+            End::Horizon(_) => matches!(self.horizon, Some(Horizon::Grid(_))),
+            End::Fault => false,
         }
     }
 

@@ -3,23 +3,26 @@
 //! x'' = -(3/2) s h² x / |x|⁵,  h = |x × x'| (conserved)
 //!
 //! (PHYSICS.md), integrated in f64 with adaptive Dormand–Prince 5(4) or classical RK4. The
-//! state also carries the dust column ∫ρ dl. Disk-plane crossings and the horizon entry are
-//! located inside the step by a safeguarded Newton iteration on a fresh partial step, so
-//! events are as accurate as the integrator itself.
+//! force is central, so each ray stays in the plane through the hole spanned by its start
+//! and its tangent; the ODE is integrated in that plane's coordinates (4 components instead
+//! of 6) and events are mapped back to space. The state also carries the dust column
+//! ∫ρ dl. Disk-plane crossings and the horizon entry are located inside the step by a
+//! safeguarded Newton iteration on a fresh partial step, so events are as accurate as the
+//! integrator itself.
 
-use glam::DVec3;
+use glam::{DVec2, DVec3};
 
-use super::medium::{dust_density, straight_column_to_infinity};
-use super::path::{DiskCrossing, Ending, Face, Path};
+use super::medium::{dust_fade, straight_column_to_infinity};
+use super::path::{DiskCrossing, Ending, FARTHEST_CROSSING, Face, Path};
 use super::runge_kutta::{self, OdeState};
 use crate::spacetime::HORIZON_RADIUS;
 
 /// Rays escape once they are moving outwards beyond this radius (or beyond
 /// [`ESCAPE_RADIUS_FACTOR`] times the camera's radius, whichever is larger); the remaining
 /// small deflection is added analytically.
-pub const ESCAPE_RADIUS_MIN: f64 = 1000.0;
+pub const ESCAPE_RADIUS_MIN: f64 = 200.0;
 /// See [`ESCAPE_RADIUS_MIN`].
-pub const ESCAPE_RADIUS_FACTOR: f64 = 10.0;
+pub const ESCAPE_RADIUS_FACTOR: f64 = 5.0;
 
 /// The integration scheme and its accuracy setting.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -56,14 +59,48 @@ impl Default for Integrator {
     }
 }
 
-/// The ODE state: position, velocity (the tangent; its length is not physical) and the dust
-/// column accumulated so far.
+/// The plane a ray moves in: orthonormal axes through the hole, the first towards the ray's
+/// start, the second along the tangential part of its direction.
+#[derive(Clone, Copy, Debug)]
+struct Plane {
+    e1: DVec3,
+    e2: DVec3,
+}
+
+impl Plane {
+    fn new(origin: DVec3, direction: DVec3) -> Plane {
+        let e1 = origin.normalize();
+        let tangential = direction - direction.dot(e1) * e1;
+        let e2 = tangential
+            .try_normalize()
+            .unwrap_or_else(|| e1.any_orthonormal_vector());
+        Plane { e1, e2 }
+    }
+
+    /// Plane coordinates of a vector lying in the plane.
+    fn coordinates(&self, v: DVec3) -> DVec2 {
+        DVec2::new(v.dot(self.e1), v.dot(self.e2))
+    }
+
+    /// The point (or vector) with plane coordinates `p`.
+    fn space(&self, p: DVec2) -> DVec3 {
+        p.x * self.e1 + p.y * self.e2
+    }
+
+    /// The space y component as a linear function of plane coordinates: y = height·p.
+    fn height(&self) -> DVec2 {
+        DVec2::new(self.e1.y, self.e2.y)
+    }
+}
+
+/// The ODE state in the ray's plane: position, velocity (the tangent; its length is not
+/// physical) and the dust column accumulated so far.
 #[derive(Clone, Copy, Debug)]
 pub struct State {
     /// Position x.
-    pub x: DVec3,
+    pub x: DVec2,
     /// Tangent x'.
-    pub v: DVec3,
+    pub v: DVec2,
     /// ∫ρ dl so far.
     pub column: f64,
 }
@@ -71,8 +108,8 @@ pub struct State {
 impl OdeState for State {
     fn zero() -> State {
         State {
-            x: DVec3::ZERO,
-            v: DVec3::ZERO,
+            x: DVec2::ZERO,
+            v: DVec2::ZERO,
             column: 0.0,
         }
     }
@@ -106,21 +143,24 @@ pub struct Field {
 }
 
 impl Field {
-    /// The field for a ray starting with tangent `v` at `x` in spacetime strength `strength`.
-    pub fn new(x: DVec3, v: DVec3, strength: f64) -> Field {
+    /// The field for a ray with plane coordinates `x`, tangent `v` in strength `strength`.
+    fn new(x: DVec2, v: DVec2, strength: f64) -> Field {
+        let h = x.perp_dot(v);
         Field {
-            coefficient: 1.5 * strength * x.cross(v).length_squared(),
+            coefficient: 1.5 * strength * h * h,
         }
     }
 
-    /// d/dλ (x, v, column) = (v, -(3/2) s h² x / r⁵, ρ(r)·|v|).
-    pub fn derivative(&self, s: &State) -> State {
+    /// d/dλ (x, v, column) = (v, -(3/2) s h² x / r⁵, ρ(r)·|v|), ρ = S(r)/r².
+    fn derivative(&self, s: &State) -> State {
         let r2 = s.x.length_squared();
         let r = r2.sqrt();
+        let inverse_r2 = 1.0 / r2;
+        let inverse_r5 = inverse_r2 * inverse_r2 * (r * inverse_r2);
         State {
             x: s.v,
-            v: s.x * (-self.coefficient / (r2 * r2 * r)),
-            column: dust_density(r) * s.v.length(),
+            v: s.x * (-self.coefficient * inverse_r5),
+            column: dust_fade(r) * inverse_r2 * s.v.length(),
         }
     }
 }
@@ -157,18 +197,25 @@ fn runge_kutta4(field: &Field, y: &State, k1: &State, h: f64) -> Step {
     }
 }
 
-/// An event function g(state) with its derivative dg/dλ; the event happens where g = 0.
-type EventFn = fn(&State) -> (f64, f64);
-
-fn disk_plane(s: &State) -> (f64, f64) {
-    (s.x.y, s.v.y)
+/// Where an event happens: g(state) = 0, with g's derivative dg/dλ.
+#[derive(Clone, Copy, Debug)]
+enum Event {
+    /// The disk plane y = height·x = 0.
+    DiskPlane(DVec2),
+    /// The horizon sphere |x| = 1.
+    Horizon,
 }
 
-fn horizon_sphere(s: &State) -> (f64, f64) {
-    (
-        s.x.length_squared() - HORIZON_RADIUS * HORIZON_RADIUS,
-        2.0 * s.x.dot(s.v),
-    )
+impl Event {
+    fn at(&self, s: &State) -> (f64, f64) {
+        match *self {
+            Event::DiskPlane(height) => (height.dot(s.x), height.dot(s.v)),
+            Event::Horizon => (
+                s.x.length_squared() - HORIZON_RADIUS * HORIZON_RADIUS,
+                2.0 * s.x.dot(s.v),
+            ),
+        }
+    }
 }
 
 /// True when y moves from one side of the plane onto (or past) the other.
@@ -188,6 +235,42 @@ fn max_step(s: &State) -> f64 {
     }
     let to_horizon = (0.5 * (r - HORIZON_RADIUS)).max(0.02 * r);
     (0.25 * r).min(to_horizon) / speed
+}
+
+/// A ray being traced: its plane, its field, and the path so far.
+struct Ray {
+    plane: Plane,
+    path: Path,
+    column_at_last_event: f64,
+    order: u8,
+}
+
+impl Ray {
+    /// Adds a located disk-plane crossing to the path.
+    fn record(&mut self, at: &State) {
+        let position = self.plane.space(at.x);
+        let direction = self.plane.space(at.v).normalize();
+        self.order = self.order.saturating_add(1);
+        let recorded = self.path.push_crossing(DiskCrossing {
+            position: DVec3::new(position.x, 0.0, position.z),
+            direction,
+            face: face(direction),
+            order: self.order,
+            dust_before: at.column - self.column_at_last_event,
+        });
+        if recorded {
+            self.column_at_last_event = at.column;
+        }
+    }
+}
+
+/// The face a ray travelling along `direction` sees.
+fn face(direction: DVec3) -> Face {
+    if direction.y < 0.0 {
+        Face::Top
+    } else {
+        Face::Bottom
+    }
 }
 
 impl Integrator {
@@ -226,25 +309,24 @@ impl Integrator {
     }
 
     /// Finds the state inside the step of size `h` from `start` to `end` where `event` is
-    /// zero, given that it changes sign over the step: Newton iteration on fresh partial steps from
-    /// `start`, kept inside a shrinking bracket (bisection when Newton leaves it). Returns the
-    /// parameter offset of the event from `start` and the state there.
+    /// zero, given that it changes sign over the step: Newton iteration on fresh partial
+    /// steps from `start`, kept inside a shrinking bracket (bisection when Newton leaves it).
+    /// Returns the parameter offset of the event from `start` and the state there.
     fn locate(
         &self,
         field: &Field,
-        start: &State,
-        k1: &State,
+        (start, k1): (&State, &State),
         (h, end): (f64, &State),
-        event: EventFn,
+        event: Event,
     ) -> (f64, State) {
-        let (g_start, _) = event(start);
-        let (g_end, _) = event(end);
+        let (g_start, _) = event.at(start);
+        let (g_end, _) = event.at(end);
         let (mut low, mut high) = (0.0, h);
         let mut tau = h * g_start / (g_start - g_end);
         let scale = 1e-13 * (1.0 + start.x.length_squared());
         for _ in 0..12 {
             let state = self.step(field, start, k1, tau).state;
-            let (g, dg) = event(&state);
+            let (g, dg) = event.at(&state);
             if g.abs() <= scale {
                 return (tau, state);
             }
@@ -266,20 +348,25 @@ impl Integrator {
     /// Traces the ray starting at `origin` with Cartesian tangent `direction` (see
     /// [`crate::spacetime::coordinate_direction`]) in spacetime strength `strength`.
     pub fn trace(&self, origin: DVec3, direction: DVec3, strength: f64) -> Path {
-        let field = Field::new(origin, direction, strength);
-        let escape_radius = ESCAPE_RADIUS_MIN.max(ESCAPE_RADIUS_FACTOR * origin.length());
-        let mut path = Path::new();
+        let plane = Plane::new(origin, direction);
         let mut state = State {
-            x: origin,
-            v: direction,
+            x: plane.coordinates(origin),
+            v: plane.coordinates(direction),
             column: 0.0,
         };
+        let field = Field::new(state.x, state.v, strength);
+        let mut ray = Ray {
+            plane,
+            path: Path::new(),
+            column_at_last_event: 0.0,
+            order: 0,
+        };
+        let disk = Event::DiskPlane(plane.height());
+        let escape_radius = ESCAPE_RADIUS_MIN.max(ESCAPE_RADIUS_FACTOR * origin.length());
         let mut k1 = field.derivative(&state);
         let mut h = self.initial_step(&state);
-        let mut column_at_last_event = 0.0;
-        let mut order = 0u8;
-        while path.steps < self.max_steps {
-            path.steps += 1;
+        while ray.path.steps < self.max_steps {
+            ray.path.steps += 1;
             let h_try = h.min(max_step(&state));
             let step = self.step(&field, &state, &k1, h_try);
             if step.error > 1.0 {
@@ -287,63 +374,42 @@ impl Integrator {
                 continue;
             }
             if !step.state.is_finite() {
-                path.ending = Ending::NonFinite;
-                return path;
+                ray.path.ending = Ending::NonFinite;
+                return ray.path;
             }
-            let plane = crosses_plane(state.x.y, step.state.x.y);
-            if step.state.radius() < HORIZON_RADIUS {
-                let (tau_entry, entry) =
-                    self.locate(&field, &state, &k1, (h_try, &step.state), horizon_sphere);
-                if plane {
-                    let (tau_plane, crossing) =
-                        self.locate(&field, &state, &k1, (h_try, &step.state), disk_plane);
+            let span = (h_try, &step.state);
+            let plane_crossed = crosses_plane(disk.at(&state).0, disk.at(&step.state).0);
+            if step.state.x.length_squared() < HORIZON_RADIUS * HORIZON_RADIUS {
+                let (tau_entry, entry) = self.locate(&field, (&state, &k1), span, Event::Horizon);
+                if plane_crossed {
+                    let (tau_plane, crossing) = self.locate(&field, (&state, &k1), span, disk);
                     if tau_plane < tau_entry {
-                        order = order.saturating_add(1);
-                        record(&mut path, &crossing, order, &mut column_at_last_event);
+                        ray.record(&crossing);
                     }
                 }
-                path.dust_after = entry.column - column_at_last_event;
-                path.ending = Ending::Horizon {
-                    position: entry.x.normalize() * HORIZON_RADIUS,
+                ray.path.dust_after = entry.column - ray.column_at_last_event;
+                ray.path.ending = Ending::Horizon {
+                    position: plane.space(entry.x).normalize() * HORIZON_RADIUS,
                 };
-                return path;
+                return ray.path;
             }
-            if plane {
-                let (_, crossing) =
-                    self.locate(&field, &state, &k1, (h_try, &step.state), disk_plane);
-                order = order.saturating_add(1);
-                record(&mut path, &crossing, order, &mut column_at_last_event);
+            if plane_crossed {
+                let (_, crossing) = self.locate(&field, (&state, &k1), span, disk);
+                ray.record(&crossing);
             }
             h = self.next_step(&step.state, h_try, step.error);
             state = step.state;
             k1 = step.derivative;
-            if state.radius() > escape_radius && state.x.dot(state.v) > 0.0 {
-                escape(&mut path, &state, strength, (order, column_at_last_event));
-                return path;
+            if state.x.length_squared() > escape_radius * escape_radius
+                && state.x.dot(state.v) > 0.0
+            {
+                escape(&mut ray, &state, strength);
+                return ray.path;
             }
         }
-        path.ending = Ending::StepLimit;
-        path.dust_after = state.column - column_at_last_event;
-        path
-    }
-}
-
-/// Adds a located disk-plane crossing to the path.
-fn record(path: &mut Path, at: &State, order: u8, column_at_last_event: &mut f64) {
-    let face = if at.v.y < 0.0 {
-        Face::Top
-    } else {
-        Face::Bottom
-    };
-    let recorded = path.push_crossing(DiskCrossing {
-        position: DVec3::new(at.x.x, 0.0, at.x.z),
-        direction: at.v.normalize(),
-        face,
-        order,
-        dust_before: at.column - *column_at_last_event,
-    });
-    if recorded {
-        *column_at_last_event = at.column;
+        ray.path.ending = Ending::StepLimit;
+        ray.path.dust_after = state.column - ray.column_at_last_event;
+        ray.path
     }
 }
 
@@ -355,11 +421,11 @@ fn record(path: &mut Path, at: &State, order: u8, column_at_last_event: &mut f64
 ///
 /// towards the hole. A last crossing of the disk plane on the straight way out, and the dust
 /// column to infinity, are added the same way.
-fn escape(path: &mut Path, s: &State, strength: f64, (order, column_at_last_event): (u8, f64)) {
-    let unit = s.v.normalize();
-    let r = s.radius();
-    let along = s.x.dot(unit);
-    let offset = s.x - along * unit;
+fn escape(ray: &mut Ray, s: &State, strength: f64) {
+    let (x, unit) = (ray.plane.space(s.x), ray.plane.space(s.v).normalize());
+    let r = x.length();
+    let along = x.dot(unit);
+    let offset = x - along * unit;
     let d = offset.length();
     let mut direction = unit;
     if d > 0.0 && strength > 0.0 {
@@ -367,27 +433,23 @@ fn escape(path: &mut Path, s: &State, strength: f64, (order, column_at_last_even
         let delta = strength * d * d * d * (2.0 + c) / (2.0 * r.powi(4) * (1.0 + c) * (1.0 + c));
         direction = (unit * delta.cos() - offset / d * delta.sin()).normalize();
     }
-    let since_last_event = s.column - column_at_last_event;
-    let tail = straight_column_to_infinity(s.x, direction);
-    path.dust_after = since_last_event + tail;
-    let to_plane = -s.x.y / direction.y;
-    if to_plane > 0.0 {
-        let at = s.x + direction * to_plane;
+    let since_last_event = s.column - ray.column_at_last_event;
+    let tail = straight_column_to_infinity(x, direction);
+    ray.path.dust_after = since_last_event + tail;
+    let to_plane = -x.y / direction.y;
+    if to_plane > 0.0 && to_plane < FARTHEST_CROSSING {
+        let at = x + direction * to_plane;
         let beyond = straight_column_to_infinity(at, direction);
-        let recorded = path.push_crossing(DiskCrossing {
+        let recorded = ray.path.push_crossing(DiskCrossing {
             position: DVec3::new(at.x, 0.0, at.z),
             direction,
-            face: if direction.y < 0.0 {
-                Face::Top
-            } else {
-                Face::Bottom
-            },
-            order: order.saturating_add(1),
+            face: face(direction),
+            order: ray.order.saturating_add(1),
             dust_before: since_last_event + tail - beyond,
         });
         if recorded {
-            path.dust_after = beyond;
+            ray.path.dust_after = beyond;
         }
     }
-    path.ending = Ending::Escaped { direction };
+    ray.path.ending = Ending::Escaped { direction };
 }

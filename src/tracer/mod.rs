@@ -34,7 +34,6 @@ impl Tracer {
     /// The path of the ray leaving the static observer at `position` in the unit
     /// local-frame direction `local`, in gravity strength `strength`.
     pub fn trace(&self, position: DVec3, local: DVec3, strength: f64) -> Path {
-        let position = onto_disk_plane_if_within_rounding(position);
         match self {
             Tracer::Integrate(integrator) => {
                 let direction = coordinate_direction(position, local, strength);
@@ -42,18 +41,6 @@ impl Tracer {
             }
             Tracer::Table(table) => table.trace(position, local),
         }
-    }
-}
-
-/// An observer within rounding error of the disk plane (such as one placed at a polar
-/// angle of exactly 90°, whose y comes out as 1e-16·r) is put on it, so that its rays do not
-/// meet the plane at their very start and the picture does not flip with the sign of a
-/// rounding error.
-fn onto_disk_plane_if_within_rounding(position: DVec3) -> DVec3 {
-    if position.y.abs() <= 1e-12 * position.length() {
-        DVec3::new(position.x, 0.0, position.z)
-    } else {
-        position
     }
 }
 

@@ -2,9 +2,14 @@
 
 use glam::DVec3;
 
-/// How many disk-plane crossings a [`Path`] records. Later crossings (rays winding more
-/// than four times around the photon sphere) are not recorded; the path still ends properly.
-pub const MAX_CROSSINGS: usize = 8;
+/// How many disk-plane crossings a [`Path`] records: image orders 1 to 4. Later crossings
+/// (rays winding twice round the photon sphere, whose images are too thin to see) are not
+/// recorded; the path still ends properly.
+pub const MAX_CROSSINGS: usize = 4;
+
+/// Crossings of the disk plane farther than this from the hole are not recorded (rays
+/// leaving almost parallel to the plane would meet it at absurd distances).
+pub const FARTHEST_CROSSING: f64 = 1e9;
 
 /// Which face of the disk plane y = 0 a ray meets, seen from the ray's side.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

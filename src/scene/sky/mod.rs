@@ -1,7 +1,8 @@
 //! The sky: what a ray that escapes to infinity sees. Every kind of sky is painted on the
 //! sphere of directions in its own "sky frame", which the scene's sky rotation turns.
 
-mod milky_way;
+pub mod cube_map;
+pub mod milky_way;
 mod starfield;
 
 pub use starfield::Starfield;

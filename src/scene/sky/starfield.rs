@@ -12,9 +12,9 @@
 
 use std::sync::Arc;
 
-use glam::{Mat2, Vec2, Vec3};
+use glam::{Vec2, Vec3};
 
-use super::milky_way;
+use super::cube_map::CubeMap;
 use crate::scene::footprint::Footprint;
 use crate::scene::stars::StarIndex;
 
@@ -36,6 +36,8 @@ pub struct Starfield {
     pub brightness: f32,
     /// Peak radiance of the Milky Way glow (0 switches it off).
     pub milky_way: f32,
+    /// The Milky Way glow at peak radiance 1, tabulated in the ICRS frame.
+    pub glow: Arc<CubeMap>,
 }
 
 /// Sky frame → ICRS.
@@ -64,46 +66,54 @@ impl Starfield {
     /// Radiance towards the sky-frame direction `d` over the pixel footprint.
     pub fn radiance(&self, d: Vec3, footprint: &Footprint) -> Vec3 {
         let icrs = to_icrs(d);
-        let glow = milky_way::glow(icrs) * self.milky_way;
+        let glow = if self.milky_way > 0.0 {
+            self.glow.sample(icrs) * self.milky_way
+        } else {
+            Vec3::ZERO
+        };
         glow + self.stars(icrs, to_icrs(footprint.dx), to_icrs(footprint.dy))
     }
 
     /// The point-source sum over stars near `d` (ICRS), with `dx`, `dy` the footprint.
     fn stars(&self, d: Vec3, dx: Vec3, dy: Vec3) -> Vec3 {
         let (e1, e2) = d.any_orthonormal_pair();
-        let jacobian = Mat2::from_cols(
-            Vec2::new(e1.dot(dx), e2.dot(dx)),
-            Vec2::new(e1.dot(dy), e2.dot(dy)),
-        );
-        let (largest, det) = largest_singular_value_and_det(jacobian);
+        // J = [[a, b], [c, e]]: sky offsets (along e1, e2) per pixel step (across, down), in
+        // f64: vectorised f32 code here ran into subnormal numbers in spare SIMD lanes.
+        let (f1, f2) = (e1.as_dvec3(), e2.as_dvec3());
+        let (dx, dy) = (dx.as_dvec3(), dy.as_dvec3());
+        let (a, b, c, e) = (f1.dot(dx), f1.dot(dy), f2.dot(dx), f2.dot(dy));
+        let dot = |u: Vec3, v: Vec3| f64::from(u.dot(v));
+        let largest = largest_singular_value(a, b, c, e);
         if largest.is_nan() || largest <= 0.0 {
             return Vec3::ZERO;
         }
         // Bound the magnification where J is (numerically) singular.
-        let det = det.abs().max(1e-4 * largest * largest);
-        let inverse = Mat2::from_cols(
-            Vec2::new(jacobian.y_axis.y, -jacobian.x_axis.y),
-            Vec2::new(-jacobian.y_axis.x, jacobian.x_axis.x),
-        ) * (1.0 / det);
-        let radius = (std::f32::consts::SQRT_2 * KERNEL_RADIUS * largest).min(MAX_SEARCH_RADIUS);
+        let det = (a * e - b * c).abs().max(1e-4 * largest * largest);
+        let inverse_det = 1.0 / det;
+        let reach = std::f64::consts::SQRT_2 * f64::from(KERNEL_RADIUS) * largest;
+        let radius = (reach as f32).min(MAX_SEARCH_RADIUS);
         let mut sum = Vec3::ZERO;
         self.index.query(d, radius, |star| {
-            let offset = Vec2::new(e1.dot(star.direction), e2.dot(star.direction));
-            let q = inverse * offset;
+            let (u, v) = (dot(e1, star.direction), dot(e2, star.direction));
+            // q = J⁻¹ (u, v), in pixels.
+            let q = Vec2::new(
+                ((e * u - b * v) * inverse_det) as f32,
+                ((a * v - c * u) * inverse_det) as f32,
+            );
             sum += star.colour * (star.flux * kernel(q));
         });
-        sum * (self.brightness * MAGNITUDE_ZERO_FLUX / det)
+        sum * (self.brightness * MAGNITUDE_ZERO_FLUX * inverse_det as f32)
     }
 }
 
-/// The largest singular value of a 2×2 matrix and its determinant.
-fn largest_singular_value_and_det(m: Mat2) -> (f32, f32) {
-    let a = m.x_axis.length_squared();
-    let c = m.y_axis.length_squared();
-    let b = m.x_axis.dot(m.y_axis);
-    let half_trace = 0.5 * (a + c);
-    let spread = (0.25 * (a - c) * (a - c) + b * b).sqrt();
-    ((half_trace + spread).sqrt(), m.determinant())
+/// The largest singular value of the 2×2 matrix [[a, b], [c, e]]: the square root of the
+/// largest eigenvalue of JᵀJ.
+fn largest_singular_value(a: f64, b: f64, c: f64, e: f64) -> f64 {
+    let (p, q) = (a * a + c * c, b * b + e * e);
+    let r = a * b + c * e;
+    let half_trace = 0.5 * (p + q);
+    let spread = (0.25 * (p - q) * (p - q) + r * r).sqrt();
+    (half_trace + spread).sqrt()
 }
 
 #[cfg(test)]
@@ -135,10 +145,12 @@ mod tests {
     }
 
     #[test]
-    fn singular_values_of_a_diagonal_matrix() {
-        let m = Mat2::from_cols(Vec2::new(3.0, 0.0), Vec2::new(0.0, -2.0));
-        let (s, det) = largest_singular_value_and_det(m);
-        assert!((s - 3.0).abs() < 1e-6 && (det + 6.0).abs() < 1e-6);
+    fn singular_values_of_diagonal_and_rotated_matrices() {
+        assert!((largest_singular_value(3.0, 0.0, 0.0, -2.0) - 3.0).abs() < 1e-6);
+        // A rotation by 30° times diag(2, 0.5): the largest singular value stays 2.
+        let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
+        let value = largest_singular_value(2.0 * c, -0.5 * s, 2.0 * s, 0.5 * c);
+        assert!((value - 2.0).abs() < 1e-5, "{value}");
     }
 
     /// The flux a star delivers to an image, summed over the pixels around it, is its flux
@@ -160,6 +172,7 @@ mod tests {
             index,
             brightness: 1.0,
             milky_way: 0.0,
+            glow: Arc::new(CubeMap::from_fn(|_| Vec3::ZERO)),
         };
         let (e1, e2) = sirius.direction.any_orthonormal_pair();
         for (dx, dy) in [(e1 * 1e-4, e2 * 1e-4), (e1 * 3e-4 + e2 * 1e-4, e2 * 0.5e-4)] {

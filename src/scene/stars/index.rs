@@ -1,28 +1,40 @@
 //! A spatial index of stars answering "which stars lie within this small
 //! cone?", asked once per pixel sample.
 //!
-//! The sphere is cut into an "igloo" grid: declination bands of equal height
-//! (0.5°), each band split into right-ascension cells of equal width, their
-//! number proportional to the cosine of the band's central declination, so
-//! that cells are roughly square and of roughly equal area. Cells of a band
-//! are numbered consecutively and bands follow each other from south to
-//! north; stars are stored sorted by cell, so any run of cells within a band
-//! is one contiguous slice of stars.
+//! Stars are unit vectors, so they lie in the cube [-1, 1]³, which is cut
+//! into a uniform grid of cubic cells; each star is filed under the cell
+//! holding its point. A cone of angular radius r around the unit axis a
+//! holds exactly the stars s with |s − a| ≤ 2 sin(r/2) ≤ r, all of which lie
+//! in the axis-aligned box [a − r, a + r]: a query tests the stars of the
+//! cells overlapping that box, found without trigonometry by scaling and
+//! truncating its corners.
+//!
+//! Cells are numbered x-major (then y, then z) and stars are stored sorted
+//! by cell, with offsets over all cells, so the cells of the box sharing x
+//! and y, a run along z, are one contiguous slice of stars. Only cells near
+//! the sphere hold stars; each other cell costs one offset.
 
-use std::f64::consts::{FRAC_PI_2, PI, TAU};
+use std::f64::consts::PI;
 use std::ops::Range;
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 
 use super::{Catalogue, CatalogueStar, equatorial_direction, relative_flux, temperature_from_b_v};
 
-/// Number of declination bands, each π / BAND_COUNT (0.5°) high.
-const BAND_COUNT: usize = 360;
-/// Height of a band in radians.
-const BAND_HEIGHT: f64 = PI / BAND_COUNT as f64;
-/// Angle (radians) by which cell selection over-reaches, so that rounding
-/// of f32 directions never hides a star lying on a cone's rim.
-const MARGIN: f64 = 1e-5;
+/// Cells along each axis of the grid, each 1/48 wide: a cone of radius
+/// 0.05° meets one to four runs of cells holding a few stars (see the
+/// `tiny_queries_touch_few_cells_and_stars` test), and the offsets take
+/// 3.5 MB.
+const CELLS_PER_AXIS: usize = 96;
+/// Total number of cells.
+const CELL_COUNT: usize = CELLS_PER_AXIS * CELLS_PER_AXIS * CELLS_PER_AXIS;
+/// Cells per unit of length.
+const CELLS_PER_UNIT: f32 = CELLS_PER_AXIS as f32 / 2.0;
+/// Grid coordinate of the last cell along an axis.
+const LAST_CELL: f32 = (CELLS_PER_AXIS - 1) as f32;
+/// Length by which a query's box exceeds the radius, so that f32 rounding
+/// of the box and of the chord test never hides a star on a cone's rim.
+const MARGIN: f32 = 1e-5;
 
 /// A star as the renderer needs it.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -38,7 +50,6 @@ pub struct IndexedStar {
 /// Stars brighter than a magnitude limit, indexed for cone queries.
 #[derive(Debug, Clone)]
 pub struct StarIndex {
-    grid: Grid,
     /// The stars, sorted by cell.
     stars: Vec<IndexedStar>,
     /// The stars of cell `c` are `stars[cell_starts[c]..cell_starts[c + 1]]`.
@@ -54,21 +65,14 @@ impl StarIndex {
         magnitude_limit: f32,
         colour_of: impl Fn(f32) -> Vec3,
     ) -> StarIndex {
-        let grid = Grid::new();
-        let mut placed: Vec<(usize, IndexedStar)> = catalogue
+        let stars: Vec<IndexedStar> = catalogue
             .stars()
             .iter()
             .filter(|star| star.magnitude < magnitude_limit)
-            .map(|star| (grid.cell_of(star), indexed_star(star, &colour_of)))
+            .map(|star| indexed_star(star, &colour_of))
             .collect();
-        placed.sort_by_key(|&(cell, _)| cell);
-        let cell_starts = cell_starts(grid.cell_count(), placed.iter().map(|&(cell, _)| cell));
-        let stars = placed.into_iter().map(|(_, star)| star).collect();
-        StarIndex {
-            grid,
-            stars,
-            cell_starts,
-        }
+        let (stars, cell_starts) = sorted_by_cell(&stars);
+        StarIndex { stars, cell_starts }
     }
 
     /// Calls `visit` for every star whose angular distance to `direction` is
@@ -76,11 +80,21 @@ impl StarIndex {
     ///
     /// `direction` need not be normalised. A zero or non-finite direction,
     /// or a negative or NaN radius, visits nothing; radii beyond π act as π.
-    pub fn query(&self, direction: Vec3, radius: f32, mut visit: impl FnMut(&IndexedStar)) {
-        let Some(cone) = Cone::new(direction, radius) else {
-            return;
-        };
-        self.candidate_cells(&cone, |cells| {
+    #[inline]
+    pub fn query(&self, direction: Vec3, radius: f32, visit: impl FnMut(&IndexedStar)) {
+        if let Some(cone) = Cone::new(direction, radius) {
+            self.search(&cone, visit);
+        }
+    }
+
+    /// Calls `visit` for every star within `cone`.
+    ///
+    /// Kept out of line: inlined into the renderer's star shading, it changed
+    /// how the compiler vectorised that code, whose unused SIMD lanes then
+    /// produced subnormal numbers and tripled its cost.
+    #[inline(never)]
+    fn search(&self, cone: &Cone, mut visit: impl FnMut(&IndexedStar)) {
+        cone.cell_runs(|cells| {
             for star in &self.stars[self.star_range(cells)] {
                 if cone.contains(star.direction) {
                     visit(star);
@@ -99,25 +113,7 @@ impl StarIndex {
         self.stars.is_empty()
     }
 
-    /// Calls `visit` with runs of cells that together cover `cone`.
-    fn candidate_cells(&self, cone: &Cone, mut visit: impl FnMut(Range<usize>)) {
-        let first_band = Grid::band_of(cone.declination - cone.reach);
-        let last_band = Grid::band_of(cone.declination + cone.reach);
-        let half_width = cone.right_ascension_half_width();
-        for band in first_band..=last_band {
-            match half_width {
-                None => visit(self.grid.band_cells(band)),
-                Some(width) => self.grid.cells_between(
-                    band,
-                    cone.right_ascension - width,
-                    cone.right_ascension + width,
-                    &mut visit,
-                ),
-            }
-        }
-    }
-
-    /// The stars of a run of cells.
+    /// The stars of a run of consecutive cells.
     fn star_range(&self, cells: Range<usize>) -> Range<usize> {
         self.cell_starts[cells.start] as usize..self.cell_starts[cells.end] as usize
     }
@@ -132,95 +128,51 @@ fn indexed_star(star: &CatalogueStar, colour_of: &impl Fn(f32) -> Vec3) -> Index
     }
 }
 
-/// CSR offsets of `cell_count` cells, from the cell of every star in
-/// storage order (which is sorted by cell).
-fn cell_starts(cell_count: usize, cells: impl Iterator<Item = usize>) -> Vec<u32> {
-    let mut starts = vec![0_u32; cell_count + 1];
-    for cell in cells {
-        starts[cell + 1] += 1;
+/// `stars` sorted by cell, keeping their order within a cell, and the CSR
+/// offsets of all cells, by counting sort.
+fn sorted_by_cell(stars: &[IndexedStar]) -> (Vec<IndexedStar>, Vec<u32>) {
+    let cells: Vec<usize> = stars.iter().map(|star| cell_of(star.direction)).collect();
+    let mut starts = vec![0_u32; CELL_COUNT + 1];
+    for &cell in &cells {
+        starts[cell] += 1;
     }
-    for cell in 0..cell_count {
-        starts[cell + 1] += starts[cell];
+    // Running sums: `starts[c]` becomes the end of cell `c`.
+    let mut end = 0;
+    for start in &mut starts {
+        end += *start;
+        *start = end;
     }
-    starts
+    // Filling each cell backwards from its end moves `starts[c]` to its
+    // start; every slot of the copy is overwritten.
+    let mut sorted = stars.to_vec();
+    for (star, &cell) in stars.iter().zip(&cells).rev() {
+        starts[cell] -= 1;
+        sorted[starts[cell] as usize] = *star;
+    }
+    (sorted, starts)
 }
 
-/// The igloo grid: which cells make up each band.
-#[derive(Debug, Clone)]
-struct Grid {
-    /// Band `b` holds cells `band_starts[b]..band_starts[b + 1]`.
-    band_starts: Vec<u32>,
+/// The number of the cell holding `point`.
+fn cell_of(point: Vec3) -> usize {
+    cell_number(grid_coordinates(point))
 }
 
-impl Grid {
-    /// The grid of BAND_COUNT bands with roughly square cells.
-    fn new() -> Grid {
-        let mut band_starts = vec![0_u32];
-        for band in 0..BAND_COUNT {
-            let central_declination = -FRAC_PI_2 + (band as f64 + 0.5) * BAND_HEIGHT;
-            let cells = (TAU * central_declination.cos() / BAND_HEIGHT)
-                .round()
-                .max(1.0) as u32;
-            band_starts.push(band_starts[band] + cells);
-        }
-        Grid { band_starts }
-    }
+/// The number of the cell at grid coordinates `[x, y, z]`, x-major.
+fn cell_number([x, y, z]: [usize; 3]) -> usize {
+    (x * CELLS_PER_AXIS + y) * CELLS_PER_AXIS + z
+}
 
-    /// Total number of cells.
-    fn cell_count(&self) -> usize {
-        self.band_starts[BAND_COUNT] as usize
-    }
-
-    /// The band holding `declination`; declinations beyond the poles fall
-    /// in the polar bands.
-    fn band_of(declination: f64) -> usize {
-        let band = ((declination + FRAC_PI_2) / BAND_HEIGHT).floor();
-        band.clamp(0.0, (BAND_COUNT - 1) as f64) as usize
-    }
-
-    /// All cells of `band`.
-    fn band_cells(&self, band: usize) -> Range<usize> {
-        self.band_starts[band] as usize..self.band_starts[band + 1] as usize
-    }
-
-    /// The cell holding a catalogue star.
-    fn cell_of(&self, star: &CatalogueStar) -> usize {
-        let band = Grid::band_of(star.declination);
-        let cells = self.band_cells(band);
-        let column = Grid::column_of(cells.len(), star.right_ascension);
-        cells.start + column.rem_euclid(cells.len() as i64) as usize
-    }
-
-    /// Column, before wrapping, of `right_ascension` in a band of `cells` cells.
-    fn column_of(cells: usize, right_ascension: f64) -> i64 {
-        (right_ascension * cells as f64 / TAU).floor() as i64
-    }
-
-    /// Calls `visit` with the (at most two) runs of cells of `band` covering
-    /// right ascensions `low..=high`, wrapping around 2π.
-    fn cells_between(
-        &self,
-        band: usize,
-        low: f64,
-        high: f64,
-        visit: &mut impl FnMut(Range<usize>),
-    ) {
-        let cells = self.band_cells(band);
-        let count = cells.len();
-        let first = Grid::column_of(count, low);
-        let span = (Grid::column_of(count, high) - first + 1) as usize;
-        if span >= count {
-            return visit(cells);
-        }
-        let start = first.rem_euclid(count as i64) as usize;
-        let end = start + span;
-        if end <= count {
-            visit(cells.start + start..cells.start + end);
-        } else {
-            visit(cells.start + start..cells.end);
-            visit(cells.start..cells.start + end - count);
-        }
-    }
+/// Grid coordinates of the cell holding `point`; points outside the cube
+/// fall in its boundary cells.
+///
+/// Every step rounds monotonically, so a point lying between two others
+/// never falls outside the cells between theirs.
+#[inline]
+fn grid_coordinates(point: Vec3) -> [usize; 3] {
+    let scaled = ((point + 1.0) * CELLS_PER_UNIT).clamp(Vec3::ZERO, Vec3::splat(LAST_CELL));
+    // Truncating the clamped, non-negative value is a floor; going through
+    // u32 is cheaper than a saturating conversion to usize.
+    scaled.to_array().map(|t| t as u32 as usize)
 }
 
 /// A query cone with what cell selection needs to know about it.
@@ -230,29 +182,24 @@ struct Cone {
     axis: Vec3,
     /// Squared chord length of the radius, (2 sin(r/2))².
     chord_squared: f32,
-    /// Right ascension of the axis, radians in (-π, π].
-    right_ascension: f64,
-    /// Declination of the axis, radians.
-    declination: f64,
-    /// Radius plus MARGIN, for cell selection.
-    reach: f64,
+    /// Half-width of the box around the axis holding the cone: the radius,
+    /// which is at least the chord, plus MARGIN.
+    reach: f32,
 }
 
 impl Cone {
     /// The cone of half-angle `radius` around `direction`, if both are valid.
+    #[inline]
     fn new(direction: Vec3, radius: f32) -> Option<Cone> {
         let axis = direction.try_normalize()?;
         if radius.is_nan() || radius < 0.0 {
             return None;
         }
         let radius = f64::from(radius).min(PI);
-        let exact = DVec3::from(direction);
         Some(Cone {
             axis,
             chord_squared: (2.0 * (radius / 2.0).sin()).powi(2) as f32,
-            right_ascension: exact.y.atan2(exact.x),
-            declination: exact.z.atan2(exact.x.hypot(exact.y)),
-            reach: radius + MARGIN,
+            reach: radius as f32 + MARGIN,
         })
     }
 
@@ -266,22 +213,26 @@ impl Cone {
         (direction - self.axis).length_squared() <= self.chord_squared
     }
 
-    /// Half-width in right ascension of the cone (with margin), or `None`
-    /// when the cone reaches a pole and whole bands must be scanned.
-    ///
-    /// A cap of radius r around declination δ that does not contain a pole
-    /// spans right ascensions within asin(sin r / cos δ) of its centre.
-    fn right_ascension_half_width(&self) -> Option<f64> {
-        if self.declination.abs() + self.reach >= FRAC_PI_2 {
-            return None;
+    /// Calls `visit` with runs of consecutive cells, each along z, that
+    /// together cover the box around the cone.
+    fn cell_runs(&self, mut visit: impl FnMut(Range<usize>)) {
+        let [low_x, low_y, low_z] = grid_coordinates(self.axis - self.reach);
+        let [high_x, high_y, high_z] = grid_coordinates(self.axis + self.reach);
+        for x in low_x..=high_x {
+            for y in low_y..=high_y {
+                let column = cell_number([x, y, 0]);
+                visit(column + low_z..column + high_z + 1);
+            }
         }
-        let sine = self.reach.sin() / self.declination.cos();
-        (sine < 1.0).then(|| sine.asin() + MARGIN)
     }
 }
 
 #[cfg(test)]
 mod tests {
+    use std::f64::consts::TAU;
+
+    use glam::DVec3;
+
     use super::*;
 
     /// Stars within this angle (radians) of a cone's rim are
@@ -429,6 +380,31 @@ mod tests {
     }
 
     #[test]
+    fn queries_at_cube_faces_edges_and_corners_match_brute_force() {
+        let index = full_index();
+        let steps = [-1.0, 0.0, 1.0];
+        for x in steps {
+            for y in steps {
+                for z in steps {
+                    let direction = Vec3::new(x, y, z);
+                    if direction == Vec3::ZERO {
+                        continue;
+                    }
+                    for radius in [0.001, 0.02, 0.3] {
+                        assert_matches_brute_force(&index, direction, radius, 10.0);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn empty_index_visits_nothing() {
+        let index = StarIndex::build(Catalogue::embedded(), -2.0, temperature_colour);
+        index.query(Vec3::X, 4.0, |star| panic!("visited {star:?}"));
+    }
+
+    #[test]
     fn index_keeps_stars_below_the_limit() {
         let catalogue = Catalogue::embedded();
         assert_eq!(full_index().len(), catalogue.stars().len());
@@ -492,7 +468,7 @@ mod tests {
             let direction =
                 equatorial_direction(TAU * random.next(), (2.0 * random.next() - 1.0).asin());
             let cone = Cone::new(direction.as_vec3(), radius).unwrap();
-            index.candidate_cells(&cone, |run| {
+            cone.cell_runs(|run| {
                 cells += run.len();
                 stars += index.star_range(run).len();
             });

@@ -120,7 +120,14 @@ pub fn settings(ctx: &Context, file: &SequenceFile) -> Result<Settings> {
         width,
         height,
         samples: file.samples,
+        passes: file.outputs.iter().any(writes_passes),
     })
+}
+
+/// Whether an output writes render passes besides the beauty image.
+fn writes_passes(output: &super::schema::OutputConfig) -> bool {
+    use super::schema::{ExrPassConfig, OutputConfig};
+    matches!(output, OutputConfig::Exr { passes, .. } if passes.iter().any(|p| *p != ExrPassConfig::Beauty))
 }
 
 /// Frame count and rate.

@@ -11,7 +11,8 @@ use crate::scene::disk::{Checker, Disk, DiskShading};
 use crate::scene::dust::Dust;
 use crate::scene::grid::LatLongGrid;
 use crate::scene::horizon::Horizon;
-use crate::scene::sky::{Sky, SkyKind, Starfield};
+use crate::scene::sky::cube_map::CubeMap;
+use crate::scene::sky::{Sky, SkyKind, Starfield, milky_way};
 use crate::scene::stars::{Catalogue, StarIndex};
 use crate::sequence::schema::*;
 use crate::tracer::{Integrator, Scheme, TracerMode};
@@ -108,6 +109,7 @@ fn sky(ctx: &Context, config: &SkyConfig) -> Result<SkyKind> {
                 index: Arc::new(index),
                 brightness: *brightness,
                 milky_way: *milky_way,
+                glow: Arc::new(CubeMap::from_fn(milky_way::glow)),
             })
         }
         SkyConfig::Image { path, brightness } => {

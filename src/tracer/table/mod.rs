@@ -12,7 +12,7 @@ mod row;
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::path::{DiskCrossing, Ending, Face, MAX_CROSSINGS, Path};
+use super::path::{DiskCrossing, Ending, FARTHEST_CROSSING, Face, MAX_CROSSINGS, Path};
 use crate::spacetime::exact::CRITICAL_IMPACT_PARAMETER;
 use row::{Row, integrate_row};
 
@@ -163,17 +163,18 @@ impl RayTable {
         let lookup = self.lookup(psi);
         let mut path = Path::new();
         let mut last_column = 0.0;
-        let first = first_plane_crossing(radial.y, across.y);
+        let (first, mut outward) = first_plane_crossing(radial, across);
         for k in 0..MAX_CROSSINGS {
             let phi = first + k as f64 * std::f64::consts::PI;
             if phi >= lookup.end_angle {
                 break;
             }
             let [u, slope, column] = lookup.at(phi / lookup.end_angle, self.strength);
-            if u <= 1e-9 {
+            if u * FARTHEST_CROSSING <= 1.0 {
                 break;
             }
-            let (direction, position) = plane_point(radial, across, phi, u, slope);
+            let (direction, position) = plane_point(radial, across, outward, u, slope);
+            outward = -outward; // the next crossing is half a turn further on
             path.push_crossing(DiskCrossing {
                 position: DVec3::new(position.x, 0.0, position.z),
                 face: if direction.y < 0.0 {
@@ -187,8 +188,8 @@ impl RayTable {
             });
             last_column = column;
         }
-        let (sin_end, cos_end) = lookup.end_angle.sin_cos();
-        let end = cos_end * radial + sin_end * across;
+        let [cos_end, sin_end] = lookup.end_direction;
+        let end = (cos_end * radial + sin_end * across).normalize();
         path.dust_after = lookup.end_column - last_column;
         path.ending = if lookup.captured {
             Ending::Horizon { position: end }
@@ -211,6 +212,7 @@ impl RayTable {
         let blend = |f: fn(&Row) -> f64| -> f64 { (0..4).map(|k| weights[k] * f(rows[k])).sum() };
         Lookup {
             end_angle: blend(|r| r.end_angle),
+            end_direction: [blend(|r| r.end_direction[0]), blend(|r| r.end_direction[1])],
             end_column: blend(|r| r.end_column),
             captured,
             rows,
@@ -222,6 +224,8 @@ impl RayTable {
 /// Four neighbouring rows and their Catmull-Rom weights.
 struct Lookup<'a> {
     end_angle: f64,
+    /// (cos, sin) of the end angle, blended (not of unit length).
+    end_direction: [f64; 2],
     end_column: f64,
     captured: bool,
     rows: [&'a Row; 4],
@@ -229,14 +233,23 @@ struct Lookup<'a> {
 }
 
 impl Lookup<'_> {
-    /// (u, u', C) at fraction `t` of the sweep.
+    /// (u, u', C) at fraction `t` of the sweep: in each row a cubic Hermite curve between
+    /// the samples around t (the same two in every row, as all rows have the same number of
+    /// samples), with the derivatives u', -u + (3/2)s u² and the stored dC/dφ; the rows
+    /// blended with the Catmull-Rom weights.
     fn at(&self, t: f64, strength: f64) -> [f64; 3] {
+        let last = SAMPLES_PER_ROW - 1;
+        let x = t.clamp(0.0, 1.0) * last as f64;
+        let j = (x as usize).min(last - 1);
+        let basis = HermiteBasis::new(x - j as f64);
+        let curvature = |u: f64| -u + 1.5 * strength * u * u;
         let mut out = [0.0; 3];
         for (row, weight) in self.rows.iter().zip(self.weights) {
-            let value = sample(row, t, strength);
-            for c in 0..3 {
-                out[c] += weight * value[c];
-            }
+            let (a, b) = (row.samples[j], row.samples[j + 1]);
+            let h = row.end_angle / last as f64;
+            out[0] += weight * basis.blend(a[0], h * a[1], b[0], h * b[1]);
+            out[1] += weight * basis.blend(a[1], h * curvature(a[0]), b[1], h * curvature(b[0]));
+            out[2] += weight * basis.blend(a[2], h * a[3], b[2], h * b[3]);
         }
         out
     }
@@ -280,46 +293,51 @@ fn catmull_rom(f: f64) -> [f64; 4] {
     ]
 }
 
-/// (u, u', C) of a row at fraction `t` of its sweep: cubic Hermite in each, with the
-/// derivatives u', -u + (3/2)s u² and the stored dC/dφ.
-fn sample(row: &Row, t: f64, strength: f64) -> [f64; 3] {
-    let last = SAMPLES_PER_ROW - 1;
-    let x = t.clamp(0.0, 1.0) * last as f64;
-    let j = (x.floor() as usize).min(last - 1);
-    let s = x - j as f64;
-    let [a, b] = [row.samples[j], row.samples[j + 1]].map(|v| v.map(f64::from));
-    let h = row.end_angle / last as f64;
-    let curvature = |u: f64| -u + 1.5 * strength * u * u;
-    let (s2, s3) = (s * s, s * s * s);
-    let (h00, h10, h01, h11) = (
-        2.0 * s3 - 3.0 * s2 + 1.0,
-        s3 - 2.0 * s2 + s,
-        -2.0 * s3 + 3.0 * s2,
-        s3 - s2,
-    );
-    [
-        h00 * a[0] + h10 * h * a[1] + h01 * b[0] + h11 * h * b[1],
-        h00 * a[1] + h10 * h * curvature(a[0]) + h01 * b[1] + h11 * h * curvature(b[0]),
-        h00 * a[2] + h10 * h * a[3] + h01 * b[2] + h11 * h * b[3],
-    ]
-}
+/// The cubic Hermite basis functions at parameter s ∈ [0, 1].
+struct HermiteBasis([f64; 4]);
 
-/// The first swept angle in (0, π] where the plane spanned by `radial` and `across` meets
-/// y = 0: y(φ) ∝ cos φ·a + sin φ·b vanishes at φ = atan2(a, -b) (mod π).
-fn first_plane_crossing(a: f64, b: f64) -> f64 {
-    let phi = a.atan2(-b).rem_euclid(std::f64::consts::PI);
-    if phi <= 1e-12 {
-        std::f64::consts::PI
-    } else {
-        phi
+impl HermiteBasis {
+    fn new(s: f64) -> HermiteBasis {
+        let (s2, s3) = (s * s, s * s * s);
+        HermiteBasis([
+            2.0 * s3 - 3.0 * s2 + 1.0,
+            s3 - 2.0 * s2 + s,
+            -2.0 * s3 + 3.0 * s2,
+            s3 - s2,
+        ])
+    }
+
+    /// The curve from `p0` to `p1` with end derivatives (per unit s) `m0`, `m1`.
+    fn blend(&self, p0: f64, m0: f64, p1: f64, m1: f64) -> f64 {
+        let [h00, h10, h01, h11] = self.0;
+        h00 * p0 + h10 * m0 + h01 * p1 + h11 * m1
     }
 }
 
-/// The unit tangent and the position of the orbit at swept angle `phi` with u and u'.
-fn plane_point(radial: DVec3, across: DVec3, phi: f64, u: f64, slope: f64) -> (DVec3, DVec3) {
-    let (sin, cos) = phi.sin_cos();
-    let outward = cos * radial + sin * across;
-    let ahead = -sin * radial + cos * across;
+/// The first swept angle in (0, π] where the plane spanned by `radial` and `across` meets
+/// y = 0, and the unit vector towards it: y(φ) ∝ a cos φ + b sin φ (a, b the y components)
+/// vanishes where (cos φ, sin φ) = ±(b, -a)/|(a, b)|, the sign taken to make sin φ > 0; a
+/// start on the plane (a = 0) meets it again at φ = π.
+fn first_plane_crossing(radial: DVec3, across: DVec3) -> (f64, DVec3) {
+    let (a, b) = (radial.y, across.y);
+    let norm = (a * a + b * b).sqrt();
+    if a == 0.0 || norm == 0.0 {
+        return (std::f64::consts::PI, -radial);
+    }
+    let sign = -a.signum();
+    let (cos, sin) = (sign * b / norm, sign * -a / norm);
+    // Single precision is plenty for where along the sweep the crossing falls.
+    (
+        f64::from((sin as f32).atan2(cos as f32)),
+        cos * radial + sin * across,
+    )
+}
+
+/// The unit tangent and the position of the orbit where it points along the unit in-plane
+/// vector `outward`, with u and u' there.
+fn plane_point(radial: DVec3, across: DVec3, outward: DVec3, u: f64, slope: f64) -> (DVec3, DVec3) {
+    // `ahead` is `outward` turned a quarter turn forwards in the plane.
+    let ahead = radial.cross(across).cross(outward);
     let r = 1.0 / u;
     let tangent = (-slope * r * r) * outward + r * ahead;
     (tangent.normalize(), r * outward)

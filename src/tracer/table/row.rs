@@ -33,12 +33,14 @@ pub enum RowEnd {
 pub struct Row {
     /// Swept angle at the end.
     pub end_angle: f64,
+    /// (cos, sin) of the end angle, interpolated across rows without trigonometry.
+    pub end_direction: [f64; 2],
     /// How it ends.
     pub end: RowEnd,
     /// Dust column at the end (to infinity for escaping rays).
     pub end_column: f64,
     /// (u, u', C, dC/dφ) at t = j/(M-1), j = 0..M.
-    pub samples: Vec<[f32; 4]>,
+    pub samples: Vec<[f64; 4]>,
 }
 
 /// One accepted point of the integration.
@@ -155,10 +157,11 @@ fn resample(points: &[Point], end: RowEnd, count: usize, strength: f64) -> Row {
         };
         let (u, w) = (value(0), value(1));
         let column_rate = rate(strength)(&[u, w, 0.0])[2];
-        samples.push([u as f32, w as f32, value(2) as f32, column_rate as f32]);
+        samples.push([u, w, value(2), column_rate]);
     }
     Row {
         end_angle,
+        end_direction: [end_angle.cos(), end_angle.sin()],
         end,
         end_column: last.y[2],
         samples,
@@ -183,7 +186,7 @@ mod tests {
         for (j, s) in row.samples.iter().enumerate() {
             let phi = row.end_angle * j as f64 / 64.0;
             let exact = (phi + phi0).sin() / b;
-            assert!((f64::from(s[0]) - exact).abs() < 1e-6, "{j}");
+            assert!((s[0] - exact).abs() < 1e-6, "{j}");
         }
     }
 
@@ -209,6 +212,6 @@ mod tests {
         let slope = (1.0 / (b * b) - u0 * u0 * (1.0 - u0)).sqrt();
         let row = integrate_row(u0, slope, 1.0, 65);
         assert_eq!(row.end, RowEnd::Captured);
-        assert!((f64::from(row.samples[64][0]) - 1.0).abs() < 1e-6);
+        assert!((row.samples[64][0] - 1.0).abs() < 1e-6);
     }
 }

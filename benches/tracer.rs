@@ -1,0 +1,147 @@
+//! Per-ray costs of the tracer back-ends and the shading pieces, table build time, and a
+//! whole 1920×1080 frame. Run with `cargo bench --bench tracer`.
+
+use std::hint::black_box;
+use std::sync::Arc;
+
+use divan::Bencher;
+use glam::{DVec3, Vec3};
+use lensing::benchmark::default_scene;
+use lensing::render::render;
+use lensing::scene::footprint::Footprint;
+use lensing::scene::stars::{Catalogue, StarIndex, equatorial_direction};
+use lensing::tracer::table::RayTable;
+use lensing::tracer::{Integrator, Scheme, Tracer, TracerMode};
+
+fn main() {
+    divan::main();
+}
+
+/// The default camera's position and 4096 local directions across its view.
+fn default_rays() -> (DVec3, Vec<DVec3>) {
+    let sequence = default_scene(64, 64, TracerMode::Table);
+    let camera = sequence.frame(0).unwrap().views[0];
+    let rays = (0..4096)
+        .map(|i| camera.local_direction(f64::from(i % 64) + 0.5, f64::from(i / 64) + 0.5, 64, 64))
+        .collect();
+    (camera.position, rays)
+}
+
+#[divan::bench(sample_count = 20)]
+fn trace_table(bencher: Bencher) {
+    let (position, rays) = default_rays();
+    let tracer = Tracer::Table(Arc::new(RayTable::build(position.length(), 1.0)));
+    bencher.counter(rays.len()).bench(|| {
+        for &local in &rays {
+            black_box(tracer.trace(position, local, 1.0));
+        }
+    });
+}
+
+/// Per-ray cost of the integrating back-end at tolerances 1e-7 (the default), 1e-4 and 1e-3
+/// (still some 500 times more accurate than the original tracer's fixed-step scheme).
+#[divan::bench(args = [1e-7, 1e-4, 1e-3], sample_count = 5)]
+fn trace_integrate(bencher: Bencher, tolerance: f64) {
+    let (position, rays) = default_rays();
+    let tracer = Tracer::Integrate(Integrator {
+        scheme: Scheme::DormandPrince { tolerance },
+        ..Integrator::default()
+    });
+    bencher.counter(rays.len()).bench(|| {
+        for &local in &rays {
+            black_box(tracer.trace(position, local, 1.0));
+        }
+    });
+}
+
+#[divan::bench(sample_count = 10)]
+fn build_table() -> RayTable {
+    RayTable::build(20.0, 1.0)
+}
+
+#[divan::bench(sample_count = 20)]
+fn shade_sky_stars(bencher: Bencher) {
+    let sequence = default_scene(64, 64, TracerMode::Table);
+    let scene = sequence.frame(0).unwrap().scene;
+    let directions: Vec<Vec3> = (0..4096)
+        .map(|i| Vec3::new((i as f32 * 0.37).sin(), (i as f32 * 0.11).cos(), 1.0).normalize())
+        .collect();
+    bencher.counter(directions.len()).bench(|| {
+        for &d in &directions {
+            let footprint = Footprint::isotropic(d, 1e-3);
+            black_box(scene.sky.radiance(d, &footprint));
+        }
+    });
+}
+
+#[divan::bench(sample_count = 5)]
+fn frame_1920x1080_table(bencher: Bencher) {
+    let sequence = default_scene(1920, 1080, TracerMode::Table);
+    let tracers = sequence.tracers();
+    let spec = sequence.frame(0).unwrap();
+    let frame = spec.frame(0, &tracers);
+    bencher.bench(|| black_box(render(&frame, &sequence.settings)));
+}
+/// Sample radius of the star-index benchmarks (radians), about the renderer's.
+const STAR_QUERY_RADIUS: f32 = 2e-3;
+
+/// A 512×512 raster of directions across a 60° field centred on the Galactic centre, in
+/// raster order, like a renderer's samples.
+fn coherent_star_queries() -> Vec<Vec3> {
+    let centre = equatorial_direction(266.4_f64.to_radians(), (-28.9_f64).to_radians());
+    let right = DVec3::Z.cross(centre).normalize();
+    let up = centre.cross(right);
+    let half_width = 30.0_f64.to_radians().tan();
+    (0..512 * 512)
+        .map(|i| {
+            let u = (f64::from(i % 512) + 0.5) / 256.0 - 1.0;
+            let v = (f64::from(i / 512) + 0.5) / 256.0 - 1.0;
+            (centre + (right * u + up * v) * half_width)
+                .normalize()
+                .as_vec3()
+        })
+        .collect()
+}
+
+/// 512² directions uniform over the sphere, from a fixed 64-bit LCG.
+fn random_star_queries() -> Vec<Vec3> {
+    let mut state = 0x5eed_u64;
+    let mut uniform = move || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1_u64 << 53) as f64
+    };
+    (0..512 * 512)
+        .map(|_| {
+            let z = 2.0 * uniform() - 1.0;
+            equatorial_direction(std::f64::consts::TAU * uniform(), f64::asin(z)).as_vec3()
+        })
+        .collect()
+}
+
+/// Per-query cost of the star index, by magnitude limit and query pattern.
+#[divan::bench(consts = [8, 10], args = ["coherent", "random"], sample_count = 15)]
+fn star_index_query<const LIMIT: i32>(bencher: Bencher, pattern: &str) {
+    let index = StarIndex::build(Catalogue::embedded(), LIMIT as f32, Vec3::splat);
+    let directions = match pattern {
+        "coherent" => coherent_star_queries(),
+        _ => random_star_queries(),
+    };
+    bencher.counter(directions.len()).bench(|| {
+        let mut flux = 0.0;
+        for &direction in &directions {
+            // black_box: the renderer's radius varies per sample, so keep it from being hoisted.
+            index.query(direction, black_box(STAR_QUERY_RADIUS), |star| {
+                flux += star.flux
+            });
+        }
+        black_box(flux)
+    });
+}
+
+/// Build time of the star index.
+#[divan::bench(consts = [8, 10], sample_count = 15)]
+fn star_index_build<const LIMIT: i32>() -> StarIndex {
+    StarIndex::build(Catalogue::embedded(), LIMIT as f32, Vec3::splat)
+}

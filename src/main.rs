@@ -269,6 +269,7 @@ fn report(sequence: &Sequence, summary: &Summary) {
 
 fn run_check(file: PathBuf) -> Result<(), Error> {
     let sequence = Sequence::load(&file, &Overrides::default())?;
+    sequence.check_outputs_writable()?;
     let s = &sequence.settings;
     say!("{}: valid", file.display());
     say!(

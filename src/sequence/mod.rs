@@ -134,7 +134,7 @@ impl Sequence {
         Ok(sequence)
     }
 
-    /// Checks that every output can be written, creating missing folders.
+    /// Checks, without creating anything, that every output can be written.
     pub fn check_outputs_writable(&self) -> Result<(), Error> {
         build::check_writable(&Context { file: &self.file }, &self.outputs)
     }

@@ -46,8 +46,10 @@ pub fn outputs(
     Ok(outputs)
 }
 
-/// Checks, before anything is rendered, that every output's folder exists or can be
-/// created and that files can be written there (by creating and removing a probe file).
+/// Checks, before anything is rendered and without creating anything, that every output
+/// can be written: the nearest existing folder on its path must be a folder in which a file
+/// can be created (tried with a probe file, removed at once). Missing folders below it are
+/// created when the first file is written.
 pub fn check_writable(ctx: &Context, outputs: &[Output]) -> Result<()> {
     for (i, output) in outputs.iter().enumerate() {
         let file = &output.files(0, false)[0];
@@ -55,14 +57,20 @@ pub fn check_writable(ctx: &Context, outputs: &[Output]) -> Result<()> {
             .parent()
             .filter(|p| !p.as_os_str().is_empty())
             .unwrap_or(Path::new("."));
-        let probe = folder.join(".lensing-write-probe");
-        let result = std::fs::create_dir_all(folder)
-            .and_then(|()| std::fs::write(&probe, b""))
-            .and_then(|()| std::fs::remove_file(&probe));
+        let existing = folder
+            .ancestors()
+            .find(|p| p.exists())
+            .unwrap_or(Path::new("."));
+        let probe = existing.join(format!(".lensing-write-probe-{}", std::process::id()));
+        let result = std::fs::write(&probe, b"").and_then(|()| std::fs::remove_file(&probe));
         if let Err(e) = result {
             return Err(ctx.invalid(
                 &format!("outputs[{i}].path"),
-                format!("cannot write into the folder {}: {e}", folder.display()),
+                format!(
+                    "cannot write into the folder {} ({}): {e}",
+                    folder.display(),
+                    existing.display()
+                ),
             ));
         }
     }

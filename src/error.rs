@@ -37,6 +37,15 @@ pub enum Error {
         /// The rule and the offending value.
         rule: String,
     },
+    /// The run was interrupted (Ctrl-C); finished frames are kept.
+    #[error(
+        "interrupted after {frames} finished frames, which are kept; the frame in progress was \
+         discarded (render again with --resume to continue)"
+    )]
+    Interrupted {
+        /// Frames finished before the interruption.
+        frames: u32,
+    },
     /// An output file could not be written.
     #[error("{}: cannot write: {source}", path.display())]
     Write {
@@ -52,7 +61,7 @@ impl Error {
     pub fn exit_code(&self) -> i32 {
         match self {
             Error::Read { .. } | Error::Syntax { .. } | Error::Invalid { .. } => 2,
-            Error::Write { .. } => 1,
+            Error::Write { .. } | Error::Interrupted { .. } => 1,
         }
     }
 }

@@ -4,6 +4,8 @@ use std::io::IsTerminal;
 use std::ops::Range;
 use std::path::PathBuf;
 use std::process::ExitCode;
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
@@ -18,7 +20,7 @@ macro_rules! say {
         let _ = writeln!(std::io::stdout(), $($arg)*);
     }};
 }
-use lensing::run::{Progress, Summary, run};
+use lensing::run::{Progress, RunOptions, Summary, run};
 use lensing::sequence::{Overrides, Sequence};
 
 /// Renders a Schwarzschild black hole by tracing light backwards along null geodesics.
@@ -74,6 +76,10 @@ struct RenderArgs {
     /// a single number one frame. Files are the same as in a full render.
     #[arg(long, value_name = "RANGE", value_parser = parse_frames)]
     frames: Option<Range<u32>>,
+    /// Skip frames whose files already exist (complete, as every file is written under a
+    /// temporary name first), to continue an interrupted render.
+    #[arg(long)]
+    resume: bool,
 }
 
 fn parse_frames(text: &str) -> Result<Range<u32>, String> {
@@ -146,8 +152,16 @@ fn run_render(args: RenderArgs) -> Result<(), Error> {
         });
     }
     set_threads(args.threads);
+    let options = RunOptions {
+        resume: args.resume,
+        stop: Arc::new(AtomicBool::new(false)),
+    };
+    let stop = Arc::clone(&options.stop);
+    // If no handler can be installed, Ctrl-C simply ends the process; no file is left
+    // half-written under its final name either way.
+    let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     let bar = progress_bar(frames.len() as u64);
-    let summary = run(&sequence, frames, |p: Progress| {
+    let summary = run(&sequence, frames, &options, |p: Progress| {
         bar.set_position(u64::from(p.done));
         bar.set_message(format!("{:.2} Mrays/s", p.rays_per_second / 1e6));
     });
@@ -247,6 +261,12 @@ fn report(sequence: &Sequence, summary: &Summary) {
         eprintln!("wrote {}", path.display());
     }
     let s = &sequence.settings;
+    if summary.skipped > 0 {
+        eprintln!(
+            "skipped {} frames whose files exist (--resume)",
+            summary.skipped
+        );
+    }
     eprintln!(
         "{} frames of {}x{} with {}x{} samples per pixel in {:.2} s ({:.2} Mrays/s)",
         summary.frames,

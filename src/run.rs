@@ -4,13 +4,15 @@
 use std::borrow::Cow;
 use std::ops::Range;
 use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 use crate::encode::png::beauty_srgb8;
 use crate::encode::stereo::arrange;
 use crate::encode::{Output, OutputKind, gif};
 use crate::error::Error;
-use crate::render::{Film, Stats, render};
+use crate::render::{Film, Stats, render_unless_stopped};
 use crate::sequence::Sequence;
 
 /// How far a run has got, reported after every frame.
@@ -29,6 +31,8 @@ pub struct Progress {
 pub struct Summary {
     /// Frames rendered.
     pub frames: u32,
+    /// Frames skipped because their files existed (`--resume`).
+    pub skipped: u32,
     /// Counts over all frames.
     pub stats: Stats,
     /// Wall-clock seconds.
@@ -53,10 +57,41 @@ struct GifFrames {
     views: Vec<GifView>,
 }
 
+/// How a run goes about its frames.
+#[derive(Debug, Default)]
+pub struct RunOptions {
+    /// Skip frames whose files all exist already (see [`frame_is_done`]).
+    pub resume: bool,
+    /// Set (by a Ctrl-C handler) to stop: the frame in progress is discarded.
+    pub stop: Arc<AtomicBool>,
+}
+
+/// Whether every file of frame `index` already exists, so that a resumed run may skip it.
+/// Files are written under temporary names and renamed when complete, so an existing file
+/// is a complete one. A GIF holds every frame, so while a GIF output is not yet written no
+/// frame counts as done.
+pub fn frame_is_done(sequence: &Sequence, index: u32) -> bool {
+    let stereo = sequence.stereo.is_some();
+    sequence
+        .outputs
+        .iter()
+        .flat_map(|output| output.files(index, stereo))
+        .all(|file| file.is_file())
+}
+
+/// Whether all of an output's files for frame 0 exist (for a GIF: the whole GIF).
+fn written_already(sequence: &Sequence, output: &Output) -> bool {
+    output
+        .files(0, sequence.stereo.is_some())
+        .iter()
+        .all(|file| file.is_file())
+}
+
 /// Renders `frames` of `sequence` into its outputs, calling `progress` after each frame.
 pub fn run(
     sequence: &Sequence,
     frames: Range<u32>,
+    options: &RunOptions,
     mut progress: impl FnMut(Progress),
 ) -> Result<Summary, Error> {
     sequence.check_outputs_writable()?;
@@ -66,16 +101,30 @@ pub fn run(
     let total = frames.len() as u32;
     let tracers = sequence.tracers();
     for index in frames {
+        if options.resume && frame_is_done(sequence, index) {
+            summary.skipped += 1;
+            continue;
+        }
         let spec = sequence.frame(index)?;
         let mut films = Vec::with_capacity(spec.views.len());
         for view in 0..spec.views.len() {
-            let (film, stats) = render(&spec.frame(view, &tracers), &sequence.settings);
+            let rendered = render_unless_stopped(
+                &spec.frame(view, &tracers),
+                &sequence.settings,
+                &options.stop,
+            );
+            let Some((film, stats)) = rendered else {
+                return Err(Error::Interrupted {
+                    frames: summary.frames,
+                });
+            };
             summary.stats.add(&stats);
             films.push(film);
         }
         for (number, output) in sequence.outputs.iter().enumerate() {
             let images = images_for(output, &films);
             match output.kind {
+                OutputKind::Gif(_) if options.resume && written_already(sequence, output) => {}
                 OutputKind::Gif(_) => gather_gif(&mut gifs, number, &images, spec.exposure),
                 _ => {
                     let files = output.files(index, films.len() == 2);
@@ -88,7 +137,7 @@ pub fn run(
         }
         summary.frames += 1;
         progress(Progress {
-            done: summary.frames,
+            done: summary.frames + summary.skipped,
             total,
             rays_per_second: summary.stats.rays as f64 / started.elapsed().as_secs_f64(),
         });

@@ -13,6 +13,8 @@ mod film;
 
 pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
 
+use std::sync::atomic::{AtomicBool, Ordering};
+
 use glam::{Vec2, Vec3};
 use rayon::prelude::*;
 
@@ -82,6 +84,17 @@ impl Stats {
 
 /// Renders one frame.
 pub fn render(frame: &Frame, settings: &Settings) -> (Film, Stats) {
+    render_unless_stopped(frame, settings, &AtomicBool::new(false))
+        .expect("a flag nobody sets never stops the render")
+}
+
+/// Renders one frame, giving up between chunks of rows (returning `None`) once `stop` is
+/// set.
+pub fn render_unless_stopped(
+    frame: &Frame,
+    settings: &Settings,
+    stop: &AtomicBool,
+) -> Option<(Film, Stats)> {
     let k = settings.samples;
     let rows_per_chunk = (CHUNK_SAMPLE_ROWS / k).max(1);
     let mut window = SampleWindow::new(frame, settings);
@@ -89,6 +102,9 @@ pub fn render(frame: &Frame, settings: &Settings) -> (Film, Stats) {
     let mut beauty = Vec::with_capacity(count);
     let mut passes = Vec::with_capacity(if settings.passes { count } else { 0 });
     for start in (0..settings.height).step_by(rows_per_chunk as usize) {
+        if stop.load(Ordering::Relaxed) {
+            return None;
+        }
         let end = (start + rows_per_chunk).min(settings.height);
         let first = (start * k).saturating_sub(1);
         let last = (end * k + 1).min(settings.height * k);
@@ -110,7 +126,7 @@ pub fn render(frame: &Frame, settings: &Settings) -> (Film, Stats) {
         beauty,
         passes,
     };
-    (film, window.stats)
+    Some((film, window.stats))
 }
 
 /// The traced sample rows a chunk of pixel rows needs.

@@ -1,0 +1,242 @@
+//! Output that can be trusted: an interrupted render resumes to the very bytes of an
+//! uninterrupted one, Ctrl-C stops cleanly, and no mangled input makes the loader or the
+//! frame evaluation panic.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use lensing::render::{Settings, render};
+use lensing::sequence::{Overrides, Sequence};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lensing-rel-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A sequence slow enough to interrupt: six integrated frames written as PNG and EXR.
+fn slow_sequence(dir: &Path, out: &str) -> PathBuf {
+    let file = dir.join(format!("{out}.ron"));
+    std::fs::write(
+        &file,
+        format!(
+            "(frames: 6, resolution: (160, 120), samples: 2,
+              camera: (orbit: (radius: 12.0, inclination: 12.0)),
+              scene: (disk: (inner: 3.0, outer: 9.0), dust: (strength: 0.05)),
+              tracer: Integrate,
+              outputs: [Png(path: {:?}), Exr(path: {:?})])",
+            dir.join(out).join("f.####.png"),
+            dir.join(out).join("f.####.exr")
+        ),
+    )
+    .unwrap();
+    file
+}
+
+fn lensing(args: &[&str]) -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_lensing"));
+    command
+        .args(args)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped());
+    command
+}
+
+/// The files of a folder, sorted, with their bytes.
+fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut files: Vec<(String, Vec<u8>)> = std::fs::read_dir(dir)
+        .map(|entries| {
+            entries
+                .map(|e| e.unwrap().path())
+                .map(|p| {
+                    (
+                        p.file_name().unwrap().to_string_lossy().into_owned(),
+                        std::fs::read(&p).unwrap(),
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    files.sort();
+    files
+}
+
+/// Waits until `dir` holds at least `count` finished frame files, or a few seconds pass.
+fn wait_for_files(dir: &Path, count: usize) {
+    let started = Instant::now();
+    while started.elapsed() < Duration::from_secs(60) {
+        let done = contents(dir)
+            .iter()
+            .filter(|(name, _)| name.ends_with(".png"))
+            .count();
+        if done >= count {
+            return;
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    }
+}
+
+#[test]
+fn a_killed_render_resumes_to_the_same_bytes_as_an_uninterrupted_one() {
+    let dir = scratch("resume");
+    let whole = slow_sequence(&dir, "whole");
+    assert!(
+        lensing(&["render", whole.to_str().unwrap()])
+            .status()
+            .unwrap()
+            .success()
+    );
+    let resumed = slow_sequence(&dir, "resumed");
+    let mut child = lensing(&["render", resumed.to_str().unwrap(), "--threads", "1"])
+        .spawn()
+        .unwrap();
+    wait_for_files(&dir.join("resumed"), 2);
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let finished_before = contents(&dir.join("resumed"))
+        .iter()
+        .filter(|(n, _)| !n.starts_with('.'))
+        .count();
+    let result = lensing(&["render", resumed.to_str().unwrap(), "--resume"])
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(result.status.success(), "{stderr}");
+    if finished_before > 0 && finished_before < 12 {
+        assert!(stderr.contains("skipped"), "{stderr}");
+    }
+    let visible = |files: Vec<(String, Vec<u8>)>| -> Vec<(String, Vec<u8>)> {
+        files
+            .into_iter()
+            .filter(|(n, _)| !n.starts_with('.'))
+            .collect()
+    };
+    let (a, b) = (
+        visible(contents(&dir.join("whole"))),
+        visible(contents(&dir.join("resumed"))),
+    );
+    assert_eq!(a.len(), 12);
+    assert!(
+        a == b,
+        "the resumed render differs from the uninterrupted one"
+    );
+}
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_stops_cleanly_keeping_finished_frames() {
+    let dir = scratch("interrupt");
+    let file = slow_sequence(&dir, "out");
+    let child = lensing(&["render", file.to_str().unwrap(), "--threads", "1"])
+        .spawn()
+        .unwrap();
+    wait_for_files(&dir.join("out"), 1);
+    let pid = child.id().to_string();
+    Command::new("kill").args(["-INT", &pid]).status().unwrap();
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let files = contents(&dir.join("out"));
+    if files.len() == 12 {
+        return; // the render finished before the signal arrived
+    }
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("interrupted") && stderr.contains("--resume"),
+        "{stderr}"
+    );
+    assert!(
+        files.iter().all(|(name, _)| !name.starts_with('.')),
+        "temporary files left: {files:?}"
+    );
+    for (name, bytes) in &files {
+        if name.ends_with(".png") {
+            image::load_from_memory(bytes).unwrap_or_else(|e| panic!("{name} is broken: {e}"));
+        }
+    }
+}
+
+/// A tiny deterministic generator (64-bit LCG).
+struct Random(u64);
+
+impl Random {
+    fn below(&mut self, n: usize) -> usize {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((self.0 >> 33) as usize) % n.max(1)
+    }
+}
+
+/// `text` with one random edit: a character replaced, deleted or duplicated, or a short
+/// span of RON punctuation, digits or names inserted.
+fn mutate(text: &str, random: &mut Random) -> String {
+    let mut chars: Vec<char> = text.chars().collect();
+    let at = random.below(chars.len());
+    let alphabet: Vec<char> = "(),:[]\"-.0123456789eE#NaNinf Spherical frame keys Some None 1e308"
+        .chars()
+        .collect();
+    match random.below(4) {
+        0 => chars[at] = alphabet[random.below(alphabet.len())],
+        1 => {
+            chars.remove(at);
+        }
+        2 => {
+            let c = chars[at];
+            chars.insert(at, c);
+        }
+        _ => {
+            for _ in 0..1 + random.below(4) {
+                chars.insert(at, alphabet[random.below(alphabet.len())]);
+            }
+        }
+    }
+    chars.into_iter().collect()
+}
+
+#[test]
+fn mangled_sequence_files_never_make_the_loader_or_a_frame_panic() {
+    let examples = Path::new(env!("CARGO_MANIFEST_DIR")).join("sequences");
+    let mut random = Random(0x1e25);
+    let mut loaded = 0;
+    for entry in std::fs::read_dir(examples).unwrap() {
+        let path = entry.unwrap().path();
+        let original = std::fs::read_to_string(&path).unwrap();
+        for _ in 0..60 {
+            let mut text = original.clone();
+            for _ in 0..1 + random.below(3) {
+                text = mutate(&text, &mut random);
+            }
+            let outcome = std::panic::catch_unwind(|| {
+                let overrides = Overrides {
+                    resolution: Some((8, 6)),
+                    samples: Some(1),
+                    ..Overrides::default()
+                };
+                let Ok(sequence) = Sequence::from_ron(&text, &path, &overrides) else {
+                    return false;
+                };
+                let spec = sequence
+                    .frame(sequence.frames - 1)
+                    .expect("validated frames evaluate");
+                let settings = Settings {
+                    passes: true,
+                    ..sequence.settings
+                };
+                render(&spec.frame(0, &sequence.tracers()), &settings);
+                true
+            });
+            match outcome {
+                Ok(true) => loaded += 1,
+                Ok(false) => {}
+                Err(_) => panic!("panicked on this text of {}:\n{text}", path.display()),
+            }
+        }
+    }
+    assert!(
+        loaded > 20,
+        "only {loaded} mutated files were valid: the test exercises too little"
+    );
+}

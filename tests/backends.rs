@@ -127,3 +127,63 @@ fn auto_falls_back_to_integration_inside_the_photon_sphere_and_table_refuses() {
         "{error}"
     );
 }
+
+#[test]
+fn a_camera_in_the_disk_plane_sees_the_same_with_both_back_ends() {
+    // Both back-ends on the same rays from exactly y = 0: no crossing at the camera itself,
+    // none at all for rays lying in the plane.
+    let integrator = Integrator::default();
+    for strength in [1.0, 0.0] {
+        let position = DVec3::new(3.0, 0.0, -9.5);
+        let table = RayTable::build(position.length(), strength);
+        for local in directions(2000) {
+            let a = integrator.trace(
+                position,
+                coordinate_direction(position, local, strength),
+                strength,
+            );
+            let b = table.trace(position, local);
+            let orders = |p: &lensing::tracer::Path| {
+                p.crossings().iter().map(|c| c.order).collect::<Vec<_>>()
+            };
+            assert_eq!(orders(&a), orders(&b), "s {strength}, {local}");
+            for c in a.crossings() {
+                assert!(
+                    (c.position - position).length() > 1e-6,
+                    "a crossing at the camera: {c:?}"
+                );
+            }
+        }
+        let in_plane = DVec3::new(0.6, 0.0, 0.8);
+        assert!(table.trace(position, in_plane).crossings().is_empty());
+    }
+}
+
+#[test]
+fn in_weak_gravity_rays_grazing_the_horizon_ball_meet_it_where_a_straight_line_would() {
+    // In flat space the horizon sphere is met where the straight line first reaches r = 1.
+    let position = DVec3::new(0.0, 0.0, -3.0);
+    let table = RayTable::build(3.0, 0.0);
+    let integrator = Integrator::default();
+    let edge = (1.0_f64 / 3.0).asin();
+    for k in 1..200 {
+        // From well inside the ball's edge to a hair inside it.
+        let angle = edge * (1.0 - (-(k as f64) * 0.08).exp());
+        let local = DVec3::new(angle.sin(), 0.0, angle.cos());
+        let along = position.dot(local);
+        let t = -along - (along * along - position.length_squared() + 1.0).sqrt();
+        let exact = (position + local * t).normalize();
+        for (name, ending) in [
+            ("table", table.trace(position, local).ending),
+            ("integrator", integrator.trace(position, local, 0.0).ending),
+        ] {
+            let Ending::Horizon { position: hit } = ending else {
+                panic!("{name}: angle {angle} (edge {edge}) should hit the ball: {ending:?}");
+            };
+            assert!(
+                hit.angle_between(exact) < 2e-3,
+                "{name}: {hit} vs {exact} at {angle}"
+            );
+        }
+    }
+}

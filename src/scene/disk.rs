@@ -49,8 +49,14 @@ pub struct Disk {
 /// disk rotates), in [0, 2π): φ = atan2(-z, x), in single precision (plenty for shading).
 pub fn azimuth(x: f64, z: f64) -> f32 {
     let phi = (-z as f32).atan2(x as f32);
-    if phi < 0.0 {
+    let phi = if phi < 0.0 {
         phi + std::f32::consts::TAU
+    } else {
+        phi
+    };
+    // A tiny negative angle plus 2π rounds to 2π itself: that is 0.
+    if phi >= std::f32::consts::TAU {
+        0.0
     } else {
         phi
     }

@@ -70,10 +70,13 @@ struct Plane {
 impl Plane {
     fn new(origin: DVec3, direction: DVec3) -> Plane {
         let e1 = origin.normalize();
-        let tangential = direction - direction.dot(e1) * e1;
-        let e2 = tangential
-            .try_normalize()
-            .unwrap_or_else(|| e1.any_orthonormal_vector());
+        // Through the plane's normal rather than by subtracting the radial part of the
+        // direction: for a far start that subtraction cancels almost all digits, and the
+        // angular momentum r·(v·e2) would lose them.
+        let e2 = match origin.cross(direction).try_normalize() {
+            Some(normal) => normal.cross(e1),
+            None => e1.any_orthonormal_vector(),
+        };
         Plane { e1, e2 }
     }
 
@@ -226,14 +229,15 @@ fn crosses_plane(y0: f64, y1: f64) -> bool {
 /// The largest step allowed from `s`, as a parameter interval: a quarter of the radius when
 /// moving inwards (so no step jumps past the hole or crosses the plane twice), the whole
 /// radius when moving outwards, and when approaching the horizon sphere half the distance
-/// to it (at least 2% of the radius), so a step cannot cut through its edge.
+/// to it (at least 0.5% of the radius), so a step cannot cut through its edge by more than
+/// a few millionths of r.
 fn max_step(s: &State) -> f64 {
     let r = s.radius();
     let speed = s.v.length();
     if s.x.dot(s.v) > 0.0 {
         return r / speed;
     }
-    let to_horizon = (0.5 * (r - HORIZON_RADIUS)).max(0.02 * r);
+    let to_horizon = (0.5 * (r - HORIZON_RADIUS)).max(0.005 * r);
     (0.25 * r).min(to_horizon) / speed
 }
 
@@ -350,7 +354,9 @@ impl Integrator {
     pub fn trace(&self, origin: DVec3, direction: DVec3, strength: f64) -> Path {
         let plane = Plane::new(origin, direction);
         let mut state = State {
-            x: plane.coordinates(origin),
+            // Exactly (r, 0): e1 is along the origin. Rounding here would put a camera in
+            // the disk plane a hair off it, and half its rays would cross it at once.
+            x: DVec2::new(origin.length(), 0.0),
             v: plane.coordinates(direction),
             column: 0.0,
         };
@@ -437,8 +443,8 @@ fn escape(ray: &mut Ray, s: &State, strength: f64) {
     let tail = straight_column_to_infinity(x, direction);
     ray.path.dust_after = since_last_event + tail;
     let to_plane = -x.y / direction.y;
-    if to_plane > 0.0 && to_plane < FARTHEST_CROSSING {
-        let at = x + direction * to_plane;
+    let at = x + direction * to_plane;
+    if to_plane > 0.0 && at.length() < FARTHEST_CROSSING {
         let beyond = straight_column_to_infinity(at, direction);
         let recorded = ray.path.push_crossing(DiskCrossing {
             position: DVec3::new(at.x, 0.0, at.z),

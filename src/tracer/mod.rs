@@ -90,9 +90,11 @@ impl Tracers {
             return Tracer::Integrate(self.integrator);
         }
         let mut tables = self.tables.lock().unwrap_or_else(|e| e.into_inner());
-        let cached = tables
-            .iter()
-            .position(|t| t.radius() == radius && t.strength() == strength);
+        // Radii equal to rounding (an orbit's |position| wobbles in its last bits) share a
+        // table.
+        let cached = tables.iter().position(|t| {
+            (t.radius() - radius).abs() <= 1e-12 * radius && t.strength() == strength
+        });
         let table = match cached {
             Some(i) => tables.remove(i),
             None => Arc::new(RayTable::build(radius, strength)),

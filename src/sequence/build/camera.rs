@@ -270,9 +270,10 @@ pub fn check_table_serves(
             RayTable::serves(r, gravity),
             "tracer",
             format!(
-                "{place}: the ray table cannot serve an observer at r = {r} in gravity {gravity} \
-                 (it needs the observer outside the photon sphere, r > {}); use Auto or Integrate",
-                (1.5 * gravity).max(1.0)
+                "{place}: the ray table serves observers with {} < r < {} in gravity {gravity} \
+                 (outside the horizon and the photon sphere), got r = {r}; use Auto or Integrate",
+                RayTable::served_radii(gravity).start,
+                RayTable::served_radii(gravity).end
             ),
         )?;
     }

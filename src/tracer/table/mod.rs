@@ -46,8 +46,12 @@ fn mapped(delta: f64) -> f64 {
     (delta / CRITICAL_GAP).ln() + delta / KNEE
 }
 
-/// The inverse of [`mapped`], by Newton's method from the log-dominated side.
+/// The inverse of [`mapped`], by Newton's method from the log-dominated side; never nearer
+/// the critical angle than [`CRITICAL_GAP`].
 fn unmapped(w: f64) -> f64 {
+    if w <= mapped(CRITICAL_GAP) {
+        return CRITICAL_GAP;
+    }
     let mut delta = (CRITICAL_GAP * w.exp()).min(KNEE * w);
     for _ in 0..60 {
         let step = (mapped(delta) - w) / (1.0 / delta + 1.0 / KNEE);
@@ -96,10 +100,17 @@ pub fn capture_impact_parameter(strength: f64) -> f64 {
 }
 
 impl RayTable {
-    /// Whether a table can serve an observer at radius `r` in strength `s`: it needs every
-    /// outgoing ray to escape, so the observer must be outside the photon sphere.
+    /// The radii of the observers a table can serve in strength `strength`: beyond the
+    /// horizon sphere and the photon sphere, with a margin of 0.1% (every outgoing ray must
+    /// escape), and within 10⁷ (where the shadow is still many rows wide).
+    pub fn served_radii(strength: f64) -> std::ops::Range<f64> {
+        (1.5 * strength).max(1.0) * 1.001..1e7
+    }
+
+    /// Whether a table can serve an observer at radius `radius` in strength `strength`.
     pub fn serves(radius: f64, strength: f64) -> bool {
-        radius.is_finite() && radius > (1.5 * strength).max(1.0) * 1.001 && radius < 1e7
+        let range = Self::served_radii(strength);
+        radius > range.start && radius < range.end
     }
 
     /// Builds the table for an observer at `radius` in strength `strength` (rows in
@@ -107,7 +118,8 @@ impl RayTable {
     pub fn build(radius: f64, strength: f64) -> RayTable {
         let sin_critical =
             capture_impact_parameter(strength) * (1.0 - strength / radius).sqrt() / radius;
-        let critical = std::f64::consts::PI - sin_critical.min(1.0).asin();
+        let pi = std::f64::consts::PI;
+        let critical = pi - sin_critical.min(1.0).asin();
         let side = |span: f64, sign: f64| {
             let extent = mapped(span);
             let rows = (0..ROWS_PER_SIDE)
@@ -124,7 +136,9 @@ impl RayTable {
             strength,
             critical,
             escaping: side(critical - RADIAL_GAP, -1.0),
-            captured: side(std::f64::consts::PI - RADIAL_GAP - critical, 1.0),
+            // The captured side spans only the shadow's angular radius π - ψ_c, which is tiny
+            // far from the hole: keep its radial gap small against it.
+            captured: side(pi - critical - RADIAL_GAP.min(1e-4 * (pi - critical)), 1.0),
         }
     }
 
@@ -321,7 +335,11 @@ impl HermiteBasis {
 fn first_plane_crossing(radial: DVec3, across: DVec3) -> (f64, DVec3) {
     let (a, b) = (radial.y, across.y);
     let norm = (a * a + b * b).sqrt();
-    if a == 0.0 || norm == 0.0 {
+    if norm == 0.0 {
+        // The ray lies in the disk plane: it never crosses it.
+        return (f64::INFINITY, radial);
+    }
+    if a == 0.0 {
         return (std::f64::consts::PI, -radial);
     }
     let sign = -a.signum();

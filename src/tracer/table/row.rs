@@ -15,6 +15,8 @@ use crate::tracer::runge_kutta::dormand_prince;
 const TOLERANCE: f64 = 1e-11;
 /// Largest step in φ.
 const MAX_STEP: f64 = 0.1;
+/// Dust columns are kept to the tolerance relative to the column so far plus this much.
+const COLUMN_SCALE: f64 = 1e-2;
 /// Swept angle after which a row is cut off (only rays within ~1e-40 of the critical
 /// angle wind this far).
 const MAX_SWEEP: f64 = 200.0;
@@ -74,7 +76,9 @@ pub fn integrate_row(u0: f64, slope: f64, strength: f64, samples: usize) -> Row 
         let last = *points.last().expect("starts with one point");
         let step = dormand_prince(&f, &last.y, &last.dy, h);
         let scale = last.y[0].hypot(last.y[1]);
-        let error = step.error[0].hypot(step.error[1]) / (TOLERANCE * scale);
+        let orbit_error = step.error[0].hypot(step.error[1]) / scale;
+        let column_error = (step.error[2] / (last.y[2] + COLUMN_SCALE)).abs();
+        let error = orbit_error.max(column_error) / TOLERANCE;
         let factor = if error > 0.0 {
             0.9 / error.powf(0.2)
         } else {
@@ -90,17 +94,24 @@ pub fn integrate_row(u0: f64, slope: f64, strength: f64, samples: usize) -> Row 
             dy: step.derivative,
         };
         let (u, end) = (next.y[0], next.phi > MAX_SWEEP);
-        if u >= 1.0 || u <= 0.0 || end {
+        let (peak_angle, peak_u) = if last.y[1] > 0.0 && next.y[1] <= 0.0 {
+            peak(&last, &next)
+        } else {
+            (next.phi, u)
+        };
+        if u >= 1.0 || u <= 0.0 || end || peak_u >= 1.0 {
             let target = if u <= 0.0 { 0.0 } else { 1.0 };
             let kind = if u <= 0.0 {
                 RowEnd::Escaped
             } else {
                 RowEnd::Captured
             };
+            // Up to the peak, so that a grazing ray meets the sphere where it first does.
+            let upto = if peak_u >= 1.0 { peak_angle } else { next.phi };
             let stop = if end {
                 next
             } else {
-                crossing(&last, &next, target, &f)
+                crossing(&last, &next, upto, target, &f)
             };
             points.push(stop);
             return resample(&points, kind, samples, strength);
@@ -121,9 +132,33 @@ fn hermite(a: &Point, b: &Point, c: usize, phi: f64) -> f64 {
         + (s3 - s2) * h * b.dy[c]
 }
 
-/// The point between `a` and `b` where u = `target`, by bisection on the Hermite curve.
-fn crossing(a: &Point, b: &Point, target: f64, f: impl Fn(&[f64; 3]) -> [f64; 3]) -> Point {
+/// The angle and value of the largest u between `a` and `b`, where u' (rising at `a`,
+/// falling at `b`) crosses zero: a step can pass over the periapsis of a ray that grazes the
+/// sphere u = 1 with both its ends outside.
+fn peak(a: &Point, b: &Point) -> (f64, f64) {
     let (mut low, mut high) = (a.phi, b.phi);
+    for _ in 0..50 {
+        let mid = 0.5 * (low + high);
+        if hermite(a, b, 1, mid) > 0.0 {
+            low = mid;
+        } else {
+            high = mid;
+        }
+    }
+    let phi = 0.5 * (low + high);
+    (phi, hermite(a, b, 0, phi))
+}
+
+/// The point of the step from `a` to `b`, before the angle `upto`, where u = `target`, by
+/// bisection on the Hermite curve.
+fn crossing(
+    a: &Point,
+    b: &Point,
+    upto: f64,
+    target: f64,
+    f: impl Fn(&[f64; 3]) -> [f64; 3],
+) -> Point {
+    let (mut low, mut high) = (a.phi, upto);
     for _ in 0..60 {
         let mid = 0.5 * (low + high);
         if (hermite(a, b, 0, mid) - target) * (a.y[0] - target) > 0.0 {

@@ -145,3 +145,50 @@ fn star_index_query<const LIMIT: i32>(bencher: Bencher, pattern: &str) {
 fn star_index_build<const LIMIT: i32>() -> StarIndex {
     StarIndex::build(Catalogue::embedded(), LIMIT as f32, Vec3::splat)
 }
+
+/// A 1920×1080 image with a bright disk-like band and a dim background.
+fn bloom_input() -> lensing::render::bloom::Image {
+    let (width, height) = (1920, 1080);
+    let pixels = (0..width * height)
+        .map(|i| {
+            let (x, y) = ((i % width) as f32, (i / width) as f32);
+            let band = (-((y - 540.0 - 0.1 * (x - 960.0)) / 40.0).powi(2)).exp();
+            Vec3::new(20.0, 15.0, 10.0) * band + Vec3::splat(0.01)
+        })
+        .collect();
+    lensing::render::bloom::Image {
+        width,
+        height,
+        pixels,
+    }
+}
+
+#[divan::bench(sample_count = 10)]
+fn bloom_1920x1080(bencher: Bencher) {
+    let image = bloom_input();
+    let bloom = lensing::render::bloom::Bloom {
+        strength: 0.1,
+        radius: 0.05,
+    };
+    bencher.bench(|| black_box(bloom.apply(&image)));
+}
+
+#[divan::bench(sample_count = 10)]
+fn tone_map_srgb8_1920x1080(bencher: Bencher) {
+    use lensing::color::display::srgb8;
+    use lensing::color::tone::{DisplayTransform, ToneMap};
+    let image = bloom_input();
+    let transform = DisplayTransform {
+        scale: 0.5,
+        saturation: 1.2,
+        tone_map: ToneMap::Filmic,
+    };
+    bencher.bench(|| {
+        let bytes: Vec<u8> = image
+            .pixels
+            .iter()
+            .flat_map(|p| srgb8(transform.apply(*p)))
+            .collect();
+        black_box(bytes)
+    });
+}

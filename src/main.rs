@@ -306,10 +306,10 @@ fn run_check(file: PathBuf) -> Result<(), Error> {
         s.samples
     );
     print_camera_path(&sequence)?;
-    let stereo = sequence.stereo.is_some();
+    let two_views = sequence.has_two_views();
     for output in &sequence.outputs {
-        let first = output.files(0, stereo);
-        let last = output.files(sequence.frames - 1, stereo);
+        let first = output.files(0, two_views);
+        let last = output.files(sequence.frames - 1, two_views);
         for (first, last) in first.iter().zip(&last) {
             if first == last {
                 say!("  output: {}", first.display());
@@ -347,6 +347,9 @@ fn print_camera_path(sequence: &Sequence) -> Result<(), Error> {
     say!("  field of view: {fov_min:.2} to {fov_max:.2} degrees");
     if let Some(rig) = &sequence.stereo {
         say!("  stereo: baseline {} r_s", rig.baseline);
+    }
+    if sequence.comparison.is_some() {
+        say!("  comparison: a second scene beside the first");
     }
     say!("  gravity: {g_min} to {g_max}");
     Ok(())

@@ -8,6 +8,7 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+use crate::color::tone::DisplayTransform;
 use crate::encode::png::beauty_srgb8;
 use crate::encode::stereo::arrange;
 use crate::encode::{Output, OutputKind, gif};
@@ -71,18 +72,18 @@ pub struct RunOptions {
 /// is a complete one. A GIF holds every frame, so while a GIF output is not yet written no
 /// frame counts as done.
 pub fn frame_is_done(sequence: &Sequence, index: u32) -> bool {
-    let stereo = sequence.stereo.is_some();
+    let two_views = sequence.has_two_views();
     sequence
         .outputs
         .iter()
-        .flat_map(|output| output.files(index, stereo))
+        .flat_map(|output| output.files(index, two_views))
         .all(|file| file.is_file())
 }
 
 /// Whether all of an output's files for frame 0 exist (for a GIF: the whole GIF).
 fn written_already(sequence: &Sequence, output: &Output) -> bool {
     output
-        .files(0, sequence.stereo.is_some())
+        .files(0, sequence.has_two_views())
         .iter()
         .all(|file| file.is_file())
 }
@@ -106,8 +107,8 @@ pub fn run(
             continue;
         }
         let spec = sequence.frame(index)?;
-        let mut films = Vec::with_capacity(spec.views.len());
-        for view in 0..spec.views.len() {
+        let mut films = Vec::with_capacity(spec.view_count());
+        for view in 0..spec.view_count() {
             let rendered = render_unless_stopped(
                 &spec.frame(view, &tracers),
                 &sequence.settings,
@@ -121,15 +122,27 @@ pub fn run(
             summary.stats.add(&stats);
             films.push(film);
         }
+        let raw: Vec<Cow<Film>> = films.iter().map(Cow::Borrowed).collect();
+        let display = if sequence.outputs.iter().any(Output::is_display_referred) {
+            sequence.post.display_films(&films)
+        } else {
+            raw.clone()
+        };
+        let transform = sequence.post.transform(&display, spec.exposure);
         for (number, output) in sequence.outputs.iter().enumerate() {
-            let images = images_for(output, &films);
+            let shown = if output.is_display_referred() {
+                &display
+            } else {
+                &raw
+            };
+            let images = images_for(output, shown);
             match output.kind {
                 OutputKind::Gif(_) if options.resume && written_already(sequence, output) => {}
-                OutputKind::Gif(_) => gather_gif(&mut gifs, number, &images, spec.exposure),
+                OutputKind::Gif(_) => gather_gif(&mut gifs, number, &images, &transform),
                 _ => {
                     let files = output.files(index, films.len() == 2);
                     for ((_, film), path) in images.iter().zip(files) {
-                        output.write_image(film, spec.exposure, &path)?;
+                        output.write_image(film, &transform, &path)?;
                         summary.written.push(path);
                     }
                 }
@@ -152,11 +165,11 @@ pub fn run(
 /// The images an output writes for one frame: the single film, or the eyes arranged.
 fn images_for<'a>(
     output: &Output,
-    films: &'a [Film],
+    films: &'a [Cow<'a, Film>],
 ) -> Vec<(Option<&'static str>, Cow<'a, Film>)> {
     match films {
         [left, right] => arrange(left, right, output.layout),
-        _ => vec![(None, Cow::Borrowed(&films[0]))],
+        _ => vec![(None, Cow::Borrowed(films[0].as_ref()))],
     }
 }
 
@@ -164,7 +177,7 @@ fn gather_gif(
     gifs: &mut Vec<GifFrames>,
     output: usize,
     images: &[(Option<&'static str>, Cow<Film>)],
-    exposure: f32,
+    transform: &DisplayTransform,
 ) {
     if !gifs.iter().any(|g| g.output == output) {
         let views = images
@@ -183,7 +196,7 @@ fn gather_gif(
         .find(|g| g.output == output)
         .expect("just added");
     for (view, (_, film)) in gathered.views.iter_mut().zip(images) {
-        view.frames.push(beauty_srgb8(film, exposure));
+        view.frames.push(beauty_srgb8(film, transform));
     }
 }
 

@@ -4,6 +4,7 @@
 use std::path::Path;
 
 use glam::DVec3;
+use lensing::color::tone::DisplayTransform;
 use lensing::encode::png::beauty_srgb8;
 use lensing::render::render;
 use lensing::sequence::{Overrides, Sequence};
@@ -94,7 +95,7 @@ fn default_scene_bytes(tracer: TracerMode) -> Vec<u8> {
     s.tracer = tracer;
     let spec = s.frame(0).unwrap();
     let (film, _) = render(&spec.frame(0, &s.tracers()), &s.settings);
-    beauty_srgb8(&film, spec.exposure)
+    beauty_srgb8(&film, &DisplayTransform::exposure(spec.exposure))
 }
 
 #[test]

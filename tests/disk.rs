@@ -9,6 +9,7 @@ use lensing::camera::Camera;
 use lensing::scene::Scene;
 use lensing::scene::disk::{Disk, DiskShading};
 use lensing::scene::sky::{Sky, SkyKind};
+use lensing::spacetime::disk_orbit::StaticObserver;
 use lensing::spacetime::{coordinate_direction, impact_parameter_of};
 use lensing::tracer::{Face, Integrator};
 
@@ -88,6 +89,10 @@ fn image_orders_one_and_two_appear_where_the_orbit_equation_puts_them() {
         dust: None,
     };
     let origin = DVec3::new(0.0, 0.5, -30.0);
+    let observer = StaticObserver {
+        radius: origin.length(),
+        strength: 1.0,
+    };
     let theta0 = origin.y.atan2(-origin.z);
     let camera = Camera::look_at(origin, DVec3::ZERO, DVec3::Y, 30.0).unwrap();
     let height = 600;
@@ -104,7 +109,7 @@ fn image_orders_one_and_two_appear_where_the_orbit_equation_puts_them() {
             continue;
         };
         let traced = scene
-            .shade_front(&integrator.trace(origin, v, 1.0))
+            .shade_front(&integrator.trace(origin, v, 1.0), observer)
             .first_disk_hit
             .map(|hit| hit.order);
         compared += 1;

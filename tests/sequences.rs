@@ -7,6 +7,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use common::exr::expected_exr_json;
 use common::oracle::run_oracle;
 use glam::DVec3;
 use lensing::sequence::{Overrides, Sequence};
@@ -261,35 +262,6 @@ fn a_frame_range_renders_the_same_bytes_as_those_frames_of_a_full_render() {
     }
 }
 
-/// The value of EXR channel `name` at one pixel of the film, and whether it is stored as
-/// 32-bit float (data channels) rather than at the chosen precision.
-fn channel_value(p: &lensing::render::PixelValue, name: &str) -> (f32, bool) {
-    let rgb = |v: glam::Vec3, c: &str| match c {
-        "R" => v.x,
-        "G" => v.y,
-        _ => v.z,
-    };
-    let d = &p.data;
-    match name.rsplit_once('.') {
-        None if name == "A" => (p.alpha, false),
-        None => (rgb(p.beauty, name), false),
-        Some(("sky", c @ ("R" | "G" | "B"))) => (rgb(p.sky, c), false),
-        Some(("disk", c @ ("R" | "G" | "B"))) => (rgb(p.disk, c), false),
-        Some(("dust", c)) => (rgb(p.dust, c), false),
-        Some(("horizon", "mask")) => (p.horizon_mask, false),
-        Some(("horizon", c)) => (rgb(p.horizon, c), false),
-        Some(("disk", "r")) => (d.disk_radius, true),
-        Some(("disk", "phi")) => (d.disk_azimuth, true),
-        Some(("disk", "order")) => (d.disk_order, false),
-        Some(("sky", "u")) => (d.sky_uv.x, true),
-        Some(("sky", "v")) => (d.sky_uv.y, true),
-        Some(("sky.dir", "x")) => (d.sky_direction.x, true),
-        Some(("sky.dir", "y")) => (d.sky_direction.y, true),
-        Some(("sky.dir", "z")) => (d.sky_direction.z, true),
-        _ => panic!("unexpected channel {name}"),
-    }
-}
-
 #[test]
 fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
     use lensing::encode::exr::{
@@ -313,33 +285,8 @@ fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
     };
     write_exr(&film, &settings, &file).unwrap();
     let names = channel_names(&passes);
-    assert_eq!(names.len(), 25);
-    let mut channels = Vec::new();
-    for name in names {
-        let mut float = false;
-        let values: Vec<String> = film
-            .pixels()
-            .map(|p| {
-                let (v, is_float) = channel_value(&p, name);
-                float = is_float;
-                let stored = if is_float {
-                    v
-                } else {
-                    exr::prelude::f16::from_f32(v).to_f32()
-                };
-                format!("{stored:?}")
-            })
-            .collect();
-        let kind = if float { "float" } else { "half" };
-        channels.push(format!(
-            "{name:?}: {{\"type\": \"{kind}\", \"values\": [{}]}}",
-            values.join(", ")
-        ));
-    }
-    let expected = format!(
-        "{{\"width\": 24, \"height\": 16, \"channels\": {{{}}}, \"chromaticities\": [0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.3127, 0.329]}}",
-        channels.join(", ")
-    );
+    assert_eq!(names.len(), 27);
+    let expected = expected_exr_json(&film, &names, false);
     let json = dir.join("expected.json");
     std::fs::write(&json, expected).unwrap();
     let args = [file.to_str().unwrap(), json.to_str().unwrap()];

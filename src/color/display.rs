@@ -1,16 +1,11 @@
-//! The display transform for 8-bit outputs: exposure, then clipping, then the sRGB transfer
-//! curve. Linear outputs (EXR) bypass it.
+//! The last step to 8-bit and 16-bit outputs: display values in [0, 1] (after
+//! [`super::tone`]) through the sRGB transfer curve. Linear outputs (EXR) bypass it.
 
 use std::sync::OnceLock;
 
 use glam::Vec3;
 
 use super::srgb::{encode_srgb8, linear_to_srgb};
-
-/// Linear scale of an exposure of `ev` stops: 2^ev.
-pub fn exposure_scale(ev: f32) -> f32 {
-    ev.exp2()
-}
 
 /// For each 8-bit code k > 0, the smallest linear value [`encode_srgb8`] maps to k or more,
 /// found once by bisection over the f32 values in [0, 1] (the encoding is monotonic), so
@@ -42,15 +37,13 @@ fn fast_srgb8(v: f32) -> u8 {
     thresholds().partition_point(|&t| t <= v) as u8
 }
 
-/// A linear radiance as display 8-bit sRGB at exposure scale `scale`.
-pub fn display_srgb8(radiance: Vec3, scale: f32) -> [u8; 3] {
-    let v = radiance * scale;
+/// A linear display value (clamped to [0, 1]) as 8-bit sRGB.
+pub fn srgb8(v: Vec3) -> [u8; 3] {
     [fast_srgb8(v.x), fast_srgb8(v.y), fast_srgb8(v.z)]
 }
 
-/// A linear radiance as display 16-bit sRGB at exposure scale `scale`.
-pub fn display_srgb16(radiance: Vec3, scale: f32) -> [u16; 3] {
-    let v = radiance * scale;
+/// A linear display value (clamped to [0, 1]) as 16-bit sRGB.
+pub fn srgb16(v: Vec3) -> [u16; 3] {
     [v.x, v.y, v.z].map(|c| (linear_to_srgb(c) * 65535.0).round() as u16)
 }
 
@@ -59,14 +52,10 @@ mod tests {
     use super::*;
 
     #[test]
-    fn one_stop_doubles_and_white_clips() {
-        assert_eq!(exposure_scale(1.0), 2.0);
-        assert_eq!(display_srgb8(Vec3::splat(0.25), 2.0), [188, 188, 188]);
-        assert_eq!(display_srgb8(Vec3::new(4.0, 0.0, -1.0), 1.0), [255, 0, 0]);
-        assert_eq!(
-            display_srgb16(Vec3::new(4.0, 0.0, 0.25), 2.0),
-            [65535, 0, 48192]
-        );
+    fn half_is_188_and_the_ends_clamp() {
+        assert_eq!(srgb8(Vec3::splat(0.5)), [188, 188, 188]);
+        assert_eq!(srgb8(Vec3::new(4.0, 0.0, -1.0)), [255, 0, 0]);
+        assert_eq!(srgb16(Vec3::new(4.0, 0.0, 0.5)), [65535, 0, 48192]);
     }
 
     #[test]

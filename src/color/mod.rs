@@ -5,6 +5,9 @@
 //!   out-of-gamut rule, and a precomputed temperature → colour/luminance table.
 //! - [`srgb`]: the IEC 61966-2-1 sRGB transfer curves, 8-bit encoding and
 //!   Rec.709 luminance of linear RGB.
+//! - [`tone`]: exposure (fixed or metered), saturation and tone curves, from linear
+//!   radiance to display values.
+//! - [`display`]: display values to 8-bit and 16-bit sRGB.
 //!
 //! Physics is done in `f64` ([`glam::DVec3`]); colours handed to the renderer
 //! are `f32` ([`glam::Vec3`]) linear sRGB.
@@ -12,3 +15,4 @@
 pub mod blackbody;
 pub mod display;
 pub mod srgb;
+pub mod tone;

@@ -61,7 +61,8 @@ pub enum ExrPass {
     Beauty,
     /// `sky.* disk.* dust.* horizon.*` RGB: the light of each source; they sum to the beauty.
     Emission,
-    /// `disk.r disk.phi disk.order`: where the first visible disk hit lies, and its image order.
+    /// `disk.r disk.phi disk.order disk.g disk.T`: where the first visible disk hit lies, its
+    /// image order, the shift factor g of its light and its observed temperature g·T.
     Disk,
     /// `sky.u sky.v sky.dir.*`: an equirectangular STMap of the escape direction, and the
     /// direction itself.
@@ -197,10 +198,12 @@ const EMISSION: [Channel; 12] = [
     channel("horizon.B", Kind::Light, |p| p.horizon.z),
 ];
 
-const DISK: [Channel; 3] = [
+const DISK: [Channel; 5] = [
     channel("disk.r", Kind::Coordinate, |p| p.data.disk_radius),
     channel("disk.phi", Kind::Coordinate, |p| p.data.disk_azimuth),
     channel("disk.order", Kind::Amount, |p| p.data.disk_order),
+    channel("disk.g", Kind::Coordinate, |p| p.data.disk_redshift),
+    channel("disk.T", Kind::Coordinate, |p| p.data.disk_temperature),
 ];
 
 const SKY: [Channel; 5] = [
@@ -420,6 +423,8 @@ mod tests {
                         disk_radius: 3.0 + t * 0.001_234_5,
                         disk_azimuth: (t * 0.1) % std::f32::consts::TAU,
                         disk_order: (i % 4) as f32,
+                        disk_redshift: 0.5 + t * 1e-4,
+                        disk_temperature: 9000.0 + t * 0.37,
                         sky_uv: V2::new((t * 0.000_123_4) % 1.0, 1.0 - (t * 0.000_321) % 1.0),
                         sky_direction: Vec3::new(0.6, -0.8, t * 1e-5).normalize(),
                     },
@@ -526,12 +531,19 @@ mod tests {
     #[test]
     fn channel_names_are_sorted_and_unique() {
         let all = channel_names(&ExrPass::ALL);
-        assert_eq!(all.len(), 25);
+        assert_eq!(all.len(), 27);
         assert!(all.windows(2).all(|w| w[0] < w[1]));
         assert_eq!(channel_names(&[ExrPass::Beauty]), ["A", "B", "G", "R"]);
         assert_eq!(
             channel_names(&[ExrPass::Horizon, ExrPass::Disk, ExrPass::Horizon]),
-            ["disk.order", "disk.phi", "disk.r", "horizon.mask"]
+            [
+                "disk.T",
+                "disk.g",
+                "disk.order",
+                "disk.phi",
+                "disk.r",
+                "horizon.mask"
+            ]
         );
     }
 

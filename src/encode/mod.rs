@@ -13,6 +13,7 @@ use std::path::PathBuf;
 
 pub use png::PngCompression;
 
+use crate::color::tone::DisplayTransform;
 use crate::error::Error;
 use crate::render::Film;
 use exr::ExrSettings;
@@ -47,15 +48,16 @@ pub struct Output {
     pub names: FileNames,
     /// The number written for frame 0.
     pub start_number: u32,
-    /// How the eyes of a stereo camera are arranged.
+    /// How the two images of a frame (a stereo camera's eyes, or a scene and its
+    /// comparison) are arranged.
     pub layout: StereoLayout,
 }
 
 impl Output {
-    /// The names of the images this output writes per frame: one, or with a stereo camera
+    /// The names of the images this output writes per frame: one, or with two views
     /// and the `Separate` layout the two eyes'.
-    pub fn views(&self, stereo: bool) -> &'static [Option<&'static str>] {
-        if stereo && self.layout == StereoLayout::Separate {
+    pub fn views(&self, two_views: bool) -> &'static [Option<&'static str>] {
+        if two_views && self.layout == StereoLayout::Separate {
             &[Some("left"), Some("right")]
         } else {
             &[None]
@@ -64,25 +66,36 @@ impl Output {
 
     /// The files this output writes for frame `index` (every frame of a GIF goes into the
     /// same file).
-    pub fn files(&self, index: u32, stereo: bool) -> Vec<PathBuf> {
+    pub fn files(&self, index: u32, two_views: bool) -> Vec<PathBuf> {
         let number = match self.kind {
             OutputKind::Gif(_) => 0,
             _ => self.start_number.saturating_add(index),
         };
-        self.views(stereo)
+        self.views(two_views)
             .iter()
             .map(|view| self.names.file(number, *view))
             .collect()
     }
 
+    /// Whether the output shows display values (8-bit or 16-bit sRGB) rather than the
+    /// linear film.
+    pub fn is_display_referred(&self) -> bool {
+        !matches!(self.kind, OutputKind::Exr(_))
+    }
+
     /// Writes one image of a frame-by-frame output (PNG or EXR) to `path`, atomically,
-    /// with exposure `ev` for 8-bit formats. GIF frames are gathered by the caller instead.
-    pub fn write_image(&self, film: &Film, ev: f32, path: &std::path::Path) -> Result<(), Error> {
+    /// through `transform` for PNG. GIF frames are gathered by the caller instead.
+    pub fn write_image(
+        &self,
+        film: &Film,
+        transform: &DisplayTransform,
+        path: &std::path::Path,
+    ) -> Result<(), Error> {
         let result = match &self.kind {
             OutputKind::Png {
                 compression,
                 sixteen_bit,
-            } => png::write_png(film, ev, *compression, *sixteen_bit, path),
+            } => png::write_png(film, transform, *compression, *sixteen_bit, path),
             OutputKind::Exr(settings) => exr::write_exr(film, settings, path),
             OutputKind::Gif(_) => Ok(()),
         };

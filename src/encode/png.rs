@@ -1,4 +1,4 @@
-//! PNG images: 8-bit or 16-bit sRGB through the display transform.
+//! PNG images: 8-bit or 16-bit sRGB through a frame's display transform.
 
 use std::io;
 use std::path::Path;
@@ -7,7 +7,8 @@ use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 
 use super::atomic::write_atomically;
-use crate::color::display::{display_srgb8, display_srgb16, exposure_scale};
+use crate::color::display::{srgb8, srgb16};
+use crate::color::tone::DisplayTransform;
 use crate::render::Film;
 
 /// How hard the PNG encoder compresses: a trade of file size against time.
@@ -22,37 +23,43 @@ pub enum PngCompression {
     Best,
 }
 
-/// The film's beauty pass as 8-bit sRGB, row by row: exposure `ev` stops, clipped.
-pub fn beauty_srgb8(film: &Film, ev: f32) -> Vec<u8> {
-    let scale = exposure_scale(ev);
+/// The film's beauty pass through `transform` as 8-bit sRGB, row by row.
+pub fn beauty_srgb8(film: &Film, transform: &DisplayTransform) -> Vec<u8> {
     film.beauty
         .iter()
-        .flat_map(|p| display_srgb8(p.rgb, scale))
+        .flat_map(|p| srgb8(transform.apply(p.rgb)))
         .collect()
 }
 
-/// The film's beauty pass as 16-bit sRGB samples, big-endian as PNG stores them.
-fn beauty_srgb16_be(film: &Film, ev: f32) -> Vec<u8> {
-    let scale = exposure_scale(ev);
+/// The film's beauty pass through `transform` as 16-bit sRGB samples, big-endian as PNG
+/// stores them.
+fn beauty_srgb16_be(film: &Film, transform: &DisplayTransform) -> Vec<u8> {
     film.beauty
         .iter()
-        .flat_map(|p| display_srgb16(p.rgb, scale))
+        .flat_map(|p| srgb16(transform.apply(p.rgb)))
         .flat_map(u16::to_be_bytes)
         .collect()
 }
 
-/// Writes the film's beauty pass to `path` as an 8-bit (or 16-bit) sRGB PNG, atomically.
+/// Writes the film's beauty pass through `transform` to `path` as an 8-bit (or 16-bit)
+/// sRGB PNG, atomically.
 pub fn write_png(
     film: &Film,
-    ev: f32,
+    transform: &DisplayTransform,
     compression: PngCompression,
     sixteen_bit: bool,
     path: &Path,
 ) -> io::Result<()> {
     let (bytes, colour) = if sixteen_bit {
-        (beauty_srgb16_be(film, ev), image::ExtendedColorType::Rgb16)
+        (
+            beauty_srgb16_be(film, transform),
+            image::ExtendedColorType::Rgb16,
+        )
     } else {
-        (beauty_srgb8(film, ev), image::ExtendedColorType::Rgb8)
+        (
+            beauty_srgb8(film, transform),
+            image::ExtendedColorType::Rgb8,
+        )
     };
     let (level, filter) = match compression {
         PngCompression::Fast => (CompressionType::Fast, FilterType::Sub),

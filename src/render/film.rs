@@ -14,6 +14,11 @@ pub struct PixelData {
     pub disk_azimuth: f32,
     /// Image order of that hit (1 direct, 2 secondary, …); 0 for none.
     pub disk_order: f32,
+    /// Shift factor g = E_observed/E_emitted of that hit's light, for gas on circular
+    /// orbits; 0 for none (or no orbit there).
+    pub disk_redshift: f32,
+    /// Observed temperature g·T of that hit on a blackbody disk, in kelvin; 0 otherwise.
+    pub disk_temperature: f32,
     /// Equirectangular coordinates of the escape direction (u from the panorama's left edge,
     /// v from its bottom edge, both in [0, 1]); (0, 0) where the ray did not escape.
     pub sky_uv: Vec2,

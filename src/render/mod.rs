@@ -1,5 +1,5 @@
 //! Renders a frame: traces k×k samples per pixel, shades them, and averages them into a
-//! [`Film`].
+//! [`Film`]; [`post`] prepares films for 8-bit outputs ([`bloom`], tone transform).
 //!
 //! The frame is done in chunks of rows, each in two parallel passes. The first traces every
 //! sample row the chunk needs (its own rows and one beyond each side, rows already traced
@@ -9,7 +9,9 @@
 //! pixel's samples. Rows are independent and collected in order, so the result does not
 //! depend on the number of threads.
 
+pub mod bloom;
 mod film;
+pub mod post;
 
 pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
 
@@ -22,6 +24,7 @@ use crate::camera::Camera;
 use crate::scene::footprint::Footprint;
 use crate::scene::texture::equirect_uv;
 use crate::scene::{End, FrontShading, Scene};
+use crate::spacetime::disk_orbit::StaticObserver;
 use crate::tracer::{Ending, Tracer};
 
 /// Sample rows per chunk (about; chunks hold whole pixel rows).
@@ -204,7 +207,11 @@ impl<'a> SampleWindow<'a> {
             Ending::NonFinite => stats.non_finite += 1,
             _ => {}
         }
-        self.frame.scene.shade_front(&path)
+        let observer = StaticObserver {
+            radius: camera.position.length(),
+            strength: self.frame.gravity,
+        };
+        self.frame.scene.shade_front(&path, observer)
     }
 
     fn record(&self, column: i64, row: i64) -> Option<&FrontShading> {
@@ -341,6 +348,8 @@ fn pixel_data(front: &FrontShading, scene: &Scene) -> PixelData {
         data.disk_radius = hit.radius;
         data.disk_azimuth = hit.azimuth;
         data.disk_order = f32::from(hit.order);
+        data.disk_redshift = hit.redshift;
+        data.disk_temperature = hit.temperature;
     }
     if let End::Sky(direction) = front.end {
         let (u, v) = equirect_uv(scene.sky.rotation.transpose() * direction);

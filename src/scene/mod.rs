@@ -18,6 +18,7 @@ pub mod texture;
 
 use glam::Vec3;
 
+use crate::spacetime::disk_orbit::StaticObserver;
 use crate::tracer::{Ending, Path};
 use disk::Disk;
 use dust::Dust;
@@ -61,6 +62,10 @@ pub struct DiskHit {
     pub azimuth: f32,
     /// Image order: 1 for the direct image, 2 for the secondary, …
     pub order: u8,
+    /// Shift factor g of its light (0 where no circular orbit exists).
+    pub redshift: f32,
+    /// Observed temperature g·T of a blackbody disk, 0 for other shadings.
+    pub temperature: f32,
 }
 
 /// The composited light in front of a path's end.
@@ -79,8 +84,9 @@ pub struct FrontShading {
 }
 
 impl Scene {
-    /// Composites the disk and dust along `path`, front to back, up to its end.
-    pub fn shade_front(&self, path: &Path) -> FrontShading {
+    /// Composites the disk and dust along `path`, front to back, up to its end, as
+    /// `observer` (the camera) receives them.
+    pub fn shade_front(&self, path: &Path, observer: StaticObserver) -> FrontShading {
         let mut out = FrontShading {
             disk: Vec3::ZERO,
             dust: Vec3::ZERO,
@@ -91,14 +97,16 @@ impl Scene {
         for crossing in path.crossings() {
             self.add_dust(&mut out, crossing.dust_before);
             if let Some(disk) = &self.disk
-                && let Some((colour, alpha, point)) = disk.shade(crossing)
+                && let Some(sample) = disk.shade(crossing, observer)
             {
-                out.disk += colour * (alpha * out.transmittance);
-                out.transmittance *= 1.0 - alpha;
+                out.disk += sample.colour * (sample.alpha * out.transmittance);
+                out.transmittance *= 1.0 - sample.alpha;
                 out.first_disk_hit.get_or_insert(DiskHit {
-                    radius: point.radius as f32,
-                    azimuth: point.azimuth,
+                    radius: sample.point.radius as f32,
+                    azimuth: sample.point.azimuth,
                     order: crossing.order,
+                    redshift: sample.point.redshift,
+                    temperature: sample.point.temperature,
                 });
             }
             if out.transmittance < OPAQUE {

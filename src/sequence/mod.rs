@@ -16,6 +16,7 @@ use glam::DVec3;
 use crate::camera::{Camera, StereoRig};
 use crate::encode::Output;
 use crate::error::Error;
+use crate::render::post::Post;
 use crate::render::{Frame, Settings};
 use crate::scene::Scene;
 use crate::scene::sky::Sky;
@@ -58,12 +59,26 @@ pub struct Sequence {
     pub scene: Scene,
     /// The animated scene parameters.
     pub animation: SceneTracks,
+    /// A second scene seen by the same camera, shown beside the first.
+    pub comparison: Option<Comparison>,
     /// Which tracer back-end renders the rays.
     pub tracer: TracerMode,
     /// The integrating back-end's settings.
     pub integrator: Integrator,
+    /// How 8-bit outputs show the film.
+    pub post: Post,
     /// The files to write.
     pub outputs: Vec<Output>,
+}
+
+/// The comparison scene of a sequence: its own objects and, where `animate` does not set
+/// them, its own parameters.
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    /// The scene, before the animated parameters of a frame are applied.
+    pub scene: Scene,
+    /// Its animated parameters: the sequence's keys, over its own defaults.
+    pub animation: SceneTracks,
 }
 
 /// Everything one frame needs.
@@ -79,18 +94,34 @@ pub struct FrameSpec {
     pub gravity: f64,
     /// Exposure of 8-bit outputs in stops.
     pub exposure: f32,
+    /// The comparison scene with this frame's parameters, and its gravity strength.
+    pub comparison: Option<(Scene, f64)>,
 }
 
 impl FrameSpec {
-    /// The renderer's input for view `view` (0, or 0 and 1 for stereo), with the tracer
-    /// back-end `tracers` choose for that observer.
+    /// How many images the frame has: two for a stereo camera or a comparison, else one.
+    pub fn view_count(&self) -> usize {
+        if self.comparison.is_some() {
+            2
+        } else {
+            self.views.len()
+        }
+    }
+
+    /// The renderer's input for view `view` (below [`FrameSpec::view_count`]: the eyes
+    /// of a stereo camera, or the scene and its comparison), with the tracer back-end
+    /// `tracers` choose for that observer.
     pub fn frame(&self, view: usize, tracers: &Tracers) -> Frame<'_> {
-        let camera = self.views[view];
+        let camera = self.views[view.min(self.views.len() - 1)];
+        let (scene, gravity) = match &self.comparison {
+            Some((scene, gravity)) if view == 1 => (scene, *gravity),
+            _ => (&self.scene, self.gravity),
+        };
         Frame {
             camera,
-            scene: &self.scene,
-            gravity: self.gravity,
-            tracer: tracers.for_observer(camera.position, self.gravity),
+            scene,
+            gravity,
+            tracer: tracers.for_observer(camera.position, gravity),
         }
     }
 }
@@ -113,6 +144,14 @@ impl Sequence {
         let ctx = Context { file };
         let (frames, fps) = build::timing(&ctx, &config)?;
         let stereo = build::stereo(&ctx, &config.camera)?;
+        let scene = build::scene(&ctx, &config.scene)?;
+        let comparison = comparison(&ctx, &config, frames, fps, stereo.is_some())?;
+        let pair = match (&stereo, &comparison) {
+            (Some(_), _) => build::Pair::Stereo,
+            (None, Some(_)) => build::Pair::Comparison,
+            (None, None) => build::Pair::None,
+        };
+        let post = build::post(&ctx, &config.display, &scene)?;
         let sequence = Sequence {
             file: file.to_path_buf(),
             frames,
@@ -120,18 +159,33 @@ impl Sequence {
             settings: build::settings(&ctx, &config)?,
             camera: build::camera_path(&ctx, &config.camera, frames, fps)?,
             stereo,
-            scene: build::scene(&ctx, &config.scene)?,
+            scene,
             animation: build::scene_tracks(&ctx, &config.animate, &config.scene, frames, fps)?,
+            comparison,
             tracer: build::tracer_mode(config.tracer),
             integrator: build::integrator(&ctx, &config.integrator)?,
-            outputs: build::outputs(&ctx, &config.outputs, frames, fps, stereo.is_some())?,
+            post,
+            outputs: build::outputs(&ctx, &config.outputs, frames, fps, pair)?,
         };
-        let views = if sequence.stereo.is_some() { 2 } else { 1 };
-        build::check_memory(&ctx, &sequence.settings, frames, views, &sequence.outputs)?;
+        let views = if sequence.has_two_views() { 2 } else { 1 };
+        build::check_memory(
+            &ctx,
+            &sequence.settings,
+            frames,
+            views,
+            &sequence.outputs,
+            &sequence.post,
+        )?;
         for index in 0..frames {
             sequence.checked_frame(&ctx, index)?;
         }
         Ok(sequence)
+    }
+
+    /// Whether every frame has two images (a stereo camera or a comparison), which the
+    /// outputs arrange by their layout.
+    pub fn has_two_views(&self) -> bool {
+        self.stereo.is_some() || self.comparison.is_some()
     }
 
     /// Checks, without creating anything, that every output can be written.
@@ -154,33 +208,69 @@ impl Sequence {
         let at = f64::from(index);
         let views = build::views(ctx, &self.camera.at(at), self.stereo.as_ref(), &place)?;
         let params = self.animation.at(at);
-        build::check_params(ctx, &params, self.scene.disk.is_some(), &place)?;
+        build::check_params(ctx, &params, self.scene.disk.as_ref(), &place)?;
         if self.tracer == TracerMode::Table {
             build::check_table_serves(ctx, &views, params.gravity, &place)?;
         }
+        let comparison = match &self.comparison {
+            Some(comparison) => {
+                let params = comparison.animation.at(at);
+                let place = format!("{place}, in the comparison scene");
+                build::check_params(ctx, &params, comparison.scene.disk.as_ref(), &place)?;
+                if self.tracer == TracerMode::Table {
+                    build::check_table_serves(ctx, &views, params.gravity, &place)?;
+                }
+                Some((scene_at(&comparison.scene, &params), params.gravity))
+            }
+            None => None,
+        };
         Ok(FrameSpec {
             index,
             views,
-            scene: self.scene_at(&params),
+            scene: scene_at(&self.scene, &params),
             gravity: params.gravity,
             exposure: params.exposure as f32,
+            comparison,
         })
     }
+}
 
-    /// The scene with the animated parameters applied.
-    fn scene_at(&self, params: &SceneParams) -> Scene {
-        let mut scene = self.scene.clone();
-        if let Some(disk) = &mut scene.disk {
-            disk.inner = params.disk_inner;
-            disk.outer = params.disk_outer;
-        }
-        if let Some(dust) = &mut scene.dust {
-            dust.strength = params.dust_strength as f32;
-        }
-        scene.sky.rotation =
-            Sky::rotation_from_degrees(DVec3::from_array(params.sky_rotation).as_vec3());
-        scene
+/// The comparison scene and its tracks; refused together with a stereo camera.
+fn comparison(
+    ctx: &Context,
+    config: &SequenceFile,
+    frames: u32,
+    fps: f64,
+    stereo: bool,
+) -> Result<Option<Comparison>, Error> {
+    let Some(compare) = &config.compare else {
+        return Ok(None);
+    };
+    ctx.require(
+        !stereo,
+        "compare",
+        "a comparison cannot be combined with a stereo camera (camera.stereo): both need \
+         the two images of each frame",
+    )?;
+    Ok(Some(Comparison {
+        scene: build::scene(ctx, compare)?,
+        animation: build::scene_tracks(ctx, &config.animate, compare, frames, fps)?,
+    }))
+}
+
+/// `base` with the animated parameters applied.
+fn scene_at(base: &Scene, params: &SceneParams) -> Scene {
+    let mut scene = base.clone();
+    if let Some(disk) = &mut scene.disk {
+        disk.inner = params.disk_inner;
+        disk.outer = params.disk_outer;
     }
+    if let Some(dust) = &mut scene.dust {
+        dust.strength = params.dust_strength as f32;
+    }
+    scene.sky.rotation =
+        Sky::rotation_from_degrees(DVec3::from_array(params.sky_rotation).as_vec3());
+    scene
 }
 
 fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Result<(), Error> {

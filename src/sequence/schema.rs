@@ -34,6 +34,10 @@ pub struct SequenceFile {
     /// What there is to see.
     #[serde(default)]
     pub scene: SceneConfig,
+    /// A second scene, seen by the same camera and shown beside the first (see the
+    /// outputs' `layout`): for comparisons such as two temperature profiles.
+    #[serde(default)]
+    pub compare: Option<SceneConfig>,
     /// Animated scene parameters.
     #[serde(default)]
     pub animate: AnimateConfig,
@@ -44,6 +48,9 @@ pub struct SequenceFile {
     /// table cannot serve).
     #[serde(default)]
     pub integrator: IntegratorConfig,
+    /// How 8-bit outputs show the linear film.
+    #[serde(default)]
+    pub display: DisplayConfig,
     /// The files to write.
     pub outputs: Vec<OutputConfig>,
 }
@@ -472,6 +479,54 @@ pub enum DiskShadingConfig {
         /// The image file.
         path: String,
     },
+    /// A blackbody at T(r), seen at g·T with the exact Doppler and gravitational shift.
+    Blackbody {
+        /// T(r).
+        #[serde(default)]
+        temperature: TemperatureConfig,
+        /// Apply the Doppler part of the shift.
+        #[serde(default = "yes")]
+        doppler: bool,
+        /// Apply the gravitational part of the shift.
+        #[serde(default = "yes")]
+        gravitational: bool,
+        /// Show colour only, at unit luminance (intensity ignored).
+        #[serde(default)]
+        colour_only: bool,
+        /// Luminance of an unshifted blackbody at the profile's scale temperature.
+        #[serde(default = "default_disk_brightness")]
+        brightness: f32,
+    },
+}
+
+/// A blackbody disk's temperature profile.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum TemperatureConfig {
+    /// T = inner · (r / r_inner)^(-3/4).
+    PowerLaw {
+        /// Temperature at the inner edge, in kelvin.
+        inner: f64,
+    },
+    /// The Novikov–Thorne thin disk: zero at the ISCO, `peak` at r = 4.775464.
+    NovikovThorne {
+        /// The hottest temperature, in kelvin.
+        peak: f64,
+    },
+}
+
+impl Default for TemperatureConfig {
+    fn default() -> TemperatureConfig {
+        TemperatureConfig::NovikovThorne { peak: 10_000.0 }
+    }
+}
+
+fn yes() -> bool {
+    true
+}
+
+fn default_disk_brightness() -> f32 {
+    1.0
 }
 
 impl Default for DiskShadingConfig {
@@ -672,6 +727,84 @@ fn default_tolerance() -> f64 {
 
 fn default_rk4_step() -> f64 {
     0.02
+}
+
+/// How PNG and GIF outputs show the linear film (EXR keeps it as rendered).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
+pub struct DisplayConfig {
+    /// Meter the exposure: this percentile (0–100) of each frame's luminance becomes 1,
+    /// before `scene.exposure`. `None`: `scene.exposure` alone.
+    pub auto_exposure: Option<f32>,
+    /// The tone curve.
+    pub tone_map: ToneMapConfig,
+    /// Saturation: 0 grey, 1 unchanged, above 1 more colourful.
+    pub saturation: f32,
+    /// The glow of bright light.
+    pub bloom: BloomConfig,
+}
+
+impl Default for DisplayConfig {
+    fn default() -> DisplayConfig {
+        DisplayConfig {
+            auto_exposure: None,
+            tone_map: ToneMapConfig::Clip,
+            saturation: 1.0,
+            bloom: BloomConfig::Auto,
+        }
+    }
+}
+
+/// A tone curve.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum ToneMapConfig {
+    /// Clip at white (colours desaturate toward white, keeping their hue).
+    #[default]
+    Clip,
+    /// Extended Reinhard on luminance.
+    Reinhard {
+        /// The luminance that becomes white.
+        #[serde(default = "default_reinhard_white")]
+        white: f32,
+    },
+    /// An ACES-like filmic curve.
+    Filmic,
+}
+
+fn default_reinhard_white() -> f32 {
+    4.0
+}
+
+/// Bloom.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum BloomConfig {
+    /// On, with the default strength and radius, for a blackbody disk; off otherwise.
+    #[default]
+    Auto,
+    /// Off.
+    Off,
+    /// On.
+    On {
+        /// Fraction of the light spread into the glow, in [0, 1].
+        #[serde(default = "default_bloom_strength")]
+        strength: f32,
+        /// Standard deviation of the widest part of the glow, as a fraction of the
+        /// image height.
+        #[serde(default = "default_bloom_radius")]
+        radius: f32,
+    },
+}
+
+/// The default bloom strength.
+pub fn default_bloom_strength() -> f32 {
+    0.1
+}
+
+/// The default bloom radius.
+pub fn default_bloom_radius() -> f32 {
+    0.05
 }
 
 /// A file (or numbered sequence of files) to write.

@@ -1,5 +1,6 @@
 //! Facts about Schwarzschild spacetime that do not depend on any picture: the static
-//! observer's local frame, exact closed-form results (deflection, shadow size), and the
+//! observer's local frame, exact closed-form results (deflection, shadow size), the disk's
+//! circular orbits and the shift of their light, the Novikov–Thorne disk, and the
 //! gravity-strength convention.
 //!
 //! Units: Schwarzschild radius r_s = 1, c = 1. A gravity strength s in [0, 1] scales the
@@ -7,7 +8,9 @@
 //! space, s = 1 the full hole). The opaque event-horizon sphere of the scene stays at r = 1
 //! whatever s is, so switching gravity off shows the flat-space view of a black ball.
 
+pub mod disk_orbit;
 pub mod exact;
+pub mod thin_disk;
 
 use glam::DVec3;
 

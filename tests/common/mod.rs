@@ -4,6 +4,7 @@
 
 #![allow(dead_code)]
 
+pub mod exr;
 pub mod oracle;
 
 /// Where a photon is after sweeping each requested angle, or how it ended before.

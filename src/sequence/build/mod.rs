@@ -2,12 +2,14 @@
 //! rule names its field, so errors read `file: scene.disk.inner: must be …, got …`.
 
 mod camera;
+mod display;
 mod outputs;
 mod scene;
 mod tracks;
 
 pub use camera::{camera_path, check_table_serves, stereo, views};
-pub use outputs::{check_writable, outputs};
+pub use display::post;
+pub use outputs::{Pair, check_writable, outputs};
 pub use scene::{integrator, scene, tracer_mode};
 pub use tracks::{check_params, scene_tracks};
 
@@ -20,6 +22,7 @@ use glam::{DVec3, Vec3};
 use super::schema::{Colour, SequenceFile, Vector};
 use crate::encode::{Output, OutputKind};
 use crate::error::Error;
+use crate::render::post::Post;
 use crate::render::{PixelValue, Settings};
 use crate::scene::texture::Texture;
 
@@ -157,16 +160,20 @@ pub fn timing(ctx: &Context, file: &SequenceFile) -> Result<(u32, f64)> {
 }
 
 /// Checks that the films a render holds at once fit in [`MAX_FILM_BYTES`]: per view the
-/// film and its arranged copy, and every frame of every GIF (8-bit RGB per pixel).
+/// film and its arranged copy, bloom's working images, and every frame of every GIF
+/// (8-bit RGB per pixel).
 pub fn check_memory(
     ctx: &Context,
     settings: &Settings,
     frames: u32,
     views: u32,
     outputs: &[Output],
+    post: &Post,
 ) -> Result<()> {
     let pixels = u64::from(settings.width) * u64::from(settings.height) * u64::from(views);
-    let films = pixels * 2 * std::mem::size_of::<PixelValue>() as u64;
+    let bloom_images = if post.bloom.is_some() { 6 } else { 0 };
+    let films = pixels * 2 * std::mem::size_of::<PixelValue>() as u64
+        + pixels * bloom_images * std::mem::size_of::<glam::Vec3>() as u64;
     let gifs = outputs
         .iter()
         .filter(|o| matches!(o.kind, OutputKind::Gif(_)))

@@ -10,14 +10,26 @@ use crate::encode::stereo::StereoLayout;
 use crate::encode::{Output, OutputKind, PngCompression};
 use crate::sequence::schema::*;
 
+/// What two views a frame has, if it has two.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Pair {
+    /// One view.
+    None,
+    /// A stereo camera's two eyes.
+    Stereo,
+    /// The scene and its comparison scene, seen by the same camera.
+    Comparison,
+}
+
 /// The outputs: at least one, each with a path of the right extension.
 pub fn outputs(
     ctx: &Context,
     configs: &[OutputConfig],
     frames: u32,
     fps: f64,
-    stereo: bool,
+    pair: Pair,
 ) -> Result<Vec<Output>> {
+    let stereo = pair != Pair::None;
     ctx.require(
         !configs.is_empty(),
         "outputs",
@@ -26,7 +38,7 @@ pub fn outputs(
     let outputs: Vec<Output> = configs
         .iter()
         .enumerate()
-        .map(|(i, config)| output(ctx, config, &format!("outputs[{i}]"), (frames, fps), stereo))
+        .map(|(i, config)| output(ctx, config, &format!("outputs[{i}]"), (frames, fps), pair))
         .collect::<Result<_>>()?;
     for (i, output) in outputs.iter().enumerate() {
         let first = output.files(0, stereo)[0].clone();
@@ -82,7 +94,7 @@ fn output(
     config: &OutputConfig,
     field: &str,
     (frames, fps): (u32, f64),
-    stereo: bool,
+    pair: Pair,
 ) -> Result<Output> {
     let (path, extension, layout, start_number) = match config {
         OutputConfig::Png {
@@ -108,9 +120,15 @@ fn output(
         format!("this output's path must end in .{extension}, got \"{path}\""),
     )?;
     ctx.require(
-        stereo || layout.is_none(),
+        pair != Pair::None || layout.is_none(),
         &format!("{field}.layout"),
-        "a stereo layout needs a stereo camera (camera.stereo)",
+        "a layout needs two views: a stereo camera (camera.stereo) or a comparison (compare)",
+    )?;
+    ctx.require(
+        pair != Pair::Comparison || *layout != Some(StereoLayoutConfig::Anaglyph),
+        &format!("{field}.layout"),
+        "an anaglyph needs a stereo camera; a comparison is shown SideBySide, OverUnder, \
+         CrossEye (swapped) or Separate",
     )?;
     let is_gif = matches!(config, OutputConfig::Gif { .. });
     ctx.require(

@@ -5,8 +5,9 @@ use std::sync::Arc;
 use glam::Vec3;
 
 use super::{Context, Result};
-use crate::color::blackbody::blackbody_table;
+use crate::color::blackbody::{BlackbodyTable, blackbody_table};
 use crate::scene::Scene;
+use crate::scene::disk::blackbody::{Blackbody, TemperatureProfile};
 use crate::scene::disk::{Checker, Disk, DiskShading};
 use crate::scene::dust::Dust;
 use crate::scene::grid::LatLongGrid;
@@ -15,6 +16,8 @@ use crate::scene::sky::cube_map::CubeMap;
 use crate::scene::sky::{Sky, SkyKind, Starfield, milky_way};
 use crate::scene::stars::{Catalogue, StarIndex};
 use crate::sequence::schema::*;
+use crate::spacetime::disk_orbit::Shifts;
+use crate::spacetime::exact::PHOTON_SPHERE_RADIUS as PHOTON_SPHERE;
 use crate::tracer::{Integrator, Scheme, TracerMode};
 
 /// The faintest stars in the embedded catalogue.
@@ -201,12 +204,69 @@ fn disk(ctx: &Context, config: &DiskConfig) -> Result<Disk> {
         DiskShadingConfig::Image { path } => {
             DiskShading::Texture(ctx.texture(path, "scene.disk.shading.path")?)
         }
+        DiskShadingConfig::Blackbody {
+            temperature,
+            doppler,
+            gravitational,
+            colour_only,
+            brightness,
+        } => {
+            if let Some(rule) = blackbody_inner_problem(config.inner) {
+                return Err(ctx.invalid("scene.disk.inner", rule));
+            }
+            ctx.in_range(
+                f64::from(*brightness),
+                0.0,
+                1e6,
+                "scene.disk.shading.brightness",
+            )?;
+            DiskShading::Blackbody(Blackbody {
+                profile: temperature_profile(ctx, *temperature)?,
+                shifts: Shifts {
+                    doppler: *doppler,
+                    gravitational: *gravitational,
+                },
+                colour_only: *colour_only,
+                brightness: *brightness,
+            })
+        }
     };
     Ok(Disk {
         inner: config.inner,
         outer: config.outer,
         opacity: config.opacity,
         shading,
+    })
+}
+
+/// Coolest and hottest temperature profile scales, in kelvin (the colour table's range).
+const TEMPERATURES: (f64, f64) = (
+    BlackbodyTable::MIN_TEMPERATURE_K,
+    BlackbodyTable::MAX_TEMPERATURE_K,
+);
+
+fn temperature_profile(ctx: &Context, config: TemperatureConfig) -> Result<TemperatureProfile> {
+    let (low, high) = TEMPERATURES;
+    Ok(match config {
+        TemperatureConfig::PowerLaw { inner } => {
+            ctx.in_range(inner, low, high, "scene.disk.shading.temperature.inner")?;
+            TemperatureProfile::PowerLaw { inner }
+        }
+        TemperatureConfig::NovikovThorne { peak } => {
+            ctx.in_range(peak, low, high, "scene.disk.shading.temperature.peak")?;
+            TemperatureProfile::NovikovThorne { peak }
+        }
+    })
+}
+
+/// A blackbody disk's gas must be on circular orbits: outside the photon sphere. The rule
+/// broken by an inner radius `inner`, if it breaks it.
+pub fn blackbody_inner_problem(inner: f64) -> Option<String> {
+    (inner.is_nan() || inner <= PHOTON_SPHERE).then(|| {
+        format!(
+            "a blackbody disk must lie outside the photon sphere r = {PHOTON_SPHERE}, where \
+             circular orbits end; got an inner radius of {inner}"
+        )
     })
 }
 

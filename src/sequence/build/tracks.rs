@@ -2,7 +2,9 @@
 //! sets something), then each property's track gathers the keys that set it. Also the
 //! animated scene parameters.
 
+use super::scene::blackbody_inner_problem;
 use super::{Context, MAX_FRAMES, Result};
+use crate::scene::disk::{Disk, DiskShading};
 use crate::sequence::animation::{SceneParams, SceneTracks, gravity_toggle};
 use crate::sequence::camera_path::constant;
 use crate::sequence::keys::{Ease, Interpolation, Key, Track};
@@ -269,10 +271,10 @@ fn toggled_gravity(ctx: &Context, toggle: &GravityToggleConfig, frames: u32) -> 
 pub fn check_params(
     ctx: &Context,
     params: &SceneParams,
-    has_disk: bool,
+    disk: Option<&Disk>,
     place: &str,
 ) -> Result<()> {
-    if has_disk {
+    if let Some(disk) = disk {
         ctx.require(
             params.disk_inner < params.disk_outer,
             "animate.keys",
@@ -281,6 +283,11 @@ pub fn check_params(
                 params.disk_inner, params.disk_outer
             ),
         )?;
+        if matches!(disk.shading, DiskShading::Blackbody(_))
+            && let Some(rule) = blackbody_inner_problem(params.disk_inner)
+        {
+            return Err(ctx.invalid("animate.keys", format!("{place}: {rule}")));
+        }
     }
     Ok(())
 }

@@ -1,12 +1,18 @@
 //! The accretion disk: infinitely thin, in the plane y = 0, between an inner and an outer
-//! radius. It shades the disk-plane crossings of a path that fall on it.
+//! radius. It shades the disk-plane crossings of a path that fall on it: as a cartoon
+//! (solid, checker, image) or physically ([`blackbody`]). Every hit also gets the exact
+//! shift factor g of its light, for the `disk.g` pass.
+
+pub mod blackbody;
 
 use std::sync::Arc;
 
 use glam::Vec3;
 
 use super::texture::Texture;
+use crate::spacetime::disk_orbit::{CircularOrbit, Shifts, StaticObserver, axial_angular_momentum};
 use crate::tracer::{DiskCrossing, Face};
+use blackbody::Blackbody;
 
 /// A checkerboard in radius and azimuth, with its own pair of colours on each face.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -30,6 +36,8 @@ pub enum DiskShading {
     Checker(Checker),
     /// An image: u = azimuth φ/2π, v = (r - inner)/(outer - inner).
     Texture(Arc<Texture>),
+    /// A blackbody at T(r), seen shifted.
+    Blackbody(Blackbody),
 }
 
 /// The disk.
@@ -62,19 +70,36 @@ pub fn azimuth(x: f64, z: f64) -> f32 {
     }
 }
 
-/// Where a crossing meets the disk: radius and azimuth.
+/// Where a crossing meets the disk, and how its light is shifted.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiskPoint {
     /// Radius (r_s).
     pub radius: f64,
     /// Azimuth φ in [0, 2π), see [`azimuth`].
     pub azimuth: f32,
+    /// g = E_observed/E_emitted for gas on a circular orbit there (the physical shift,
+    /// whatever the shading shows); 0 inside the photon sphere, where no orbit exists.
+    pub redshift: f32,
+    /// Observed temperature g·T of a blackbody disk (with its shift switches); 0 for
+    /// other shadings.
+    pub temperature: f32,
+}
+
+/// What the disk shows at a crossing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskSample {
+    /// Emitted linear radiance reaching the camera.
+    pub colour: Vec3,
+    /// Opacity.
+    pub alpha: f32,
+    /// Where, and how shifted.
+    pub point: DiskPoint,
 }
 
 impl Disk {
-    /// Colour and opacity of the disk where `crossing` meets it, and where that is, or
-    /// `None` when the crossing misses the disk (outside its radii).
-    pub fn shade(&self, crossing: &DiskCrossing) -> Option<(Vec3, f32, DiskPoint)> {
+    /// What the disk shows where `crossing` meets it, seen by `observer`, or `None` when
+    /// the crossing misses the disk (outside its radii).
+    pub fn shade(&self, crossing: &DiskCrossing, observer: StaticObserver) -> Option<DiskSample> {
         let p = crossing.position;
         let r = (p.x * p.x + p.z * p.z).sqrt();
         if !(r >= self.inner && r <= self.outer) {
@@ -82,19 +107,50 @@ impl Disk {
         }
         let phi = azimuth(p.x, p.z);
         let v = (r - self.inner) / (self.outer - self.inner);
+        let mut point = DiskPoint {
+            radius: r,
+            azimuth: phi,
+            redshift: redshift_factor(crossing, r, observer, Shifts::EXACT).unwrap_or(0.0) as f32,
+            temperature: 0.0,
+        };
         let colour = match &self.shading {
             DiskShading::Solid(colour) => *colour,
             DiskShading::Checker(checker) => checker.colour(v, f64::from(phi), crossing.face),
             DiskShading::Texture(texture) => {
                 texture.sample(phi / std::f32::consts::TAU, v as f32, 0.0)
             }
+            DiskShading::Blackbody(blackbody) => {
+                let g = redshift_factor(crossing, r, observer, blackbody.shifts).unwrap_or(0.0);
+                let observed = g * blackbody.profile.at(r, self.inner);
+                point.temperature = observed as f32;
+                blackbody.radiance(observed)
+            }
         };
-        let point = DiskPoint {
-            radius: r,
-            azimuth: phi,
-        };
-        Some((colour, self.opacity, point))
+        Some(DiskSample {
+            colour,
+            alpha: self.opacity,
+            point,
+        })
     }
+}
+
+/// The shift factor g of light from the circular orbit at radius `r` through `crossing`
+/// to `observer`, or `None` where no circular orbit exists.
+fn redshift_factor(
+    crossing: &DiskCrossing,
+    r: f64,
+    observer: StaticObserver,
+    shifts: Shifts,
+) -> Option<f64> {
+    let orbit = CircularOrbit {
+        radius: r,
+        strength: observer.strength,
+    };
+    if !orbit.exists() {
+        return None;
+    }
+    let lambda = axial_angular_momentum(crossing.position, crossing.direction, observer.strength);
+    Some(orbit.redshift_factor(lambda, observer.radius, shifts))
 }
 
 impl Checker {
@@ -127,6 +183,11 @@ mod tests {
         }
     }
 
+    const FAR: StaticObserver = StaticObserver {
+        radius: 1e9,
+        strength: 1.0,
+    };
+
     fn checker_disk() -> Disk {
         Disk {
             inner: 2.0,
@@ -151,20 +212,48 @@ mod tests {
     #[test]
     fn crossings_outside_the_radii_miss_the_disk() {
         let disk = checker_disk();
-        assert!(disk.shade(&crossing(1.9, 0.0, Face::Top)).is_none());
-        assert!(disk.shade(&crossing(0.0, 10.1, Face::Top)).is_none());
-        assert!(disk.shade(&crossing(2.0, 0.0, Face::Top)).is_some());
+        assert!(disk.shade(&crossing(1.9, 0.0, Face::Top), FAR).is_none());
+        assert!(disk.shade(&crossing(0.0, 10.1, Face::Top), FAR).is_none());
+        assert!(disk.shade(&crossing(2.0, 0.0, Face::Top), FAR).is_some());
     }
 
     #[test]
     fn checker_alternates_and_faces_differ() {
         let disk = checker_disk();
-        let at = |x, z, face| disk.shade(&crossing(x, z, face)).unwrap().0;
+        let at = |x, z, face| disk.shade(&crossing(x, z, face), FAR).unwrap().colour;
         // First ring, first sector (φ just above 0: z slightly negative).
         assert_eq!(at(2.5, -0.1, Face::Top), Vec3::ONE);
         assert_eq!(at(4.5, -0.1, Face::Top), Vec3::Z);
         assert_eq!(at(4.5, -0.1, Face::Bottom), Vec3::Y);
         // Next sector (φ just above 90°) flips the parity.
         assert_eq!(at(-0.1, -2.5, Face::Top), Vec3::Z);
+    }
+
+    #[test]
+    fn face_on_light_from_the_isco_seen_from_far_away_has_one_plus_z_root_two() {
+        // Light leaving the ISCO straight up (λ = 0), traced from above: 1 + z = √2.
+        let disk = checker_disk();
+        let sample = disk.shade(&crossing(3.0, 0.0, Face::Top), FAR).unwrap();
+        assert!((1.0 / sample.point.redshift - 2.0_f32.sqrt()).abs() < 1e-6);
+        assert_eq!(sample.point.temperature, 0.0);
+    }
+
+    #[test]
+    fn blackbody_hits_report_the_observed_temperature() {
+        let disk = Disk {
+            inner: 3.0,
+            outer: 10.0,
+            opacity: 1.0,
+            shading: DiskShading::Blackbody(Blackbody {
+                profile: blackbody::TemperatureProfile::PowerLaw { inner: 1e4 },
+                shifts: Shifts::EXACT,
+                colour_only: false,
+                brightness: 1.0,
+            }),
+        };
+        let sample = disk.shade(&crossing(3.0, 0.0, Face::Top), FAR).unwrap();
+        let expected = 1e4 / 2.0_f32.sqrt();
+        assert!((sample.point.temperature / expected - 1.0).abs() < 1e-6);
+        assert!(sample.colour.max_element() > 0.0);
     }
 }

@@ -1,0 +1,91 @@
+//! Post-processing for 8-bit outputs: the linear film, bloomed when asked, and the tone
+//! transform of its frame (exposure fixed or metered, saturation, tone curve). EXR outputs
+//! skip all of it and keep the film as rendered: linear, unclipped, unbloomed, with the
+//! beauty the sum of its emission passes.
+
+use std::borrow::Cow;
+
+use super::bloom::{Bloom, Image};
+use super::film::{Beauty, Film};
+use crate::color::tone::{DisplayTransform, ToneMap, exposure_scale, metered_scale};
+
+/// How a sequence's frames are prepared for display.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Post {
+    /// Bloom, or `None`.
+    pub bloom: Option<Bloom>,
+    /// Meter the exposure: this percentile (0–100) of the frame's luminance becomes 1
+    /// before the scene's exposure in EV is applied on top. `None`: the EV alone.
+    pub auto_exposure: Option<f32>,
+    /// The tone curve.
+    pub tone_map: ToneMap,
+    /// Saturation (1 unchanged).
+    pub saturation: f32,
+}
+
+impl Default for Post {
+    /// Nothing but the exposure and clipping.
+    fn default() -> Post {
+        Post {
+            bloom: None,
+            auto_exposure: None,
+            tone_map: ToneMap::Clip,
+            saturation: 1.0,
+        }
+    }
+}
+
+impl Post {
+    /// The films (one per eye) as 8-bit outputs see them: bloomed, each on its own, when
+    /// bloom is on. Only the beauty is kept.
+    pub fn display_films<'a>(&self, films: &'a [Film]) -> Vec<Cow<'a, Film>> {
+        films
+            .iter()
+            .map(|film| match self.bloom {
+                Some(bloom) => Cow::Owned(bloomed(film, bloom)),
+                None => Cow::Borrowed(film),
+            })
+            .collect()
+    }
+
+    /// The display transform of a frame whose display films are `films`, at exposure
+    /// `ev` stops. A metered exposure is taken over all the frame's eyes together.
+    pub fn transform(&self, films: &[Cow<Film>], ev: f32) -> DisplayTransform {
+        let metered = match self.auto_exposure {
+            Some(percentile) => metered_scale(
+                films.iter().flat_map(|f| f.beauty.iter().map(|b| b.rgb)),
+                percentile,
+            ),
+            None => 1.0,
+        };
+        DisplayTransform {
+            scale: metered * exposure_scale(ev),
+            saturation: self.saturation,
+            tone_map: self.tone_map,
+        }
+    }
+}
+
+/// The film's beauty with bloom applied (alpha kept, passes dropped).
+fn bloomed(film: &Film, bloom: Bloom) -> Film {
+    let image = Image {
+        width: film.width as usize,
+        height: film.height as usize,
+        pixels: film.beauty.iter().map(|b| b.rgb).collect(),
+    };
+    let glowing = bloom.apply(&image);
+    Film {
+        width: film.width,
+        height: film.height,
+        beauty: glowing
+            .pixels
+            .into_iter()
+            .zip(&film.beauty)
+            .map(|(rgb, b)| Beauty {
+                rgb,
+                alpha: b.alpha,
+            })
+            .collect(),
+        passes: Vec::new(),
+    }
+}

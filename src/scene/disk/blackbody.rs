@@ -1,0 +1,133 @@
+//! The physical disk: each point glows as a blackbody at its temperature T(r), and the
+//! camera sees a blackbody at g·T, where g is the exact shift of the light on its way
+//! ([`crate::spacetime::disk_orbit`]). Since I_ν/ν³ is invariant along a ray, colour and
+//! brightness both follow from g·T; no narrow-band approximation is made.
+
+use glam::Vec3;
+
+use crate::color::blackbody::blackbody_table;
+use crate::spacetime::disk_orbit::Shifts;
+use crate::spacetime::thin_disk;
+
+/// How the disk's temperature falls with radius.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TemperatureProfile {
+    /// T = T_inner · (r / r_inner)^(-3/4): hottest at the disk's inner edge.
+    PowerLaw {
+        /// Temperature at the inner edge, in kelvin.
+        inner: f64,
+    },
+    /// The Novikov–Thorne thin disk, T ∝ F^(1/4) with zero torque at the ISCO r = 3:
+    /// zero there, hottest at r = 4.775464.
+    NovikovThorne {
+        /// Temperature at the hottest radius, in kelvin.
+        peak: f64,
+    },
+}
+
+impl TemperatureProfile {
+    /// The temperature setting the scale: the power law's inner, Novikov–Thorne's peak.
+    pub fn scale(&self) -> f64 {
+        match *self {
+            TemperatureProfile::PowerLaw { inner } => inner,
+            TemperatureProfile::NovikovThorne { peak } => peak,
+        }
+    }
+
+    /// The emitted temperature at radius `r` of a disk whose inner edge is `inner_radius`.
+    pub fn at(&self, r: f64, inner_radius: f64) -> f64 {
+        match *self {
+            TemperatureProfile::PowerLaw { inner } => inner * (r / inner_radius).powf(-0.75),
+            TemperatureProfile::NovikovThorne { peak } => peak * thin_disk::relative_temperature(r),
+        }
+    }
+}
+
+/// A blackbody disk surface.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Blackbody {
+    /// T(r).
+    pub profile: TemperatureProfile,
+    /// Which parts of the shift apply.
+    pub shifts: Shifts,
+    /// Ignore intensity: every point shows its colour at unit luminance (a teaching view).
+    pub colour_only: bool,
+    /// Radiance scale: an unshifted blackbody at the profile's scale temperature has this
+    /// luminance.
+    pub brightness: f32,
+}
+
+impl Blackbody {
+    /// Linear-sRGB radiance of a blackbody seen at `observed_temperature` (g·T).
+    ///
+    /// Its colour is the blackbody colour of that temperature; its luminance is the
+    /// blackbody's luminance relative to an unshifted one at the profile's scale
+    /// temperature, times [`Blackbody::brightness`] (or just the brightness when
+    /// [`Blackbody::colour_only`]).
+    pub fn radiance(&self, observed_temperature: f64) -> Vec3 {
+        let table = blackbody_table();
+        if observed_temperature.is_nan() || observed_temperature <= 0.0 {
+            return Vec3::ZERO;
+        }
+        let colour = table.colour(observed_temperature) * self.brightness;
+        if self.colour_only {
+            return colour;
+        }
+        let relative =
+            table.luminance(observed_temperature) / table.luminance(self.profile.scale());
+        colour * relative as f32
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::color::blackbody::blackbody_xyz;
+    use crate::color::srgb::luminance;
+
+    fn disk(profile: TemperatureProfile) -> Blackbody {
+        Blackbody {
+            profile,
+            shifts: Shifts::EXACT,
+            colour_only: false,
+            brightness: 2.0,
+        }
+    }
+
+    #[test]
+    fn power_law_falls_as_r_to_the_minus_three_quarters() {
+        let p = TemperatureProfile::PowerLaw { inner: 8000.0 };
+        assert_eq!(p.at(3.0, 3.0), 8000.0);
+        assert!((p.at(48.0, 3.0) - 1000.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn novikov_thorne_is_zero_at_the_isco_and_peaks_at_its_scale() {
+        let p = TemperatureProfile::NovikovThorne { peak: 1e4 };
+        assert_eq!(p.at(3.0, 3.0), 0.0);
+        assert!((p.at(4.775464, 3.0) - 1e4).abs() < 1e-6);
+        assert!(p.at(4.0, 3.0) < 1e4 && p.at(6.0, 3.0) < 1e4);
+    }
+
+    #[test]
+    fn brightness_follows_the_blackbody_luminance_of_g_t() {
+        let d = disk(TemperatureProfile::PowerLaw { inner: 6000.0 });
+        let at_scale = luminance(d.radiance(6000.0));
+        assert!((at_scale - 2.0).abs() < 1e-4);
+        let hotter = luminance(d.radiance(9000.0)) / at_scale;
+        let exact = blackbody_xyz(9000.0).y / blackbody_xyz(6000.0).y;
+        assert!((f64::from(hotter) / exact - 1.0).abs() < 1e-4);
+        assert_eq!(d.radiance(0.0), Vec3::ZERO);
+    }
+
+    #[test]
+    fn colour_only_keeps_unit_luminance_times_brightness() {
+        let d = Blackbody {
+            colour_only: true,
+            ..disk(TemperatureProfile::PowerLaw { inner: 6000.0 })
+        };
+        for t in [1500.0, 6000.0, 30000.0] {
+            assert!((luminance(d.radiance(t)) - 2.0).abs() < 1e-4);
+        }
+    }
+}

@@ -1,0 +1,253 @@
+//! The physical disk end to end: the shift g of every rendered disk pixel against the exact
+//! formula of PHYSICS.md, with the photon's λ = L_y/E taken at the camera (where it starts,
+//! from the pixel's direction alone, independently of the traced path); the observed
+//! temperature against an independent Novikov–Thorne profile; EXR passes linear and
+//! unclipped while 8-bit outputs are tone mapped; the side-by-side comparison.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::exr::expected_exr_json;
+use common::oracle::run_oracle;
+use glam::DVec3;
+use lensing::color::tone::DisplayTransform;
+use lensing::encode::png::beauty_srgb8;
+use lensing::render::{Film, render};
+use lensing::sequence::{Overrides, Sequence};
+
+fn load(ron: &str) -> Sequence {
+    Sequence::from_ron(ron, Path::new("test.ron"), &Overrides::default())
+        .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("lensing-bb-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Renders view `view` of frame 0.
+fn render_view(sequence: &Sequence, view: usize) -> Film {
+    let spec = sequence.frame(0).unwrap();
+    render(&spec.frame(view, &sequence.tracers()), &sequence.settings).0
+}
+
+/// 1 + z of light from a circular orbit at `r` with λ = L_y/E, for a static observer at
+/// `r_obs` (PHYSICS.md): u^t (1 - Ω λ) sqrt(1 - 1/r_obs).
+fn one_plus_z(r: f64, lambda: f64, r_obs: f64) -> f64 {
+    let omega = 1.0 / (2.0 * r.powi(3)).sqrt();
+    let u_t = 1.0 / (1.0 - 1.5 / r).sqrt();
+    u_t * (1.0 - omega * lambda) * (1.0 - 1.0 / r_obs).sqrt()
+}
+
+/// λ = L_y/E of the light a static camera at `position` receives from local direction
+/// `local` (unit, in the camera's frame, whose axes are the Cartesian ones): the light
+/// travels along -`local` with local momentum E/sqrt(1 - 1/r), so L/E = position × (-local)
+/// / sqrt(1 - 1/r).
+fn lambda_at_camera(position: DVec3, local: DVec3) -> f64 {
+    let r = position.length();
+    position.cross(-local).y / (1.0 - 1.0 / r).sqrt()
+}
+
+/// Novikov–Thorne T(r)/T_peak from PHYSICS.md's flux, written out here on its own.
+fn novikov_thorne_relative_temperature(r: f64) -> f64 {
+    let flux = |x: f64| {
+        let (a, b, c) = (3f64.sqrt(), 6f64.sqrt(), x.sqrt());
+        let torque = c - b + 0.5 * a * ((c + a) * (b - a) / ((c - a) * (b + a))).ln();
+        torque / ((x - 3.0) * x.powf(2.5))
+    };
+    (flux(2.0 * r) / flux(9.550928)).powf(0.25)
+}
+
+const EDGE_ON: &str = "(
+    resolution: (120, 40),
+    camera: (position: Spherical(r: 30.0, polar: 85.0, azimuth: 270.0), fov: 28.0),
+    scene: (sky: Black, disk: (inner: 3.0, outer: 12.0,
+        shading: Blackbody(temperature: NovikovThorne(peak: 8000.0)))),
+    outputs: [Exr(path: \"x.exr\")],
+)";
+
+#[test]
+fn every_disk_pixel_is_shifted_by_the_exact_formula_and_the_approaching_side_is_blue() {
+    let sequence = load(EDGE_ON);
+    let camera = sequence.frame(0).unwrap().views[0];
+    let film = render_view(&sequence, 0);
+    let (width, height) = (film.width, film.height);
+    let r_obs = camera.position.length();
+    let (mut checked, mut max_approaching, mut max_receding) = (0, 0.0_f64, 0.0_f64);
+    for y in 0..height {
+        for x in 0..width {
+            let data = film.pixel(x, y).data;
+            if data.disk_order != 1.0 {
+                continue;
+            }
+            let local =
+                camera.local_direction(f64::from(x) + 0.5, f64::from(y) + 0.5, width, height);
+            let lambda = lambda_at_camera(camera.position, local);
+            let r = f64::from(data.disk_radius);
+            let g = 1.0 / one_plus_z(r, lambda, r_obs);
+            let seen = f64::from(data.disk_redshift);
+            assert!((seen - g).abs() < 2e-5 * g, "({x}, {y}): g {seen} vs {g}");
+            let temperature = g * 8000.0 * novikov_thorne_relative_temperature(r);
+            let seen_t = f64::from(data.disk_temperature);
+            assert!((seen_t - temperature).abs() < 1e-3 * temperature.max(1.0));
+            if lambda > 0.0 {
+                max_approaching = max_approaching.max(g);
+            } else {
+                max_receding = max_receding.max(g);
+            }
+            checked += 1;
+        }
+    }
+    assert!(checked > 300, "only {checked} disk pixels");
+    // Light from the side turning towards the camera arrives blueshifted, from the other
+    // side always redshifted (1 - Ωλ > 1 there).
+    assert!(max_approaching > 1.15, "{max_approaching}");
+    assert!(max_receding < 1.0, "{max_receding}");
+    // Seen from +z, the disk's near side moves towards the camera on the image's left.
+    let mean_g = |columns: std::ops::Range<u32>| {
+        let values: Vec<f32> = columns
+            .flat_map(|x| (0..height).map(move |y| (x, y)))
+            .map(|(x, y)| film.pixel(x, y).data)
+            .filter(|d| d.disk_order == 1.0)
+            .map(|d| d.disk_redshift)
+            .collect();
+        values.iter().sum::<f32>() / values.len() as f32
+    };
+    assert!(mean_g(0..width / 3) > 1.0 && mean_g(2 * width / 3..width) < 0.9);
+}
+
+#[test]
+fn the_isco_seen_face_on_from_far_away_has_one_plus_z_of_root_two() {
+    let sequence = load(
+        "(resolution: (64, 64),
+          camera: (position: (0.0, 2000.0, 0.0), up: (0.0, 0.0, 1.0), fov: 0.2),
+          scene: (sky: Black, disk: (inner: 3.0, outer: 3.4, shading: Blackbody())),
+          outputs: [Exr(path: \"x.exr\")])",
+    );
+    let film = render_view(&sequence, 0);
+    let r_obs = 2000.0_f64;
+    let mut innermost = (f64::INFINITY, 0.0);
+    for p in film.pixels().filter(|p| p.data.disk_order == 1.0) {
+        let r = f64::from(p.data.disk_radius);
+        let z = 1.0 / f64::from(p.data.disk_redshift);
+        // λ = 0 for every ray of a camera on the axis: 1 + z = sqrt(1 - 1/r_obs)/sqrt(1 - 3/2r).
+        let expected = (1.0 - 1.0 / r_obs).sqrt() / (1.0 - 1.5 / r).sqrt();
+        assert!(
+            (z - expected).abs() < 1e-5,
+            "r {r}: 1 + z = {z} vs {expected}"
+        );
+        if r < innermost.0 {
+            innermost = (r, z);
+        }
+    }
+    assert!(innermost.0 < 3.01, "{innermost:?}");
+    assert!((innermost.1 - 2f64.sqrt()).abs() < 3e-3, "{innermost:?}");
+}
+
+fn lensing(args: &[&str], dir: &Path) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_lensing"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("the lensing binary runs")
+}
+
+#[test]
+fn exr_keeps_the_linear_unclipped_film_while_png_is_tone_mapped() {
+    let dir = scratch("exr");
+    let ron = "(
+        resolution: (40, 24),
+        camera: (position: Spherical(r: 25.0, polar: 80.0, azimuth: 270.0), fov: 40.0),
+        scene: (sky: Black, disk: (inner: 3.0, outer: 10.0,
+            shading: Blackbody(temperature: PowerLaw(inner: 12000.0), brightness: 30.0))),
+        display: (tone_map: Filmic, bloom: On(strength: 0.3, radius: 0.1)),
+        outputs: [
+            Exr(path: \"out/frame.exr\", precision: Float, passes: [Beauty, Disk]),
+            Png(path: \"out/frame.png\"),
+        ],
+    )";
+    std::fs::write(dir.join("scene.ron"), ron).unwrap();
+    let out = lensing(&["render", "scene.ron"], &dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+
+    let sequence = Sequence::load(&dir.join("scene.ron"), &Overrides::default()).unwrap();
+    let film = render_view(&sequence, 0);
+    assert!(film.beauty.iter().any(|b| b.rgb.max_element() > 5.0));
+    let names = [
+        "A",
+        "B",
+        "G",
+        "R",
+        "disk.T",
+        "disk.g",
+        "disk.order",
+        "disk.phi",
+        "disk.r",
+    ];
+    let json = dir.join("expected.json");
+    std::fs::write(&json, expected_exr_json(&film, &names, true)).unwrap();
+    let exr = dir.join("out/frame.exr");
+    let args = [exr.to_str().unwrap(), json.to_str().unwrap()];
+    if let Some(out) = run_oracle("check_exr.py", &["numpy", "OpenEXR"], &args) {
+        assert!(out.contains("ok"), "{out}");
+    }
+
+    // The PNG shows the bloomed film through the filmic curve: never the clipped film.
+    let png = image::open(dir.join("out/frame.png")).unwrap().to_rgb8();
+    let clipped = beauty_srgb8(&film, &DisplayTransform::exposure(0.0));
+    assert_ne!(png.as_raw(), &clipped);
+    let post = &sequence.post;
+    let display = post.display_films(std::slice::from_ref(&film));
+    let expected = beauty_srgb8(&display[0], &post.transform(&display, 0.0));
+    assert_eq!(png.as_raw(), &expected);
+}
+
+#[test]
+fn a_comparison_shows_both_scenes_side_by_side_through_one_camera() {
+    let dir = scratch("compare");
+    let ron = "(
+        resolution: (32, 20),
+        camera: (position: Spherical(r: 20.0, polar: 82.0, azimuth: 270.0), fov: 45.0),
+        scene: (sky: Black, disk: (inner: 3.0, outer: 10.0,
+            shading: Blackbody(temperature: PowerLaw(inner: 9000.0)))),
+        compare: (sky: Black, disk: (inner: 3.0, outer: 10.0,
+            shading: Blackbody(temperature: NovikovThorne(peak: 9000.0)))),
+        display: (bloom: Off),
+        outputs: [Png(path: \"out/pair.png\")],
+    )";
+    std::fs::write(dir.join("scene.ron"), ron).unwrap();
+    let out = lensing(&["render", "scene.ron"], &dir);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let sequence = Sequence::load(&dir.join("scene.ron"), &Overrides::default()).unwrap();
+    let transform = DisplayTransform::exposure(0.0);
+    let left = beauty_srgb8(&render_view(&sequence, 0), &transform);
+    let right = beauty_srgb8(&render_view(&sequence, 1), &transform);
+    assert_ne!(left, right);
+    let png = image::open(dir.join("out/pair.png")).unwrap().to_rgb8();
+    assert_eq!(png.dimensions(), (64, 20));
+    for y in 0..20 {
+        let row = &png.as_raw()[y * 64 * 3..(y + 1) * 64 * 3];
+        assert_eq!(
+            &row[..32 * 3],
+            &left[y * 32 * 3..(y + 1) * 32 * 3],
+            "row {y}"
+        );
+        assert_eq!(
+            &row[32 * 3..],
+            &right[y * 32 * 3..(y + 1) * 32 * 3],
+            "row {y}"
+        );
+    }
+}

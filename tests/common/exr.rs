@@ -1,0 +1,68 @@
+//! What an EXR file written from a film must hold, as the JSON expectation
+//! `tests/oracles/check_exr.py` reads.
+
+use lensing::render::{Film, PixelValue};
+
+/// The value of EXR channel `name` at one pixel of the film, and whether it is stored as
+/// 32-bit float (data channels) rather than at the chosen precision.
+fn channel_value(p: &PixelValue, name: &str) -> (f32, bool) {
+    let rgb = |v: glam::Vec3, c: &str| match c {
+        "R" => v.x,
+        "G" => v.y,
+        _ => v.z,
+    };
+    let d = &p.data;
+    match name.rsplit_once('.') {
+        None if name == "A" => (p.alpha, false),
+        None => (rgb(p.beauty, name), false),
+        Some(("sky", c @ ("R" | "G" | "B"))) => (rgb(p.sky, c), false),
+        Some(("disk", c @ ("R" | "G" | "B"))) => (rgb(p.disk, c), false),
+        Some(("dust", c)) => (rgb(p.dust, c), false),
+        Some(("horizon", "mask")) => (p.horizon_mask, false),
+        Some(("horizon", c)) => (rgb(p.horizon, c), false),
+        Some(("disk", "r")) => (d.disk_radius, true),
+        Some(("disk", "phi")) => (d.disk_azimuth, true),
+        Some(("disk", "order")) => (d.disk_order, false),
+        Some(("disk", "g")) => (d.disk_redshift, true),
+        Some(("disk", "T")) => (d.disk_temperature, true),
+        Some(("sky", "u")) => (d.sky_uv.x, true),
+        Some(("sky", "v")) => (d.sky_uv.y, true),
+        Some(("sky.dir", "x")) => (d.sky_direction.x, true),
+        Some(("sky.dir", "y")) => (d.sky_direction.y, true),
+        Some(("sky.dir", "z")) => (d.sky_direction.z, true),
+        _ => panic!("unexpected channel {name}"),
+    }
+}
+
+/// The expectation for a file holding channels `names` of `film`, its colour channels in
+/// float (`float_colour`) or half precision, values rounded as the file stores them.
+pub fn expected_exr_json(film: &Film, names: &[&str], float_colour: bool) -> String {
+    let mut channels = Vec::new();
+    for name in names {
+        let mut float = false;
+        let values: Vec<String> = film
+            .pixels()
+            .map(|p| {
+                let (v, is_data) = channel_value(&p, name);
+                float = is_data || float_colour;
+                let stored = if float {
+                    v
+                } else {
+                    exr::prelude::f16::from_f32(v).to_f32()
+                };
+                format!("{stored:?}")
+            })
+            .collect();
+        let kind = if float { "float" } else { "half" };
+        channels.push(format!(
+            "{name:?}: {{\"type\": \"{kind}\", \"values\": [{}]}}",
+            values.join(", ")
+        ));
+    }
+    format!(
+        "{{\"width\": {}, \"height\": {}, \"channels\": {{{}}}, \"chromaticities\": [0.64, 0.33, 0.3, 0.6, 0.15, 0.06, 0.3127, 0.329]}}",
+        film.width,
+        film.height,
+        channels.join(", ")
+    )
+}

@@ -175,20 +175,24 @@ fn bloom_1920x1080(bencher: Bencher) {
 
 #[divan::bench(sample_count = 10)]
 fn tone_map_srgb8_1920x1080(bencher: Bencher) {
-    use lensing::color::display::srgb8;
     use lensing::color::tone::{DisplayTransform, ToneMap};
+    use lensing::encode::png::beauty_srgb8;
+    use lensing::render::{Beauty, Film};
     let image = bloom_input();
+    let film = Film {
+        width: image.width as u32,
+        height: image.height as u32,
+        beauty: image
+            .pixels
+            .iter()
+            .map(|&rgb| Beauty { rgb, alpha: 1.0 })
+            .collect(),
+        passes: Vec::new(),
+    };
     let transform = DisplayTransform {
         scale: 0.5,
         saturation: 1.2,
         tone_map: ToneMap::Filmic,
     };
-    bencher.bench(|| {
-        let bytes: Vec<u8> = image
-            .pixels
-            .iter()
-            .flat_map(|p| srgb8(transform.apply(*p)))
-            .collect();
-        black_box(bytes)
-    });
+    bencher.bench(|| black_box(beauty_srgb8(&film, &transform)));
 }

@@ -4,6 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
+use crate::encode::png::beauty_srgb8;
 use crate::render::{Stats, render};
 use crate::sequence::{Overrides, Sequence};
 use crate::tracer::TracerMode;
@@ -12,19 +13,38 @@ use crate::tracer::table::RayTable;
 /// The default scene (`sequences/default.ron`), the original tracer's default view.
 const DEFAULT_SCENE: &str = include_str!("../sequences/default.ron");
 
+/// The physical disk (`sequences/blackbody.ron`), with bloom and a filmic curve.
+const BLACKBODY_SCENE: &str = include_str!("../sequences/blackbody.ron");
+
 /// The default scene at `width`×`height`, one sample per pixel, with the `tracer` back-end.
 pub fn default_scene(width: u32, height: u32, tracer: TracerMode) -> Sequence {
+    embedded(
+        DEFAULT_SCENE,
+        "sequences/default.ron",
+        (width, height),
+        tracer,
+    )
+}
+
+/// The blackbody scene at `width`×`height`, one sample per pixel, with the `tracer`
+/// back-end.
+pub fn blackbody_scene(width: u32, height: u32, tracer: TracerMode) -> Sequence {
+    embedded(
+        BLACKBODY_SCENE,
+        "sequences/blackbody.ron",
+        (width, height),
+        tracer,
+    )
+}
+
+fn embedded(text: &str, name: &str, resolution: (u32, u32), tracer: TracerMode) -> Sequence {
     let overrides = Overrides {
-        resolution: Some((width, height)),
+        resolution: Some(resolution),
         samples: Some(1),
         ..Overrides::default()
     };
-    let mut sequence = Sequence::from_ron(
-        DEFAULT_SCENE,
-        Path::new("sequences/default.ron"),
-        &overrides,
-    )
-    .expect("the embedded default scene is valid");
+    let mut sequence = Sequence::from_ron(text, Path::new(name), &overrides)
+        .expect("the embedded scenes are valid");
     sequence.tracer = tracer;
     sequence
 }
@@ -38,6 +58,20 @@ pub fn time_frame(sequence: &Sequence) -> (f64, Stats) {
     let started = Instant::now();
     let (_, stats) = render(&frame, &sequence.settings);
     (started.elapsed().as_secs_f64(), stats)
+}
+
+/// Renders frame 0 of `sequence` and returns the seconds its display transform took: bloom,
+/// exposure and tone curve to 8-bit sRGB, as for a PNG (without the PNG encoding).
+pub fn time_display(sequence: &Sequence) -> f64 {
+    let tracers = sequence.tracers();
+    let spec = sequence.frame(0).expect("benchmark scenes are valid");
+    let (film, _) = render(&spec.frame(0, &tracers), &sequence.settings);
+    let films = [film];
+    let started = Instant::now();
+    let display = sequence.post.display_films(&films);
+    let transform = sequence.post.transform(&display, spec.exposure);
+    std::hint::black_box(beauty_srgb8(&display[0], &transform));
+    started.elapsed().as_secs_f64()
 }
 
 /// Seconds to build the ray table of an observer at `radius` in full gravity.

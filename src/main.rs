@@ -182,16 +182,21 @@ fn set_threads(threads: Option<u16>) {
 
 /// `lensing bench`: the standard scenes with each back-end.
 fn run_bench(runs: usize) {
-    use lensing::benchmark::{default_scene, median, time_frame, time_table_build};
+    use lensing::benchmark::{
+        blackbody_scene, default_scene, median, time_display, time_frame, time_table_build,
+    };
     use lensing::tracer::{Scheme, TracerMode};
     say!(
         "lensing bench: medians of {runs} runs on {} threads, 1 sample per pixel",
         rayon::current_num_threads()
     );
     let tolerance = |tolerance| Some(Scheme::DormandPrince { tolerance });
+    type Scene = fn(u32, u32, TracerMode) -> lensing::sequence::Sequence;
+    let (default, blackbody): (Scene, Scene) = (default_scene, blackbody_scene);
     let cases = [
         (
             "default scene 1024x786, table",
+            default,
             (1024, 786),
             TracerMode::Table,
             None,
@@ -199,6 +204,7 @@ fn run_bench(runs: usize) {
         ),
         (
             "default scene 1920x1080, table",
+            default,
             (1920, 1080),
             TracerMode::Table,
             None,
@@ -206,6 +212,7 @@ fn run_bench(runs: usize) {
         ),
         (
             "default scene 1024x786, integrate (tol 1e-7)",
+            default,
             (1024, 786),
             TracerMode::Integrate,
             tolerance(1e-7),
@@ -213,6 +220,7 @@ fn run_bench(runs: usize) {
         ),
         (
             "default scene 1024x786, integrate (tol 1e-4)",
+            default,
             (1024, 786),
             TracerMode::Integrate,
             tolerance(1e-4),
@@ -220,14 +228,23 @@ fn run_bench(runs: usize) {
         ),
         (
             "default scene 1024x786, integrate (tol 1e-3)",
+            default,
             (1024, 786),
             TracerMode::Integrate,
             tolerance(1e-3),
             runs.min(3),
         ),
+        (
+            "blackbody scene 1920x1080, table",
+            blackbody,
+            (1920, 1080),
+            TracerMode::Table,
+            None,
+            runs,
+        ),
     ];
-    for (name, (width, height), mode, scheme, runs) in cases {
-        let mut sequence = default_scene(width, height, mode);
+    for (name, scene, (width, height), mode, scheme, runs) in cases {
+        let mut sequence = scene(width, height, mode);
         if let Some(scheme) = scheme {
             sequence.integrator.scheme = scheme;
         }
@@ -240,6 +257,10 @@ fn run_bench(runs: usize) {
         let rate = rays as f64 / seconds / 1e6;
         say!("  {name:46} {seconds:8.3} s  {rate:7.2} Mrays/s");
     }
+    let scene = blackbody_scene(1920, 1080, TracerMode::Table);
+    let display = median(runs, || time_display(&scene));
+    let name = "blackbody 1920x1080: bloom + tone map to sRGB";
+    say!("  {name:46} {display:8.3} s");
     let build = median(runs, || time_table_build(20.0));
     say!("  {:46} {build:8.3} s", "ray table build (r = 20)");
 }

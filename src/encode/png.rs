@@ -5,6 +5,7 @@ use std::path::Path;
 
 use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+use rayon::prelude::*;
 
 use super::atomic::write_atomically;
 use crate::color::display::{srgb8, srgb16};
@@ -26,8 +27,8 @@ pub enum PngCompression {
 /// The film's beauty pass through `transform` as 8-bit sRGB, row by row.
 pub fn beauty_srgb8(film: &Film, transform: &DisplayTransform) -> Vec<u8> {
     film.beauty
-        .iter()
-        .flat_map(|p| srgb8(transform.apply(p.rgb)))
+        .par_iter()
+        .flat_map_iter(|p| srgb8(transform.apply(p.rgb)))
         .collect()
 }
 
@@ -35,9 +36,9 @@ pub fn beauty_srgb8(film: &Film, transform: &DisplayTransform) -> Vec<u8> {
 /// stores them.
 fn beauty_srgb16_be(film: &Film, transform: &DisplayTransform) -> Vec<u8> {
     film.beauty
-        .iter()
-        .flat_map(|p| srgb16(transform.apply(p.rgb)))
-        .flat_map(u16::to_be_bytes)
+        .par_iter()
+        .flat_map_iter(|p| srgb16(transform.apply(p.rgb)).map(u16::to_be_bytes))
+        .flatten_iter()
         .collect()
 }
 

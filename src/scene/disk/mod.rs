@@ -239,6 +239,58 @@ mod tests {
     }
 
     #[test]
+    fn shift_switches_leave_only_the_parts_asked_for() {
+        let shading = |doppler, gravitational| {
+            DiskShading::Blackbody(Blackbody {
+                profile: blackbody::TemperatureProfile::PowerLaw { inner: 1e4 },
+                shifts: Shifts {
+                    doppler,
+                    gravitational,
+                },
+                colour_only: false,
+                brightness: 1.0,
+            })
+        };
+        // Light leaving r = 4 along the disk's motion (λ = b = 4), seen from r_obs = 50.
+        let at = DiskCrossing {
+            position: DVec3::new(4.0, 0.0, 0.0),
+            direction: DVec3::Z,
+            face: Face::Top,
+            order: 1,
+            dust_before: 0.0,
+        };
+        let observer = StaticObserver {
+            radius: 50.0,
+            strength: 1.0,
+        };
+        let temperature = |doppler, gravitational| {
+            let disk = Disk {
+                shading: shading(doppler, gravitational),
+                ..checker_disk()
+            };
+            let inner = disk.inner;
+            let sample = disk.shade(&at, observer).unwrap();
+            f64::from(sample.point.temperature) / (1e4 * (4.0 / inner).powf(-0.75))
+        };
+        let lambda = 4.0 / (1.0 - 1.0 / 4.0_f64).sqrt();
+        let (v, omega) = (1.0 / 6.0_f64.sqrt(), 1.0 / 128.0_f64.sqrt());
+        let doppler = (1.0 - omega * lambda) / (1.0 - v * v).sqrt();
+        let gravitational = ((1.0 - 1.0 / 50.0) / (1.0 - 1.0 / 4.0_f64)).sqrt();
+        let close = |a: f64, b: f64| (a / b - 1.0).abs() < 1e-6;
+        assert!(close(temperature(false, false), 1.0));
+        assert!(close(temperature(true, false), 1.0 / doppler));
+        assert!(close(temperature(false, true), 1.0 / gravitational));
+        assert!(close(
+            temperature(true, true),
+            1.0 / (doppler * gravitational)
+        ));
+        assert!(
+            temperature(true, true) > 1.0,
+            "light moving with the gas is blueshifted"
+        );
+    }
+
+    #[test]
     fn blackbody_hits_report_the_observed_temperature() {
         let disk = Disk {
             inner: 3.0,

@@ -57,6 +57,21 @@ pub enum Error {
 }
 
 impl Error {
+    /// The same error, with a field under `from` (such as `scene.disk.inner`) renamed to lie
+    /// under `to` (`compare.disk.inner`): for parts of a file checked by the same code.
+    pub fn in_field(self, from: &str, to: &str) -> Error {
+        match self {
+            Error::Invalid { file, field, rule } => {
+                let field = match field.strip_prefix(from) {
+                    Some(rest) if rest.is_empty() || rest.starts_with('.') => format!("{to}{rest}"),
+                    _ => field,
+                };
+                Error::Invalid { file, field, rule }
+            }
+            other => other,
+        }
+    }
+
     /// The process exit code for this error: 2 for bad input, 1 for a failure while running.
     pub fn exit_code(&self) -> i32 {
         match self {

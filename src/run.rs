@@ -123,12 +123,14 @@ pub fn run(
             films.push(film);
         }
         let raw: Vec<Cow<Film>> = films.iter().map(Cow::Borrowed).collect();
-        let display = if sequence.outputs.iter().any(Output::is_display_referred) {
-            sequence.post.display_films(&films)
+        // Bloom and metering only for outputs that show them.
+        let (display, transform) = if sequence.outputs.iter().any(Output::is_display_referred) {
+            let display = sequence.post.display_films(&films);
+            let transform = sequence.post.transform(&display, spec.exposure);
+            (display, transform)
         } else {
-            raw.clone()
+            (raw.clone(), DisplayTransform::exposure(spec.exposure))
         };
-        let transform = sequence.post.transform(&display, spec.exposure);
         for (number, output) in sequence.outputs.iter().enumerate() {
             let shown = if output.is_display_referred() {
                 &display

@@ -2,7 +2,7 @@
 //! formula of PHYSICS.md, with the photon's λ = L_y/E taken at the camera (where it starts,
 //! from the pixel's direction alone, independently of the traced path); the observed
 //! temperature against an independent Novikov–Thorne profile; EXR passes linear and
-//! unclipped while 8-bit outputs are tone mapped; the side-by-side comparison.
+//! unclipped while 8-bit outputs go through the filmic curve; the side-by-side comparison.
 
 mod common;
 
@@ -63,6 +63,7 @@ fn novikov_thorne_relative_temperature(r: f64) -> f64 {
 }
 
 const EDGE_ON: &str = "(
+    tracer: TRACER,
     resolution: (120, 40),
     camera: (position: Spherical(r: 30.0, polar: 85.0, azimuth: 270.0), fov: 28.0),
     scene: (sky: Black, disk: (inner: 3.0, outer: 12.0,
@@ -72,7 +73,13 @@ const EDGE_ON: &str = "(
 
 #[test]
 fn every_disk_pixel_is_shifted_by_the_exact_formula_and_the_approaching_side_is_blue() {
-    let sequence = load(EDGE_ON);
+    for tracer in ["Table", "Integrate"] {
+        edge_on_shifts(&EDGE_ON.replace("TRACER", tracer));
+    }
+}
+
+fn edge_on_shifts(ron: &str) {
+    let sequence = load(ron);
     let camera = sequence.frame(0).unwrap().views[0];
     let film = render_view(&sequence, 0);
     let (width, height) = (film.width, film.height);
@@ -164,7 +171,7 @@ fn exr_keeps_the_linear_unclipped_film_while_png_is_tone_mapped() {
         camera: (position: Spherical(r: 25.0, polar: 80.0, azimuth: 270.0), fov: 40.0),
         scene: (sky: Black, disk: (inner: 3.0, outer: 10.0,
             shading: Blackbody(temperature: PowerLaw(inner: 12000.0), brightness: 30.0))),
-        display: (tone_map: Filmic, bloom: On(strength: 0.3, radius: 0.1)),
+        display: (tone_map: Filmic, bloom: Off),
         outputs: [
             Exr(path: \"out/frame.exr\", precision: Float, passes: [Beauty, Disk]),
             Png(path: \"out/frame.png\"),
@@ -200,14 +207,41 @@ fn exr_keeps_the_linear_unclipped_film_while_png_is_tone_mapped() {
         assert!(out.contains("ok"), "{out}");
     }
 
-    // The PNG shows the bloomed film through the filmic curve: never the clipped film.
+    // The PNG shows the film through the filmic curve (Narkowicz's fit, then the sRGB
+    // curve), computed here on its own: not the clipped film.
     let png = image::open(dir.join("out/frame.png")).unwrap().to_rgb8();
-    let clipped = beauty_srgb8(&film, &DisplayTransform::exposure(0.0));
-    assert_ne!(png.as_raw(), &clipped);
-    let post = &sequence.post;
-    let display = post.display_films(std::slice::from_ref(&film));
-    let expected = beauty_srgb8(&display[0], &post.transform(&display, 0.0));
-    assert_eq!(png.as_raw(), &expected);
+    let expected: Vec<u8> = film
+        .beauty
+        .iter()
+        .flat_map(|b| b.rgb.to_array())
+        .map(|c| srgb8(filmic(f64::from(c))))
+        .collect();
+    let off_by_more_than_one = png
+        .as_raw()
+        .iter()
+        .zip(&expected)
+        .filter(|(a, b)| a.abs_diff(**b) > 1)
+        .count();
+    assert_eq!(off_by_more_than_one, 0);
+    assert_ne!(
+        png.as_raw(),
+        &beauty_srgb8(&film, &DisplayTransform::exposure(0.0))
+    );
+}
+
+/// Narkowicz's ACES fit, clamped to [0, 1].
+fn filmic(x: f64) -> f64 {
+    (x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
+}
+
+/// The sRGB transfer curve (IEC 61966-2-1) to 8 bits.
+fn srgb8(v: f64) -> u8 {
+    let encoded = if v <= 0.0031308 {
+        12.92 * v
+    } else {
+        1.055 * v.powf(1.0 / 2.4) - 0.055
+    };
+    (encoded * 255.0).round() as u8
 }
 
 #[test]

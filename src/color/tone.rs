@@ -2,10 +2,12 @@
 //! before the sRGB transfer curve. In order: exposure (a scale, fixed in EV or metered from
 //! a percentile of luminance), saturation, then a tone curve.
 //!
-//! Colours a step pushes outside [0, 1] are brought back by one documented rule, never by
-//! clipping channels independently (which shifts hue): the colour moves in a straight line
-//! toward the grey of its own luminance, by the least amount that fits. Luminance is kept
-//! where it fits at all.
+//! Colours that saturation or the `Clip` and `Reinhard` curves push above 1 or below 0 are
+//! brought back by one rule instead of clipping each channel (which shifts hue): the colour
+//! moves in a straight line toward the grey of its own luminance, by the least amount that
+//! fits, so luminance is kept where it fits at all. (Only negative input light, which the
+//! renderer does not make, is cut to 0 channel by channel.) The `Filmic` curve works per
+//! channel by design: like film, it desaturates highlights toward white.
 
 use glam::Vec3;
 

@@ -6,11 +6,12 @@
 //! `radius`, weighted ∝ 1/σ so that together they fall off as θ⁻³ like the envelope of an
 //! Airy pattern. Each octave is blurred at its own resolution (a pyramid of filtered
 //! halvings, a small kernel at each level, linear interpolation back up), so the cost is a
-//! few passes over the full image whatever the radius. Edges reflect, and the wings are
-//! renormalised to carry exactly the light taken from the core (per channel, summed in
-//! f64), so the total flux is unchanged.
+//! few passes over the full image whatever the radius. Every step hands out exactly the
+//! light it receives, pixel by pixel (the blur reflects at the edges; the resampling
+//! weights are balanced there), so each pixel's glow carries exactly the light taken from
+//! its core and the total flux is unchanged.
 
-use glam::{DVec3, Vec3};
+use glam::Vec3;
 use rayon::prelude::*;
 
 /// The blur at each level: three box filters of width 3 (σ = √2 pixels of that level).
@@ -80,17 +81,14 @@ impl Bloom {
             add(&mut wings, &own);
         }
         let wings = upsample(&wings, image.width, image.height);
-        let gain = flux(image) / flux(&wings);
-        let gain = Vec3::from_array(
-            gain.to_array()
-                .map(|g| if g.is_finite() { g as f32 } else { 0.0 }),
-        );
-        let (keep, spread) = (1.0 - self.strength, self.strength);
+        // The weights 2^-l sum to 1 - 2^-top; every level conserves each pixel's light.
+        let spread = self.strength / (1.0 - 0.5_f32.powi(top as i32));
+        let keep = 1.0 - self.strength;
         let pixels = image
             .pixels
             .par_iter()
             .zip(&wings.pixels)
-            .map(|(p, w)| *p * keep + *w * gain * spread)
+            .map(|(p, w)| *p * keep + *w * spread)
             .collect();
         Image {
             width: image.width,
@@ -98,15 +96,6 @@ impl Bloom {
             pixels,
         }
     }
-}
-
-/// Total light per channel, summed in f64.
-fn flux(image: &Image) -> DVec3 {
-    image
-        .pixels
-        .par_chunks(4096)
-        .map(|chunk| chunk.iter().map(|p| p.as_dvec3()).sum::<DVec3>())
-        .sum()
 }
 
 fn scale(image: &mut Image, factor: f32) {
@@ -128,40 +117,74 @@ fn reflect(i: isize, n: usize) -> usize {
     if m >= n { 2 * n - 1 - m } else { m }
 }
 
-/// Half the size (rounded up): coarse pixel i sits on fine pixel 2i and is the [1 2 1]/4
-/// average around it in each direction, edges reflected. Every fine pixel gives half its
-/// light to the coarse row (even ones to one pixel, odd ones a quarter to each side), and
-/// symmetrically about itself, so a glow stays centred on its source.
-fn downsample(image: &Image) -> Image {
-    const TAPS: [f32; 3] = [0.25, 0.5, 0.25];
-    let (width, height) = (image.width.div_ceil(2), image.height.div_ceil(2));
-    let mut across = vec![Vec3::ZERO; width * image.height];
-    across
-        .par_chunks_mut(width)
+/// For each pixel of a resampled line, the source pixels it reads and their weights.
+type Taps = Vec<Vec<(usize, f32)>>;
+
+/// Halving a line of `n` pixels (to ⌈n/2⌉): coarse pixel i sits on fine pixel 2i. Each fine
+/// pixel hands out exactly half its light: an even one all to the coarse pixel on it, an
+/// odd one a quarter to each neighbour (half to the last coarse pixel, past the end).
+fn halving_taps(n: usize) -> Taps {
+    let m = n.div_ceil(2);
+    let mut taps = vec![Vec::new(); m];
+    for j in 0..n {
+        let i = j / 2;
+        if j % 2 == 0 {
+            taps[i].push((j, 0.5));
+        } else if i + 1 < m {
+            taps[i].push((j, 0.25));
+            taps[i + 1].push((j, 0.25));
+        } else {
+            taps[i].push((j, 0.5));
+        }
+    }
+    taps
+}
+
+/// Doubling a line of `m` pixels back to `n`: fine pixel j interpolates linearly at coarse
+/// position j/2, and each coarse pixel's weights are scaled so that it hands out exactly
+/// twice its light (at the ends interpolation alone would give 1.5 or 2.5 times), undoing
+/// [`halving_taps`]' halving for every pixel, edges included.
+fn doubling_taps(m: usize, n: usize) -> Taps {
+    let mut taps: Taps = (0..n)
+        .map(|j| {
+            let low = (j / 2).min(m - 1);
+            let high = (low + j % 2).min(m - 1);
+            if high == low {
+                vec![(low, 1.0)]
+            } else {
+                vec![(low, 0.5), (high, 0.5)]
+            }
+        })
+        .collect();
+    let mut given = vec![0.0_f32; m];
+    for &(i, w) in taps.iter().flatten() {
+        given[i] += w;
+    }
+    for (i, w) in taps.iter_mut().flatten() {
+        *w *= 2.0 / given[*i];
+    }
+    taps
+}
+
+/// `image` resampled to `width` × `height` through `across` (one entry per output column)
+/// and `down` (one per output row).
+fn resample(image: &Image, width: usize, height: usize, across: &Taps, down: &Taps) -> Image {
+    let mut rows = vec![Vec3::ZERO; width * image.height];
+    rows.par_chunks_mut(width)
         .zip(image.pixels.par_chunks(image.width))
         .for_each(|(out, row)| {
-            for (i, o) in out.iter_mut().enumerate() {
-                let first = 2 * i as isize - 1;
-                *o = TAPS
-                    .iter()
-                    .enumerate()
-                    .map(|(k, w)| row[reflect(first + k as isize, image.width)] * *w)
-                    .sum();
+            for (o, taps) in out.iter_mut().zip(across) {
+                *o = taps.iter().map(|&(x, w)| row[x] * w).sum();
             }
         });
     let mut pixels = vec![Vec3::ZERO; width * height];
     pixels
         .par_chunks_mut(width)
-        .enumerate()
-        .for_each(|(i, out)| {
-            let first = 2 * i as isize - 1;
-            for (k, w) in TAPS.iter().enumerate() {
-                let source = reflect(first + k as isize, image.height);
-                for (o, p) in out
-                    .iter_mut()
-                    .zip(&across[source * width..(source + 1) * width])
-                {
-                    *o += *p * *w;
+        .zip(down)
+        .for_each(|(out, taps)| {
+            for &(y, w) in taps {
+                for (o, p) in out.iter_mut().zip(&rows[y * width..(y + 1) * width]) {
+                    *o += *p * w;
                 }
             }
         });
@@ -172,36 +195,29 @@ fn downsample(image: &Image) -> Image {
     }
 }
 
-/// Linear interpolation of `image` back up to `width` × `height` (the size it was halved
-/// from): fine pixel j reads coarse position j/2.
-fn upsample(image: &Image, width: usize, height: usize) -> Image {
-    let taps = |j: usize, n: usize| {
-        let low = j / 2;
-        let high = (low + j % 2).min(n - 1);
-        (low.min(n - 1), high, 0.5 * (j % 2) as f32)
-    };
-    let columns: Vec<_> = (0..width).map(|x| taps(x, image.width)).collect();
-    let mut pixels = vec![Vec3::ZERO; width * height];
-    pixels
-        .par_chunks_mut(width)
-        .enumerate()
-        .for_each(|(y, row)| {
-            let (y0, y1, fy) = taps(y, image.height);
-            let (r0, r1) = (
-                &image.pixels[y0 * image.width..(y0 + 1) * image.width],
-                &image.pixels[y1 * image.width..(y1 + 1) * image.width],
-            );
-            for (out, &(x0, x1, fx)) in row.iter_mut().zip(&columns) {
-                let top = r0[x0].lerp(r0[x1], fx);
-                let bottom = r1[x0].lerp(r1[x1], fx);
-                *out = top.lerp(bottom, fy);
-            }
-        });
-    Image {
+/// Half the size (rounded up), see [`halving_taps`]: a quarter of the light, so a coarse
+/// pixel holds the mean of the fine pixels it covers.
+fn downsample(image: &Image) -> Image {
+    let (width, height) = (image.width.div_ceil(2), image.height.div_ceil(2));
+    resample(
+        image,
         width,
         height,
-        pixels,
-    }
+        &halving_taps(image.width),
+        &halving_taps(image.height),
+    )
+}
+
+/// Back up to `width` × `height`, see [`doubling_taps`]: four times the light, undoing
+/// [`downsample`] pixel by pixel.
+fn upsample(image: &Image, width: usize, height: usize) -> Image {
+    resample(
+        image,
+        width,
+        height,
+        &doubling_taps(image.width, width),
+        &doubling_taps(image.height, height),
+    )
 }
 
 /// [`KERNEL`] along rows, then along columns, edges reflected.
@@ -241,6 +257,7 @@ fn blur(image: &Image) -> Image {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use glam::DVec3;
 
     fn total(image: &Image) -> DVec3 {
         image.pixels.iter().map(|p| p.as_dvec3()).sum()
@@ -257,13 +274,21 @@ mod tests {
     }
 
     #[test]
-    fn flux_is_conserved_even_for_a_source_in_the_corner() {
+    fn each_source_keeps_its_light_wherever_it_lies() {
         let bloom = Bloom {
             strength: 0.3,
             radius: 0.2,
         };
-        for at in [(40, 30), (0, 0), (79, 59), (3, 58)] {
-            let image = point_image(80, 60, at);
+        for (size, at) in [
+            ((80, 60), (40, 30)),
+            ((80, 60), (0, 0)),
+            ((80, 60), (79, 59)),
+            ((81, 59), (80, 58)),
+            ((81, 59), (3, 57)),
+            ((7, 3), (6, 2)),
+            ((1, 1), (0, 0)),
+        ] {
+            let image = point_image(size.0, size.1, at);
             let bloomed = bloom.apply(&image);
             let (before, after) = (total(&image), total(&bloomed));
             assert!(

@@ -112,10 +112,10 @@ impl FrameSpec {
     /// of a stereo camera, or the scene and its comparison), with the tracer back-end
     /// `tracers` choose for that observer.
     pub fn frame(&self, view: usize, tracers: &Tracers) -> Frame<'_> {
-        let camera = self.views[view.min(self.views.len() - 1)];
-        let (scene, gravity) = match &self.comparison {
-            Some((scene, gravity)) if view == 1 => (scene, *gravity),
-            _ => (&self.scene, self.gravity),
+        let (camera, scene, gravity) = match &self.comparison {
+            // One camera sees both scenes.
+            Some((scene, gravity)) if view == 1 => (self.views[0], scene, *gravity),
+            _ => (self.views[view], &self.scene, self.gravity),
         };
         Frame {
             camera,
@@ -151,7 +151,7 @@ impl Sequence {
             (None, Some(_)) => build::Pair::Comparison,
             (None, None) => build::Pair::None,
         };
-        let post = build::post(&ctx, &config.display, &scene)?;
+        let post = build::post(&ctx, &config.display, &scene, comparison.as_ref())?;
         let sequence = Sequence {
             file: file.to_path_buf(),
             frames,
@@ -252,8 +252,17 @@ fn comparison(
         "a comparison cannot be combined with a stereo camera (camera.stereo): both need \
          the two images of each frame",
     )?;
+    ctx.require(
+        compare.exposure == 0.0 || compare.exposure == config.scene.exposure,
+        "compare.exposure",
+        format!(
+            "both scenes are shown at scene.exposure ({}); leave compare.exposure out, got {}",
+            config.scene.exposure, compare.exposure
+        ),
+    )?;
+    let scene = build::scene(ctx, compare).map_err(|e| e.in_field("scene", "compare"))?;
     Ok(Some(Comparison {
-        scene: build::scene(ctx, compare)?,
+        scene,
         animation: build::scene_tracks(ctx, &config.animate, compare, frames, fps)?,
     }))
 }

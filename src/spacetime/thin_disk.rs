@@ -58,13 +58,21 @@ mod tests {
 
     #[test]
     fn peaks_at_4_775464_schwarzschild_radii() {
-        let r_peak = PEAK_X / 2.0;
-        assert!((r_peak - 4.775464).abs() < 5e-7);
-        let peak = flux(PEAK_X);
-        for dx in [1e-3, 1e-2, 0.1, 1.0] {
-            assert!(flux(PEAK_X - dx) < peak && flux(PEAK_X + dx) < peak);
+        // Where the flux's slope changes sign, found by bisection on a central difference.
+        let slope = |x: f64| flux(x + 1e-6) - flux(x - 1e-6);
+        let (mut low, mut high) = (7.0, 14.0);
+        for _ in 0..60 {
+            let mid = 0.5 * (low + high);
+            if slope(mid) > 0.0 {
+                low = mid;
+            } else {
+                high = mid;
+            }
         }
-        assert!((relative_temperature(r_peak) - 1.0).abs() < 1e-15);
+        let r_peak = 0.25 * (low + high);
+        assert!((r_peak - 4.775464).abs() < 1e-6, "{r_peak}");
+        assert!((PEAK_X - 2.0 * r_peak).abs() < 1e-6);
+        assert!((relative_temperature(PEAK_X / 2.0) - 1.0).abs() < 1e-15);
     }
 
     #[test]

@@ -107,10 +107,11 @@ impl Disk {
         }
         let phi = azimuth(p.x, p.z);
         let v = (r - self.inner) / (self.outer - self.inner);
+        let light = EmittedLight::new(crossing, r, observer);
         let mut point = DiskPoint {
             radius: r,
             azimuth: phi,
-            redshift: redshift_factor(crossing, r, observer, Shifts::EXACT).unwrap_or(0.0) as f32,
+            redshift: light.redshift_factor(Shifts::EXACT) as f32,
             temperature: 0.0,
         };
         let colour = match &self.shading {
@@ -120,7 +121,7 @@ impl Disk {
                 texture.sample(phi / std::f32::consts::TAU, v as f32, 0.0)
             }
             DiskShading::Blackbody(blackbody) => {
-                let g = redshift_factor(crossing, r, observer, blackbody.shifts).unwrap_or(0.0);
+                let g = light.redshift_factor(blackbody.shifts);
                 let observed = g * blackbody.profile.at(r, self.inner);
                 point.temperature = observed as f32;
                 blackbody.radiance(observed)
@@ -134,23 +135,36 @@ impl Disk {
     }
 }
 
-/// The shift factor g of light from the circular orbit at radius `r` through `crossing`
-/// to `observer`, or `None` where no circular orbit exists.
-fn redshift_factor(
-    crossing: &DiskCrossing,
-    r: f64,
-    observer: StaticObserver,
-    shifts: Shifts,
-) -> Option<f64> {
-    let orbit = CircularOrbit {
-        radius: r,
-        strength: observer.strength,
-    };
-    if !orbit.exists() {
-        return None;
+/// The light a crossing receives from the disk's gas: its orbit there and the photon's λ,
+/// found once per hit. `None` where no circular orbit exists.
+struct EmittedLight {
+    source: Option<(CircularOrbit, f64)>,
+    observer_radius: f64,
+}
+
+impl EmittedLight {
+    fn new(crossing: &DiskCrossing, r: f64, observer: StaticObserver) -> EmittedLight {
+        let orbit = CircularOrbit {
+            radius: r,
+            strength: observer.strength,
+        };
+        let source = orbit.exists().then(|| {
+            let lambda =
+                axial_angular_momentum(crossing.position, crossing.direction, observer.strength);
+            (orbit, lambda)
+        });
+        EmittedLight {
+            source,
+            observer_radius: observer.radius,
+        }
     }
-    let lambda = axial_angular_momentum(crossing.position, crossing.direction, observer.strength);
-    Some(orbit.redshift_factor(lambda, observer.radius, shifts))
+
+    /// The shift factor g with the parts `shifts` asks for; 0 where no orbit exists.
+    fn redshift_factor(&self, shifts: Shifts) -> f64 {
+        self.source.map_or(0.0, |(orbit, lambda)| {
+            orbit.redshift_factor(lambda, self.observer_radius, shifts)
+        })
+    }
 }
 
 impl Checker {

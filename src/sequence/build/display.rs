@@ -6,13 +6,19 @@ use crate::render::bloom::Bloom;
 use crate::render::post::Post;
 use crate::scene::Scene;
 use crate::scene::disk::DiskShading;
+use crate::sequence::Comparison;
 use crate::sequence::schema::{
     BloomConfig, DisplayConfig, ToneMapConfig, default_bloom_radius, default_bloom_strength,
 };
 
-/// The post-processing of 8-bit outputs. `Auto` bloom is on when `scene` has a blackbody
-/// disk.
-pub fn post(ctx: &Context, config: &DisplayConfig, scene: &Scene) -> Result<Post> {
+/// The post-processing of 8-bit outputs. `Auto` bloom is on when `scene` or the
+/// `comparison` scene has a blackbody disk.
+pub fn post(
+    ctx: &Context,
+    config: &DisplayConfig,
+    scene: &Scene,
+    comparison: Option<&Comparison>,
+) -> Result<Post> {
     if let Some(percentile) = config.auto_exposure {
         ctx.in_range(f64::from(percentile), 0.0, 100.0, "display.auto_exposure")?;
     }
@@ -30,10 +36,14 @@ pub fn post(ctx: &Context, config: &DisplayConfig, scene: &Scene) -> Result<Post
             ToneMap::Reinhard { white }
         }
     };
-    let blackbody_disk = scene
-        .disk
-        .as_ref()
-        .is_some_and(|d| matches!(d.shading, DiskShading::Blackbody(_)));
+    let has_blackbody_disk = |scene: &Scene| {
+        scene
+            .disk
+            .as_ref()
+            .is_some_and(|d| matches!(d.shading, DiskShading::Blackbody(_)))
+    };
+    let blackbody_disk =
+        has_blackbody_disk(scene) || comparison.is_some_and(|c| has_blackbody_disk(&c.scene));
     let bloom = match config.bloom {
         BloomConfig::Off => None,
         BloomConfig::Auto if !blackbody_disk => None,

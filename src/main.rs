@@ -327,6 +327,7 @@ fn run_check(file: PathBuf) -> Result<(), Error> {
         s.samples
     );
     print_camera_path(&sequence)?;
+    print_display(&sequence.post);
     let two_views = sequence.has_two_views();
     for output in &sequence.outputs {
         let first = output.files(0, two_views);
@@ -340,6 +341,28 @@ fn run_check(file: PathBuf) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// How PNG and GIF outputs show the film, in one line.
+fn print_display(post: &lensing::render::post::Post) {
+    use lensing::color::tone::ToneMap;
+    let tone = match post.tone_map {
+        ToneMap::Clip => "clip".to_string(),
+        ToneMap::Reinhard { white } => format!("Reinhard (white {white})"),
+        ToneMap::Filmic => "filmic".to_string(),
+    };
+    let exposure = match post.auto_exposure {
+        Some(percentile) => format!("metered at the {percentile}th percentile"),
+        None => "fixed exposure".to_string(),
+    };
+    let bloom = match post.bloom {
+        Some(b) => format!("bloom {} within {} of the height", b.strength, b.radius),
+        None => "no bloom".to_string(),
+    };
+    say!(
+        "  display: {exposure}, saturation {}, {tone} tone curve, {bloom}",
+        post.saturation
+    );
 }
 
 /// The camera path in a few lines: where it starts and ends, the range of radii and of the

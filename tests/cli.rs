@@ -192,6 +192,16 @@ fn check_describes_the_default_scene() {
     );
 }
 
+#[test]
+fn check_shows_that_a_blackbody_disk_turns_bloom_on() {
+    let result = lensing(&["check", "sequences/blackbody.ron"]);
+    assert!(result.status.success());
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(stdout.contains("filmic") && stdout.contains("bloom 0.1"), "{stdout}");
+    let result = lensing(&["check", "sequences/default.ron"]);
+    assert!(String::from_utf8_lossy(&result.stdout).contains("no bloom"));
+}
+
 /// Writes a uniform 8-bit PNG of `rgb` at `path` with the image crate.
 fn uniform_png(path: &Path, rgb: [u8; 3]) {
     image::RgbImage::from_pixel(16, 8, image::Rgb(rgb))

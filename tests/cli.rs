@@ -197,7 +197,10 @@ fn check_shows_that_a_blackbody_disk_turns_bloom_on() {
     let result = lensing(&["check", "sequences/blackbody.ron"]);
     assert!(result.status.success());
     let stdout = String::from_utf8_lossy(&result.stdout);
-    assert!(stdout.contains("filmic") && stdout.contains("bloom 0.1"), "{stdout}");
+    assert!(
+        stdout.contains("filmic") && stdout.contains("bloom 0.1"),
+        "{stdout}"
+    );
     let result = lensing(&["check", "sequences/default.ron"]);
     assert!(String::from_utf8_lossy(&result.stdout).contains("no bloom"));
 }

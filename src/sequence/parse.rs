@@ -19,13 +19,41 @@ pub fn parse(text: &str, file: &Path) -> Result<SequenceFile, Error> {
 fn syntax_error(text: &str, file: &Path, error: &SpannedError) -> Error {
     let position = error.span.start;
     let (line, column) = (position.line.max(1), position.col.max(1));
+    let mut message = describe(&error.code);
+    if matches!(error.code, ron::Error::ExpectedComma)
+        && let Some(name) = variant_before_parenthesis(text, line, column)
+    {
+        message += &format!("; `{name}` takes no settings in parentheses here");
+        if ["Auto", "Integrate", "Table"].contains(&name.as_str()) {
+            message += " (the integrator's settings are the top-level field \
+                        `integrator: (scheme: …, max_steps: …)`)";
+        }
+    }
     Error::Syntax {
         file: file.to_path_buf(),
         line,
         column,
-        message: describe(&error.code),
+        message,
         excerpt: excerpt(text, line, column),
     }
+}
+
+/// The name just before a `(` at `line`, `column` (1-based), as in `Integrate(`, where the
+/// format expects a bare unit variant.
+fn variant_before_parenthesis(text: &str, line: usize, column: usize) -> Option<String> {
+    let chars: Vec<char> = text.lines().nth(line - 1)?.chars().collect();
+    if chars.get(column - 1) != Some(&'(') {
+        return None;
+    }
+    let name: String = chars[..column - 1]
+        .iter()
+        .rev()
+        .take_while(|c| c.is_ascii_alphanumeric() || **c == '_')
+        .collect::<Vec<_>>()
+        .into_iter()
+        .rev()
+        .collect();
+    (!name.is_empty()).then_some(name)
 }
 
 /// The message for a RON error, with a suggestion for misspelt names.
@@ -117,6 +145,16 @@ mod tests {
         let error = parse(text, Path::new("p.ron")).unwrap_err().to_string();
         assert!(
             error.contains("expected a position: (x, y, z) or Spherical("),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn settings_given_to_a_unit_variant_get_a_hint() {
+        let text = "(tracer: Integrate(scheme: Rk4(step: 0.01)), outputs: [])";
+        let error = parse(text, Path::new("old.ron")).unwrap_err().to_string();
+        assert!(
+            error.contains("`Integrate` takes no settings") && error.contains("integrator:"),
             "{error}"
         );
     }

@@ -1,5 +1,5 @@
 //! The physical disk end to end: the shift g of every rendered disk pixel against the exact
-//! formula of PHYSICS.md, with the photon's λ = L_y/E taken at the camera (where it starts,
+//! formula for emitters on circular orbits, with the photon's λ = L_y/E taken at the camera (where it starts,
 //! from the pixel's direction alone, independently of the traced path); the observed
 //! temperature against an independent Novikov–Thorne profile; EXR passes linear and
 //! unclipped while 8-bit outputs go through the filmic curve; the side-by-side comparison.
@@ -36,7 +36,7 @@ fn render_view(sequence: &Sequence, view: usize) -> Film {
 }
 
 /// 1 + z of light from a circular orbit at `r` with λ = L_y/E, for a static observer at
-/// `r_obs` (PHYSICS.md): u^t (1 - Ω λ) sqrt(1 - 1/r_obs).
+/// `r_obs`: u^t (1 - Ω λ) sqrt(1 - 1/r_obs).
 fn one_plus_z(r: f64, lambda: f64, r_obs: f64) -> f64 {
     let omega = 1.0 / (2.0 * r.powi(3)).sqrt();
     let u_t = 1.0 / (1.0 - 1.5 / r).sqrt();
@@ -52,7 +52,7 @@ fn lambda_at_camera(position: DVec3, local: DVec3) -> f64 {
     position.cross(-local).y / (1.0 - 1.0 / r).sqrt()
 }
 
-/// Novikov–Thorne T(r)/T_peak from PHYSICS.md's flux, written out here on its own.
+/// Novikov–Thorne T(r)/T_peak from Page & Thorne's flux, written out here on its own.
 fn novikov_thorne_relative_temperature(r: f64) -> f64 {
     let flux = |x: f64| {
         let (a, b, c) = (3f64.sqrt(), 6f64.sqrt(), x.sqrt());

@@ -1,6 +1,6 @@
 //! Light from the thin disk's circular orbits: the orbit's kinematics and the exact shift
-//! of the photons it sends to a static observer (PHYSICS.md, "Disk emitter on circular
-//! orbits").
+//! of the photons it sends to a static observer (the standard result for emitters on
+//! circular equatorial orbits, as in Cunningham 1975, ApJ 202, 788).
 //!
 //! In a spacetime of strength s (a hole of Schwarzschild radius s, mass M = s/2), gas on a
 //! circular geodesic at radius r has Ω = sqrt(s / (2r³)) and u^t = 1/sqrt(1 - 3s/(2r)). A

@@ -18,7 +18,7 @@ use glam::DVec3;
 pub const HORIZON_RADIUS: f64 = 1.0;
 
 /// Converts a direction measured in a static observer's local orthonormal frame into the
-/// initial tangent of the Cartesian "magic potential" geodesic (PHYSICS.md):
+/// initial tangent of the Cartesian "magic potential" geodesic:
 ///
 /// tan ψ_loc = sqrt(1 - s/r) · tan ψ_c, i.e. direction ∝ sqrt(1 - s/r)·a·r̂ + t
 ///
@@ -58,7 +58,7 @@ mod tests {
 
     #[test]
     fn launch_direction_reproduces_the_static_observer_impact_parameter() {
-        // b = r sin ψ_loc / sqrt(1 - 1/r) (PHYSICS.md), independent of the Cartesian picture.
+        // b = r sin ψ_loc / sqrt(1 - 1/r), independent of the Cartesian picture.
         for &(r, psi) in &[(2.0_f64, 0.3_f64), (5.0, 1.2), (20.0, 2.5), (3.0, 1.5)] {
             let position = DVec3::new(0.0, 0.0, -r);
             let outward = DVec3::new(0.0, 0.0, -1.0);

@@ -1,5 +1,6 @@
 //! The Novikov–Thorne (Page–Thorne) thin accretion disk around a Schwarzschild hole: the
-//! flux it radiates from each face, with zero torque at the ISCO (PHYSICS.md).
+//! flux it radiates from each face, with zero torque at the ISCO (Novikov & Thorne 1973;
+//! Page & Thorne 1974, ApJ 191, 499).
 //!
 //! Here the formulas use the mass as the unit, x = r/M (so x = 2r in units of r_s, and the
 //! ISCO is x = 6). Page & Thorne's flux, F = Ṁ f / (4π r) with
@@ -15,8 +16,8 @@ use std::f64::consts::PI;
 /// The ISCO in units of M.
 pub const ISCO_X: f64 = 6.0;
 
-/// Where [`flux`] peaks, in units of M (found by golden-section search; PHYSICS.md
-/// gives 9.550928).
+/// Where [`flux`] peaks, in units of M (found by golden-section search: 9.550928,
+/// r = 4.775464 r_s).
 pub const PEAK_X: f64 = 9.550_928_057_545_836;
 
 /// Flux per unit accretion rate Ṁ radiated by one face at x = r/M (M = 1, c = G = 1);

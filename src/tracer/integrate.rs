@@ -2,7 +2,7 @@
 //!
 //! x'' = -(3/2) s h² x / |x|⁵,  h = |x × x'| (conserved)
 //!
-//! (PHYSICS.md), integrated in f64 with adaptive Dormand–Prince 5(4) or classical RK4. The
+//! integrated in f64 with adaptive Dormand–Prince 5(4) or classical RK4. The
 //! force is central, so each ray stays in the plane through the hole spanned by its start
 //! and its tangent; the ODE is integrated in that plane's coordinates (4 components instead
 //! of 6) and events are mapped back to space. The state also carries the dust column

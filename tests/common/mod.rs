@@ -1,5 +1,5 @@
 //! Independent references for the integration tests: the orbit equation integrated in the
-//! swept angle φ, u'' + u = (3/2) s u² with u = 1/r (PHYSICS.md), by a plain fine-step RK4.
+//! swept angle φ, u'' + u = (3/2) s u² with u = 1/r, by a plain fine-step RK4.
 //! This is a different formulation (a scalar ODE in φ) from the tracer's Cartesian one.
 
 #![allow(dead_code)]

@@ -1,7 +1,7 @@
 //! One row of the ray table: the orbit of a single ray in its plane, u = 1/r as a function
 //! of the swept angle φ, from the orbit equation
 //!
-//! u'' + u = (3/2) s u²   (PHYSICS.md; ' = d/dφ),
+//! u'' + u = (3/2) s u²   (' = d/dφ),
 //!
 //! integrated with adaptive Dormand–Prince until the ray meets the horizon sphere (u = 1)
 //! or escapes (u = 0), together with the dust column C(φ) = ∫ρ dl, whose rate is

@@ -43,7 +43,7 @@ const KNEE: f64 = 0.05;
 /// The mapping w(δ) of row positions (see [`Side`]).
 fn mapped(delta: f64) -> f64 {
     let delta = delta.max(CRITICAL_GAP);
-    (delta / CRITICAL_GAP).ln() + delta / KNEE
+    (delta * (1.0 / CRITICAL_GAP)).ln() + delta * (1.0 / KNEE)
 }
 
 /// The inverse of [`mapped`], by Newton's method from the log-dominated side; never nearer
@@ -178,12 +178,13 @@ impl RayTable {
         let mut path = Path::new();
         let mut last_column = 0.0;
         let (first, mut outward) = first_plane_crossing(radial, across);
+        let per_sweep = 1.0 / lookup.end_angle;
         for k in 0..MAX_CROSSINGS {
             let phi = first + k as f64 * std::f64::consts::PI;
             if phi >= lookup.end_angle {
                 break;
             }
-            let [u, slope, column] = lookup.at(phi / lookup.end_angle, self.strength);
+            let [u, slope, column] = lookup.at(phi * per_sweep, self.strength);
             if u * FARTHEST_CROSSING <= 1.0 {
                 break;
             }
@@ -260,7 +261,7 @@ impl Lookup<'_> {
         let mut out = [0.0; 3];
         for (row, weight) in self.rows.iter().zip(self.weights) {
             let (a, b) = (row.samples[j], row.samples[j + 1]);
-            let h = row.end_angle / last as f64;
+            let h = row.end_angle * (1.0 / last as f64);
             out[0] += weight * basis.blend(a[0], h * a[1], b[0], h * b[1]);
             out[1] += weight * basis.blend(a[1], h * curvature(a[0]), b[1], h * curvature(b[0]));
             out[2] += weight * basis.blend(a[2], h * a[3], b[2], h * b[3]);

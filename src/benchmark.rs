@@ -68,8 +68,7 @@ pub fn time_display(sequence: &Sequence) -> f64 {
     let (film, _) = render(&spec.frame(0, &tracers), &sequence.settings);
     let films = [film];
     let started = Instant::now();
-    let display = sequence.post.display_films(&films);
-    let transform = sequence.post.transform(&display, spec.exposure);
+    let (display, transform) = sequence.post.prepare(&films, spec.exposure);
     std::hint::black_box(beauty_srgb8(&display[0], &transform));
     started.elapsed().as_secs_f64()
 }

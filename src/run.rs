@@ -125,9 +125,7 @@ pub fn run(
         let raw: Vec<Cow<Film>> = films.iter().map(Cow::Borrowed).collect();
         // Bloom and metering only for outputs that show them.
         let (display, transform) = if sequence.outputs.iter().any(Output::is_display_referred) {
-            let display = sequence.post.display_films(&films);
-            let transform = sequence.post.transform(&display, spec.exposure);
-            (display, transform)
+            sequence.post.prepare(&films, spec.exposure)
         } else {
             (raw.clone(), DisplayTransform::exposure(spec.exposure))
         };

@@ -155,12 +155,20 @@ fn the_isco_seen_face_on_from_far_away_has_one_plus_z_of_root_two() {
     assert!((innermost.1 - 2f64.sqrt()).abs() < 3e-3, "{innermost:?}");
 }
 
-fn lensing(args: &[&str], dir: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_lensing"))
-        .args(args)
+/// Writes `ron` as `dir/scene.ron`, renders it with `lensing render` in `dir`, and loads it.
+fn render_file(dir: &Path, ron: &str) -> Sequence {
+    std::fs::write(dir.join("scene.ron"), ron).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_lensing"))
+        .args(["render", "scene.ron"])
         .current_dir(dir)
         .output()
-        .expect("the lensing binary runs")
+        .expect("the lensing binary runs");
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Sequence::load(&dir.join("scene.ron"), &Overrides::default()).unwrap()
 }
 
 #[test]
@@ -177,15 +185,7 @@ fn exr_keeps_the_linear_unclipped_film_while_png_is_tone_mapped() {
             Png(path: \"out/frame.png\"),
         ],
     )";
-    std::fs::write(dir.join("scene.ron"), ron).unwrap();
-    let out = lensing(&["render", "scene.ron"], &dir);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-
-    let sequence = Sequence::load(&dir.join("scene.ron"), &Overrides::default()).unwrap();
+    let sequence = render_file(&dir, ron);
     let film = render_view(&sequence, 0);
     assert!(film.beauty.iter().any(|b| b.rgb.max_element() > 5.0));
     let names = [
@@ -257,14 +257,7 @@ fn a_comparison_shows_both_scenes_side_by_side_through_one_camera() {
         display: (bloom: Off),
         outputs: [Png(path: \"out/pair.png\")],
     )";
-    std::fs::write(dir.join("scene.ron"), ron).unwrap();
-    let out = lensing(&["render", "scene.ron"], &dir);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let sequence = Sequence::load(&dir.join("scene.ron"), &Overrides::default()).unwrap();
+    let sequence = render_file(&dir, ron);
     let transform = DisplayTransform::exposure(0.0);
     let left = beauty_srgb8(&render_view(&sequence, 0), &transform);
     let right = beauty_srgb8(&render_view(&sequence, 1), &transform);

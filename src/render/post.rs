@@ -36,33 +36,34 @@ impl Default for Post {
 }
 
 impl Post {
-    /// The films (one per eye) as 8-bit outputs see them: bloomed, each on its own, when
-    /// bloom is on. Only the beauty is kept.
-    pub fn display_films<'a>(&self, films: &'a [Film]) -> Vec<Cow<'a, Film>> {
-        films
+    /// What 8-bit outputs show of a frame's films (one per view) at exposure `ev` stops:
+    /// the films, bloomed each on its own when bloom is on (only the beauty is kept), and
+    /// the frame's display transform, metered over all its views together.
+    pub fn prepare<'a>(
+        &self,
+        films: &'a [Film],
+        ev: f32,
+    ) -> (Vec<Cow<'a, Film>>, DisplayTransform) {
+        let shown: Vec<Cow<Film>> = films
             .iter()
             .map(|film| match self.bloom {
                 Some(bloom) => Cow::Owned(bloomed(film, bloom)),
                 None => Cow::Borrowed(film),
             })
-            .collect()
-    }
-
-    /// The display transform of a frame whose display films are `films`, at exposure
-    /// `ev` stops. A metered exposure is taken over all the frame's eyes together.
-    pub fn transform(&self, films: &[Cow<Film>], ev: f32) -> DisplayTransform {
+            .collect();
         let metered = match self.auto_exposure {
             Some(percentile) => metered_scale(
-                films.iter().flat_map(|f| f.beauty.iter().map(|b| b.rgb)),
+                shown.iter().flat_map(|f| f.beauty.iter().map(|b| b.rgb)),
                 percentile,
             ),
             None => 1.0,
         };
-        DisplayTransform {
+        let transform = DisplayTransform {
             scale: metered * exposure_scale(ev),
             saturation: self.saturation,
             tone_map: self.tone_map,
-        }
+        };
+        (shown, transform)
     }
 }
 

@@ -101,11 +101,11 @@ impl Scene {
             {
                 out.disk += sample.colour * (sample.alpha * out.transmittance);
                 out.transmittance *= 1.0 - sample.alpha;
-                out.first_disk_hit.get_or_insert(DiskHit {
+                out.first_disk_hit.get_or_insert_with(|| DiskHit {
                     radius: sample.point.radius as f32,
                     azimuth: sample.point.azimuth,
                     order: crossing.order,
-                    redshift: sample.point.redshift,
+                    redshift: disk::exact_redshift(crossing, observer),
                     temperature: sample.point.temperature,
                 });
             }

@@ -24,6 +24,8 @@
 
 use glam::DVec3;
 
+use super::speed_at_infinity_squared;
+
 /// Which parts of the shift apply.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shifts {
@@ -118,10 +120,8 @@ impl CircularOrbit {
 /// integral of the orbit equation (so |L/E| = b), and the light's v is -`traced_direction`.
 pub fn axial_angular_momentum(position: DVec3, traced_direction: DVec3, strength: f64) -> f64 {
     let v = traced_direction.normalize();
-    let h = position.cross(v);
-    let r = position.length();
-    let v_inf_squared = 1.0 - strength * h.length_squared() / (r * r * r);
-    -h.y / v_inf_squared.max(f64::MIN_POSITIVE).sqrt()
+    let v_inf_squared = speed_at_infinity_squared(position, v, strength);
+    -position.cross(v).y / v_inf_squared.max(f64::MIN_POSITIVE).sqrt()
 }
 
 #[cfg(test)]

@@ -38,9 +38,16 @@ pub fn coordinate_direction(position: DVec3, local: DVec3, strength: f64) -> DVe
 /// equation: 1/b² = (|v|² - s·h²/r³) / h² with h = |x × v|.
 pub fn impact_parameter_of(position: DVec3, velocity: DVec3, strength: f64) -> f64 {
     let h2 = position.cross(velocity).length_squared();
+    (h2 / speed_at_infinity_squared(position, velocity, strength)).sqrt()
+}
+
+/// v_∞² = |v|² - s·h²/r³ with h = |x × v|: the conserved "energy" of the Cartesian
+/// geodesic through `position` with tangent `velocity`, its squared speed far from the
+/// hole (so that L/E = (x × v)/v_∞ and b = h/v_∞).
+pub fn speed_at_infinity_squared(position: DVec3, velocity: DVec3, strength: f64) -> f64 {
+    let h2 = position.cross(velocity).length_squared();
     let r = position.length();
-    let energy = velocity.length_squared() - strength * h2 / (r * r * r);
-    (h2 / energy).sqrt()
+    velocity.length_squared() - strength * h2 / (r * r * r)
 }
 
 #[cfg(test)]

@@ -55,9 +55,28 @@ pub struct Blackbody {
     /// Radiance scale: an unshifted blackbody at the profile's scale temperature has this
     /// luminance.
     pub brightness: f32,
+    /// The absolute luminance Y of a blackbody at the profile's scale temperature.
+    reference_luminance: f64,
 }
 
 impl Blackbody {
+    /// A blackbody surface with temperatures `profile`, the shift parts `shifts`, and
+    /// `brightness` (see the fields).
+    pub fn new(
+        profile: TemperatureProfile,
+        shifts: Shifts,
+        colour_only: bool,
+        brightness: f32,
+    ) -> Blackbody {
+        Blackbody {
+            profile,
+            shifts,
+            colour_only,
+            brightness,
+            reference_luminance: blackbody_table().luminance(profile.scale()),
+        }
+    }
+
     /// Linear-sRGB radiance of a blackbody seen at `observed_temperature` (g·T).
     ///
     /// Its colour is the blackbody colour of that temperature; its luminance is the
@@ -73,8 +92,7 @@ impl Blackbody {
         if self.colour_only {
             return colour;
         }
-        let relative =
-            table.luminance(observed_temperature) / table.luminance(self.profile.scale());
+        let relative = table.luminance(observed_temperature) / self.reference_luminance;
         colour * relative as f32
     }
 }
@@ -86,12 +104,7 @@ mod tests {
     use crate::color::srgb::luminance;
 
     fn disk(profile: TemperatureProfile) -> Blackbody {
-        Blackbody {
-            profile,
-            shifts: Shifts::EXACT,
-            colour_only: false,
-            brightness: 2.0,
-        }
+        Blackbody::new(profile, Shifts::EXACT, false, 2.0)
     }
 
     #[test]

@@ -77,9 +77,6 @@ pub struct DiskPoint {
     pub radius: f64,
     /// Azimuth φ in [0, 2π), see [`azimuth`].
     pub azimuth: f32,
-    /// g = E_observed/E_emitted for gas on a circular orbit there (the physical shift,
-    /// whatever the shading shows); 0 inside the photon sphere, where no orbit exists.
-    pub redshift: f32,
     /// Observed temperature g·T of a blackbody disk (with its shift switches); 0 for
     /// other shadings.
     pub temperature: f32,
@@ -107,11 +104,9 @@ impl Disk {
         }
         let phi = azimuth(p.x, p.z);
         let v = (r - self.inner) / (self.outer - self.inner);
-        let light = EmittedLight::new(crossing, r, observer);
         let mut point = DiskPoint {
             radius: r,
             azimuth: phi,
-            redshift: light.redshift_factor(Shifts::EXACT) as f32,
             temperature: 0.0,
         };
         let colour = match &self.shading {
@@ -121,6 +116,7 @@ impl Disk {
                 texture.sample(phi / std::f32::consts::TAU, v as f32, 0.0)
             }
             DiskShading::Blackbody(blackbody) => {
+                let light = EmittedLight::new(crossing, r, observer);
                 let g = light.redshift_factor(blackbody.shifts);
                 let observed = g * blackbody.profile.at(r, self.inner);
                 point.temperature = observed as f32;
@@ -133,6 +129,15 @@ impl Disk {
             point,
         })
     }
+}
+
+/// g = E_observed/E_emitted of the light `observer` receives through `crossing` from gas on
+/// a circular orbit there (the physical shift, whatever a disk's shading shows); 0 inside
+/// the photon sphere, where no orbit exists. For the `disk.g` pass.
+pub fn exact_redshift(crossing: &DiskCrossing, observer: StaticObserver) -> f32 {
+    let p = crossing.position;
+    let r = (p.x * p.x + p.z * p.z).sqrt();
+    EmittedLight::new(crossing, r, observer).redshift_factor(Shifts::EXACT) as f32
 }
 
 /// The light a crossing receives from the disk's gas: its orbit there and the photon's λ,
@@ -247,23 +252,24 @@ mod tests {
     fn face_on_light_from_the_isco_seen_from_far_away_has_one_plus_z_root_two() {
         // Light leaving the ISCO straight up (λ = 0), traced from above: 1 + z = √2.
         let disk = checker_disk();
-        let sample = disk.shade(&crossing(3.0, 0.0, Face::Top), FAR).unwrap();
-        assert!((1.0 / sample.point.redshift - 2.0_f32.sqrt()).abs() < 1e-6);
+        let at = crossing(3.0, 0.0, Face::Top);
+        let sample = disk.shade(&at, FAR).unwrap();
+        assert!((1.0 / exact_redshift(&at, FAR) - 2.0_f32.sqrt()).abs() < 1e-6);
         assert_eq!(sample.point.temperature, 0.0);
     }
 
     #[test]
     fn shift_switches_leave_only_the_parts_asked_for() {
         let shading = |doppler, gravitational| {
-            DiskShading::Blackbody(Blackbody {
-                profile: blackbody::TemperatureProfile::PowerLaw { inner: 1e4 },
-                shifts: Shifts {
+            DiskShading::Blackbody(Blackbody::new(
+                blackbody::TemperatureProfile::PowerLaw { inner: 1e4 },
+                Shifts {
                     doppler,
                     gravitational,
                 },
-                colour_only: false,
-                brightness: 1.0,
-            })
+                false,
+                1.0,
+            ))
         };
         // Light leaving r = 4 along the disk's motion (λ = b = 4), seen from r_obs = 50.
         let at = DiskCrossing {
@@ -310,12 +316,12 @@ mod tests {
             inner: 3.0,
             outer: 10.0,
             opacity: 1.0,
-            shading: DiskShading::Blackbody(Blackbody {
-                profile: blackbody::TemperatureProfile::PowerLaw { inner: 1e4 },
-                shifts: Shifts::EXACT,
-                colour_only: false,
-                brightness: 1.0,
-            }),
+            shading: DiskShading::Blackbody(Blackbody::new(
+                blackbody::TemperatureProfile::PowerLaw { inner: 1e4 },
+                Shifts::EXACT,
+                false,
+                1.0,
+            )),
         };
         let sample = disk.shade(&crossing(3.0, 0.0, Face::Top), FAR).unwrap();
         let expected = 1e4 / 2.0_f32.sqrt();

@@ -220,15 +220,15 @@ fn disk(ctx: &Context, config: &DiskConfig) -> Result<Disk> {
                 1e6,
                 "scene.disk.shading.brightness",
             )?;
-            DiskShading::Blackbody(Blackbody {
-                profile: temperature_profile(ctx, *temperature)?,
-                shifts: Shifts {
+            DiskShading::Blackbody(Blackbody::new(
+                temperature_profile(ctx, *temperature)?,
+                Shifts {
                     doppler: *doppler,
                     gravitational: *gravitational,
                 },
-                colour_only: *colour_only,
-                brightness: *brightness,
-            })
+                *colour_only,
+                *brightness,
+            ))
         }
     };
     Ok(Disk {

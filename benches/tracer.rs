@@ -9,6 +9,8 @@ use glam::{DVec3, Vec3};
 use lensing::benchmark::default_scene;
 use lensing::render::render;
 use lensing::scene::footprint::Footprint;
+use lensing::scene::sky::cube_map::CubeMap;
+use lensing::scene::sky::{SkyKind, milky_way};
 use lensing::scene::stars::{Catalogue, StarIndex, equatorial_direction};
 use lensing::tracer::table::RayTable;
 use lensing::tracer::{Integrator, Scheme, Tracer, TracerMode};
@@ -27,13 +29,21 @@ fn default_rays() -> (DVec3, Vec<DVec3>) {
     (camera.position, rays)
 }
 
-#[divan::bench(sample_count = 20)]
-fn trace_table(bencher: Bencher) {
+/// Per-ray cost of the table back-end: rays traced one by one, and together as the renderer
+/// traces them (in blocks whose stages the processor overlaps).
+#[divan::bench(args = ["one by one", "together"], sample_count = 20)]
+fn trace_table(bencher: Bencher, how: &str) {
     let (position, rays) = default_rays();
     let tracer = Tracer::Table(Arc::new(RayTable::build(position.length(), 1.0)));
     bencher.counter(rays.len()).bench(|| {
-        for &local in &rays {
-            black_box(tracer.trace(position, local, 1.0));
+        if how == "together" {
+            tracer.trace_each(position, &rays, 1.0, |path| {
+                black_box(path);
+            });
+        } else {
+            for &local in &rays {
+                black_box(tracer.trace(position, local, 1.0));
+            }
         }
     });
 }
@@ -74,11 +84,18 @@ fn shade_sky_stars(bencher: Bencher) {
     });
 }
 
-#[divan::bench(sample_count = 5)]
-fn frame_1920x1080_table(bencher: Bencher) {
+/// The default scene's whole frame, and the same with parts of its sky switched off, to
+/// show what each part costs.
+#[divan::bench(args = ["stars", "stars without the Milky Way", "black sky"], sample_count = 5)]
+fn frame_1920x1080_table(bencher: Bencher, sky: &str) {
     let sequence = default_scene(1920, 1080, TracerMode::Table);
     let tracers = sequence.tracers();
-    let spec = sequence.frame(0).unwrap();
+    let mut spec = sequence.frame(0).unwrap();
+    match (&mut spec.scene.sky.kind, sky) {
+        (SkyKind::Stars(stars), "stars without the Milky Way") => stars.milky_way = 0.0,
+        (kind, "black sky") => *kind = SkyKind::Black,
+        _ => {}
+    }
     let frame = spec.frame(0, &tracers);
     bencher.bench(|| black_box(render(&frame, &sequence.settings)));
 }
@@ -195,4 +212,16 @@ fn tone_map_srgb8_1920x1080(bencher: Bencher) {
         tone_map: ToneMap::Filmic,
     };
     bencher.bench(|| black_box(beauty_srgb8(&film, &transform)));
+}
+
+/// The Milky Way's cube map, looked up along a raster of directions as the renderer does.
+#[divan::bench(sample_count = 20)]
+fn milky_way_cube_map(bencher: Bencher) {
+    let map = CubeMap::from_fn(milky_way::glow);
+    let directions = coherent_star_queries();
+    bencher.counter(directions.len()).bench(|| {
+        for &d in &directions {
+            black_box(map.sample(d));
+        }
+    });
 }

@@ -9,6 +9,7 @@
 
 #![forbid(unsafe_code)]
 
+pub mod approx;
 pub mod benchmark;
 pub mod camera;
 pub mod color;

@@ -22,6 +22,21 @@ fn directions(n: usize) -> impl Iterator<Item = DVec3> {
     })
 }
 
+/// The renderer traces rays in blocks; every block, the last partial one too, must give the
+/// paths of rays traced one by one.
+#[test]
+fn tracing_rays_together_gives_the_paths_of_rays_traced_one_by_one() {
+    let table = RayTable::build(20.0, 1.0);
+    let position = DVec3::new(0.3, 1.0, -20.0).normalize() * 20.0;
+    let locals: Vec<DVec3> = directions(1001).collect();
+    let mut together = Vec::new();
+    table.trace_each(position, &locals, |path| together.push(path.clone()));
+    assert_eq!(together.len(), locals.len());
+    for (local, path) in locals.iter().zip(&together) {
+        assert_eq!(*path, table.trace(position, *local), "{local}");
+    }
+}
+
 #[test]
 fn table_and_integrator_agree_on_escape_directions_disk_radii_and_capture() {
     let integrator = Integrator {

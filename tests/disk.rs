@@ -109,7 +109,7 @@ fn image_orders_one_and_two_appear_where_the_orbit_equation_puts_them() {
             continue;
         };
         let traced = scene
-            .shade_front(&integrator.trace(origin, v, 1.0), observer)
+            .shade_front(&integrator.trace(origin, v, 1.0), observer, false)
             .first_disk_hit
             .map(|hit| hit.order);
         compared += 1;

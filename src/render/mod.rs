@@ -6,8 +6,9 @@
 //! for the previous chunk being kept) and composites what lies in front of each path's end.
 //! The second estimates each sample's pixel footprint on the sky (or horizon) from its
 //! neighbours' end directions, shades the ends over those footprints, and averages each
-//! pixel's samples. Rows are independent and collected in order, so the result does not
-//! depend on the number of threads.
+//! pixel's samples, written in place into the film. Rows are independent, so the result does
+//! not depend on the number of threads. Each sample row's rays are traced together
+//! ([`Tracer::trace_each`]), which the table back-end turns into speed.
 
 pub mod bloom;
 mod film;
@@ -17,7 +18,7 @@ pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use glam::{Vec2, Vec3};
+use glam::{DVec3, Vec2, Vec3};
 use rayon::prelude::*;
 
 use crate::camera::Camera;
@@ -25,7 +26,7 @@ use crate::scene::footprint::Footprint;
 use crate::scene::texture::equirect_uv;
 use crate::scene::{End, FrontShading, Scene};
 use crate::spacetime::disk_orbit::StaticObserver;
-use crate::tracer::{Ending, Tracer};
+use crate::tracer::{Ending, Path, Tracer};
 
 /// Sample rows per chunk (about; chunks hold whole pixel rows).
 const CHUNK_SAMPLE_ROWS: u32 = 64;
@@ -71,6 +72,17 @@ pub struct Stats {
 }
 
 impl Stats {
+    /// Counts one traced ray.
+    fn count(&mut self, path: &Path) {
+        self.rays += 1;
+        self.steps += u64::from(path.steps);
+        match path.ending {
+            Ending::StepLimit => self.step_limit += 1,
+            Ending::NonFinite => self.non_finite += 1,
+            _ => {}
+        }
+    }
+
     /// Adds another render's counts.
     pub fn add(&mut self, other: &Stats) {
         self.rays += other.rays;
@@ -101,9 +113,10 @@ pub fn render_unless_stopped(
     let k = settings.samples;
     let rows_per_chunk = (CHUNK_SAMPLE_ROWS / k).max(1);
     let mut window = SampleWindow::new(frame, settings);
-    let count = settings.width as usize * settings.height as usize;
-    let mut beauty = Vec::with_capacity(count);
-    let mut passes = Vec::with_capacity(if settings.passes { count } else { 0 });
+    let width = settings.width as usize;
+    let count = width * settings.height as usize;
+    let mut beauty = vec![Beauty::default(); count];
+    let mut passes = vec![Passes::default(); if settings.passes { count } else { 0 }];
     for start in (0..settings.height).step_by(rows_per_chunk as usize) {
         if stop.load(Ordering::Relaxed) {
             return None;
@@ -112,16 +125,9 @@ pub fn render_unless_stopped(
         let first = (start * k).saturating_sub(1);
         let last = (end * k + 1).min(settings.height * k);
         window.cover(first..last);
-        let rows: Vec<Vec<PixelValue>> = (start..end)
-            .into_par_iter()
-            .map(|y| (0..settings.width).map(|x| window.pixel(x, y)).collect())
-            .collect();
-        for pixel in rows.iter().flatten() {
-            beauty.push(pixel.beauty_part());
-            if settings.passes {
-                passes.push(pixel.passes_part());
-            }
-        }
+        let pixels = start as usize * width..end as usize * width;
+        let chunk_passes = settings.passes.then(|| &mut passes[pixels.clone()]);
+        window.fill(start, &mut beauty[pixels], chunk_passes);
     }
     let film = Film {
         width: settings.width,
@@ -140,6 +146,8 @@ struct SampleWindow<'a> {
     first_row: u32,
     /// Traced sample rows, each `width·k` samples.
     rows: Vec<Vec<FrontShading>>,
+    /// Rows traced for earlier chunks, kept for reuse.
+    spare: Vec<Vec<FrontShading>>,
     stats: Stats,
 }
 
@@ -150,6 +158,7 @@ impl<'a> SampleWindow<'a> {
             settings,
             first_row: 0,
             rows: Vec::new(),
+            spare: Vec::new(),
             stats: Stats::default(),
         }
     }
@@ -162,12 +171,19 @@ impl<'a> SampleWindow<'a> {
     /// has and tracing the others in parallel.
     fn cover(&mut self, needed: std::ops::Range<u32>) {
         let kept_from = needed.start.saturating_sub(self.first_row) as usize;
-        let mut rows: Vec<Vec<FrontShading>> = self.rows.drain(..).skip(kept_from).collect();
+        let mut rows: Vec<Vec<FrontShading>> = self.rows.split_off(kept_from.min(self.rows.len()));
+        // Rows no longer needed are reused rather than freed: fresh memory for every chunk
+        // costs a page fault per page.
+        self.spare.append(&mut self.rows);
         let have_until = (self.first_row as usize + kept_from + rows.len()) as u32;
         let from = have_until.max(needed.start);
+        let buffers: Vec<Vec<FrontShading>> = (from..needed.end)
+            .map(|_| self.spare.pop().unwrap_or_default())
+            .collect();
         let traced: Vec<(Vec<FrontShading>, Stats)> = (from..needed.end)
             .into_par_iter()
-            .map(|row| self.trace_row(row))
+            .zip(buffers)
+            .map(|(row, buffer)| self.trace_row(row, buffer))
             .collect();
         for (row, stats) in traced {
             self.stats.add(&stats);
@@ -177,41 +193,33 @@ impl<'a> SampleWindow<'a> {
         self.rows = rows;
     }
 
-    fn trace_row(&self, row: u32) -> (Vec<FrontShading>, Stats) {
-        let mut stats = Stats::default();
-        let samples = (0..self.sample_width())
-            .map(|column| self.trace(column, row, &mut stats))
+    /// Traces sample row `row` into `samples` (emptied first) and shades what lies in front
+    /// of each sample's end.
+    fn trace_row(&self, row: u32, mut samples: Vec<FrontShading>) -> (Vec<FrontShading>, Stats) {
+        let k = f64::from(self.settings.samples);
+        let camera = &self.frame.camera;
+        let (width, height) = (self.settings.width, self.settings.height);
+        let y = (f64::from(row) + 0.5) / k;
+        let locals: Vec<DVec3> = (0..self.sample_width())
+            .map(|column| camera.local_direction((f64::from(column) + 0.5) / k, y, width, height))
             .collect();
+        let observer = self.observer();
+        let mut stats = Stats::default();
+        samples.clear();
+        let (tracer, scene) = (&self.frame.tracer, self.frame.scene);
+        tracer.trace_each(camera.position, &locals, self.frame.gravity, |path| {
+            stats.count(path);
+            samples.push(scene.shade_front(path, observer, self.settings.passes));
+        });
         (samples, stats)
     }
 
-    /// Traces the sample at sample-grid `column`, `row` and shades what lies in front of
-    /// its end.
-    fn trace(&self, column: u32, row: u32, stats: &mut Stats) -> FrontShading {
-        let k = f64::from(self.settings.samples);
-        let camera = &self.frame.camera;
-        let local = camera.local_direction(
-            (f64::from(column) + 0.5) / k,
-            (f64::from(row) + 0.5) / k,
-            self.settings.width,
-            self.settings.height,
-        );
-        let path = self
-            .frame
-            .tracer
-            .trace(camera.position, local, self.frame.gravity);
-        stats.rays += 1;
-        stats.steps += u64::from(path.steps);
-        match path.ending {
-            Ending::StepLimit => stats.step_limit += 1,
-            Ending::NonFinite => stats.non_finite += 1,
-            _ => {}
-        }
-        let observer = StaticObserver {
-            radius: camera.position.length(),
+    /// The camera as a static observer.
+    fn observer(&self) -> StaticObserver {
+        StaticObserver {
+            radius: self.frame.camera.position.length(),
             strength: self.frame.gravity,
-        };
-        self.frame.scene.shade_front(&path, observer)
+        }
     }
 
     fn record(&self, column: i64, row: i64) -> Option<&FrontShading> {
@@ -221,6 +229,33 @@ impl<'a> SampleWindow<'a> {
             return None;
         }
         self.rows.get(index as usize)?.get(column as usize)
+    }
+
+    /// Fills the pixel rows from `first_row` on, in parallel: their beauty into `beauty`
+    /// and, when given, their passes into `passes` (both row by row).
+    fn fill(&self, first_row: u32, beauty: &mut [Beauty], passes: Option<&mut [Passes]>) {
+        let width = self.settings.width as usize;
+        let passes_rows: Vec<Option<&mut [Passes]>> = match passes {
+            Some(passes) => passes.chunks_mut(width).map(Some).collect(),
+            None => beauty.chunks(width).map(|_| None).collect(),
+        };
+        beauty
+            .par_chunks_mut(width)
+            .zip(passes_rows)
+            .enumerate()
+            .for_each(|(i, (beauty_row, passes_row))| {
+                self.fill_row(first_row + i as u32, beauty_row, passes_row)
+            });
+    }
+
+    fn fill_row(&self, y: u32, beauty: &mut [Beauty], mut passes: Option<&mut [Passes]>) {
+        for (x, b) in (0..).zip(beauty) {
+            let pixel = self.pixel(x, y);
+            *b = pixel.beauty_part();
+            if let Some(passes) = passes.as_deref_mut() {
+                passes[x as usize] = pixel.passes_part();
+            }
+        }
     }
 
     /// The averaged samples of pixel (`x`, `y`), with the data of its representative

@@ -62,10 +62,11 @@ pub struct DiskHit {
     pub azimuth: f32,
     /// Image order: 1 for the direct image, 2 for the secondary, …
     pub order: u8,
-    /// Shift factor g of its light (0 where no circular orbit exists).
-    pub redshift: f32,
     /// Observed temperature g·T of a blackbody disk, 0 for other shadings.
     pub temperature: f32,
+    /// Shift factor g of its light (0 where no circular orbit exists); only found when
+    /// [`Scene::shade_front`] is asked for data, else 0.
+    pub redshift: f32,
 }
 
 /// The composited light in front of a path's end.
@@ -85,8 +86,10 @@ pub struct FrontShading {
 
 impl Scene {
     /// Composites the disk and dust along `path`, front to back, up to its end, as
-    /// `observer` (the camera) receives them.
-    pub fn shade_front(&self, path: &Path, observer: StaticObserver) -> FrontShading {
+    /// `observer` (the camera) receives them; with `data`, also the shift factor of the
+    /// first disk hit (for the data passes). Stretches of dust with no disk hit between
+    /// them are composited as one (e^(-a)·e^(-b) = e^(-(a+b))).
+    pub fn shade_front(&self, path: &Path, observer: StaticObserver, data: bool) -> FrontShading {
         let mut out = FrontShading {
             disk: Vec3::ZERO,
             dust: Vec3::ZERO,
@@ -94,27 +97,33 @@ impl Scene {
             end: end_of(path),
             first_disk_hit: None,
         };
+        let mut column = 0.0;
         for crossing in path.crossings() {
-            self.add_dust(&mut out, crossing.dust_before);
-            if let Some(disk) = &self.disk
-                && let Some(sample) = disk.shade(crossing, observer)
-            {
-                out.disk += sample.colour * (sample.alpha * out.transmittance);
-                out.transmittance *= 1.0 - sample.alpha;
-                out.first_disk_hit.get_or_insert_with(|| DiskHit {
-                    radius: sample.point.radius as f32,
-                    azimuth: sample.point.azimuth,
-                    order: crossing.order,
-                    redshift: disk::exact_redshift(crossing, observer),
-                    temperature: sample.point.temperature,
-                });
-            }
+            column += crossing.dust_before;
+            let Some(disk) = &self.disk else { continue };
+            let Some(sample) = disk.shade(crossing, observer) else {
+                continue;
+            };
+            self.add_dust(&mut out, std::mem::take(&mut column));
+            out.disk += sample.colour * (sample.alpha * out.transmittance);
+            out.transmittance *= 1.0 - sample.alpha;
+            out.first_disk_hit.get_or_insert_with(|| DiskHit {
+                radius: sample.point.radius as f32,
+                azimuth: sample.point.azimuth,
+                order: crossing.order,
+                temperature: sample.point.temperature,
+                redshift: if data {
+                    disk::exact_redshift(crossing, observer)
+                } else {
+                    0.0
+                },
+            });
             if out.transmittance < OPAQUE {
                 out.transmittance = 0.0;
                 return out;
             }
         }
-        self.add_dust(&mut out, path.dust_after);
+        self.add_dust(&mut out, column + path.dust_after);
         out
     }
 
@@ -128,6 +137,7 @@ impl Scene {
 
     /// Radiance of the path's end (before weighting by the transmittance in front of it):
     /// the sky or the horizon over `footprint`.
+    #[inline]
     pub fn shade_end(&self, end: End, footprint: &Footprint) -> Vec3 {
         match end {
             End::Sky(direction) => self.sky.radiance(direction, footprint),

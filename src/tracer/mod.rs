@@ -42,6 +42,26 @@ impl Tracer {
             Tracer::Table(table) => table.trace(position, local),
         }
     }
+
+    /// The paths of the rays leaving `position` in the unit local-frame directions
+    /// `locals`, passed to `visit` in order: the same paths as [`Tracer::trace`] gives,
+    /// found faster by the table for many rays together.
+    pub fn trace_each(
+        &self,
+        position: DVec3,
+        locals: &[DVec3],
+        strength: f64,
+        mut visit: impl FnMut(&Path),
+    ) {
+        match self {
+            Tracer::Integrate(_) => {
+                for &local in locals {
+                    visit(&self.trace(position, local, strength));
+                }
+            }
+            Tracer::Table(table) => table.trace_each(position, locals, visit),
+        }
+    }
 }
 
 /// Which back-end a sequence asks for.

@@ -56,7 +56,7 @@ pub struct Disk {
 /// Azimuth of a point in the disk plane, counter-clockwise seen from +y (the direction the
 /// disk rotates), in [0, 2π): φ = atan2(-z, x), in single precision (plenty for shading).
 pub fn azimuth(x: f64, z: f64) -> f32 {
-    let phi = (-z as f32).atan2(x as f32);
+    let phi = crate::approx::atan2(-z as f32, x as f32);
     let phi = if phi < 0.0 {
         phi + std::f32::consts::TAU
     } else {
@@ -175,11 +175,10 @@ impl EmittedLight {
 impl Checker {
     /// The colour at fractional radius `v` in [0, 1] and azimuth `phi` on `face`.
     fn colour(&self, v: f64, phi: f64, face: Face) -> Vec3 {
-        let ring = (v * f64::from(self.rings))
-            .floor()
-            .min(f64::from(self.rings) - 1.0);
-        let sector = (phi / std::f64::consts::TAU * f64::from(self.sectors)).floor();
-        let parity = (ring + sector).rem_euclid(2.0) as usize;
+        // v and phi are non-negative, so truncation is the floor (and cheaper).
+        let ring = ((v * f64::from(self.rings)) as usize).min(self.rings as usize - 1);
+        let sector = (phi / std::f64::consts::TAU * f64::from(self.sectors)) as usize;
+        let parity = (ring + sector) % 2;
         match face {
             Face::Top => self.top[parity],
             Face::Bottom => self.bottom[parity],

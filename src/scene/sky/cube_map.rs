@@ -60,6 +60,7 @@ impl CubeMap {
 
     /// The value towards `d` (any length but zero), blended bilinearly within its face;
     /// within half a texel of a face's edge the last two texels are extrapolated linearly.
+    #[inline]
     pub fn sample(&self, d: Vec3) -> Vec3 {
         let (face, s, t) = face_coordinates(d);
         if !(s.is_finite() && t.is_finite()) {
@@ -67,7 +68,8 @@ impl CubeMap {
         }
         let position = |c: f32| (c + 1.0) * 0.5 * SIZE as f32 - 0.5;
         let (x, y) = (position(s), position(t));
-        let base = |p: f32| (p.floor().max(0.0) as usize).min(SIZE - 2);
+        // Truncating the clamped, non-negative value is the floor.
+        let base = |p: f32| (p.max(0.0) as usize).min(SIZE - 2);
         let (x0, y0) = (base(x), base(y));
         let (fx, fy) = (x - x0 as f32, y - y0 as f32);
         let at = |i: usize, j: usize| self.texels[face * SIZE * SIZE + j * SIZE + i];

@@ -59,6 +59,7 @@ impl Sky {
     }
 
     /// Linear radiance seen towards the unit scene-frame `direction` over `footprint`.
+    #[inline]
     pub fn radiance(&self, direction: Vec3, footprint: &Footprint) -> Vec3 {
         if let SkyKind::Black = self.kind {
             return Vec3::ZERO;

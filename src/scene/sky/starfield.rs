@@ -46,15 +46,12 @@ fn to_icrs(d: Vec3) -> Vec3 {
 }
 
 /// The quadratic B-spline: 3/4 - t² for |t| ≤ 1/2, (3/2 - |t|)²/2 for |t| ≤ 3/2, else 0.
+/// Written as the sum of truncated powers (3/2 - |t|)₊²/2 - 3(1/2 - |t|)₊²/2, without
+/// branches: which piece a star's offset falls in is unpredictable from one to the next.
 fn quadratic_b_spline(t: f32) -> f32 {
     let t = t.abs();
-    if t <= 0.5 {
-        0.75 - t * t
-    } else if t < 1.5 {
-        0.5 * (1.5 - t) * (1.5 - t)
-    } else {
-        0.0
-    }
+    let (outer, inner) = ((1.5 - t).max(0.0), (0.5 - t).max(0.0));
+    0.5 * outer * outer - 1.5 * inner * inner
 }
 
 /// The reconstruction kernel K(q) = B(q_x)·B(q_y), with q in pixels.
@@ -83,14 +80,14 @@ impl Starfield {
         let (dx, dy) = (dx.as_dvec3(), dy.as_dvec3());
         let (a, b, c, e) = (f1.dot(dx), f1.dot(dy), f2.dot(dx), f2.dot(dy));
         let dot = |u: Vec3, v: Vec3| f64::from(u.dot(v));
-        let largest = largest_singular_value(a, b, c, e);
-        if largest.is_nan() || largest <= 0.0 {
+        let largest_squared = largest_squared_singular_value(a, b, c, e);
+        if largest_squared.is_nan() || largest_squared <= 0.0 {
             return Vec3::ZERO;
         }
         // Bound the magnification where J is (numerically) singular.
-        let det = (a * e - b * c).abs().max(1e-4 * largest * largest);
+        let det = (a * e - b * c).abs().max(1e-4 * largest_squared);
         let inverse_det = 1.0 / det;
-        let reach = std::f64::consts::SQRT_2 * f64::from(KERNEL_RADIUS) * largest;
+        let reach = std::f64::consts::SQRT_2 * f64::from(KERNEL_RADIUS) * largest_squared.sqrt();
         let radius = (reach as f32).min(MAX_SEARCH_RADIUS);
         let mut sum = Vec3::ZERO;
         self.index.query(d, radius, |star| {
@@ -106,20 +103,36 @@ impl Starfield {
     }
 }
 
-/// The largest singular value of the 2×2 matrix [[a, b], [c, e]]: the square root of the
+/// The square of the largest singular value of the 2×2 matrix [[a, b], [c, e]]: the
 /// largest eigenvalue of JᵀJ.
-fn largest_singular_value(a: f64, b: f64, c: f64, e: f64) -> f64 {
+fn largest_squared_singular_value(a: f64, b: f64, c: f64, e: f64) -> f64 {
     let (p, q) = (a * a + c * c, b * b + e * e);
     let r = a * b + c * e;
     let half_trace = 0.5 * (p + q);
     let spread = (0.25 * (p - q) * (p - q) + r * r).sqrt();
-    (half_trace + spread).sqrt()
+    half_trace + spread
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::scene::stars::{Catalogue, IndexedStar};
+
+    #[test]
+    fn the_b_spline_has_its_pieces() {
+        for i in -200..=200 {
+            let t = i as f32 * 0.01;
+            let a = t.abs();
+            let piece = if a <= 0.5 {
+                0.75 - a * a
+            } else if a < 1.5 {
+                0.5 * (1.5 - a) * (1.5 - a)
+            } else {
+                0.0
+            };
+            assert!((quadratic_b_spline(t) - piece).abs() < 1e-6, "{t}");
+        }
+    }
 
     #[test]
     fn kernel_integrates_to_one_and_its_integer_shifts_sum_to_one() {
@@ -146,11 +159,11 @@ mod tests {
 
     #[test]
     fn singular_values_of_diagonal_and_rotated_matrices() {
-        assert!((largest_singular_value(3.0, 0.0, 0.0, -2.0) - 3.0).abs() < 1e-6);
+        assert!((largest_squared_singular_value(3.0, 0.0, 0.0, -2.0) - 9.0).abs() < 1e-6);
         // A rotation by 30° times diag(2, 0.5): the largest singular value stays 2.
         let (c, s) = (30f64.to_radians().cos(), 30f64.to_radians().sin());
-        let value = largest_singular_value(2.0 * c, -0.5 * s, 2.0 * s, 0.5 * c);
-        assert!((value - 2.0).abs() < 1e-5, "{value}");
+        let value = largest_squared_singular_value(2.0 * c, -0.5 * s, 2.0 * s, 0.5 * c);
+        assert!((value - 4.0).abs() < 1e-5, "{value}");
     }
 
     /// The flux a star delivers to an image, summed over the pixels around it, is its flux

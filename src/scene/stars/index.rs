@@ -13,6 +13,12 @@
 //! by cell, with offsets over all cells, so the cells of the box sharing x
 //! and y, a run along z, are one contiguous slice of stars. Only cells near
 //! the sphere hold stars; each other cell costs one offset.
+//!
+//! The renderer's queries are tiny (a pixel's footprint on the sky), so every
+//! cell also lists, in a second copy of the stars, those within
+//! [`NEAR_REACH`] of its box: a query whose box reaches no further is
+//! answered from the one cell holding its axis, a single slice, without
+//! waiting for its radius to choose cells or looping over runs of them.
 
 use std::f64::consts::PI;
 use std::ops::Range;
@@ -23,8 +29,8 @@ use super::{Catalogue, CatalogueStar, equatorial_direction, relative_flux, tempe
 
 /// Cells along each axis of the grid, each 1/48 wide: a cone of radius
 /// 0.05° meets one to four runs of cells holding a few stars (see the
-/// `tiny_queries_touch_few_cells_and_stars` test), and the offsets take
-/// 3.5 MB.
+/// `tiny_queries_touch_few_cells_and_stars` test), and each of the two
+/// offset arrays (cells, near lists) takes 3.5 MB.
 const CELLS_PER_AXIS: usize = 96;
 /// Total number of cells.
 const CELL_COUNT: usize = CELLS_PER_AXIS * CELLS_PER_AXIS * CELLS_PER_AXIS;
@@ -32,6 +38,10 @@ const CELL_COUNT: usize = CELLS_PER_AXIS * CELLS_PER_AXIS * CELLS_PER_AXIS;
 const CELLS_PER_UNIT: f32 = CELLS_PER_AXIS as f32 / 2.0;
 /// Grid coordinate of the last cell along an axis.
 const LAST_CELL: f32 = (CELLS_PER_AXIS - 1) as f32;
+/// Half-width of the box beyond which a query is answered cell by cell
+/// rather than from the lists of nearby stars (about 0.6°: a pixel's
+/// footprint is far smaller at any useful resolution).
+const NEAR_REACH: f32 = 0.01;
 /// Length by which a query's box exceeds the radius, so that f32 rounding
 /// of the box and of the chord test never hides a star on a cone's rim.
 const MARGIN: f32 = 1e-5;
@@ -54,6 +64,10 @@ pub struct StarIndex {
     stars: Vec<IndexedStar>,
     /// The stars of cell `c` are `stars[cell_starts[c]..cell_starts[c + 1]]`.
     cell_starts: Vec<u32>,
+    /// The stars within [`NEAR_REACH`] of each cell's box, cell by cell.
+    near_stars: Vec<IndexedStar>,
+    /// The stars near cell `c` are `near_stars[near_starts[c]..near_starts[c + 1]]`.
+    near_starts: Vec<u32>,
 }
 
 impl StarIndex {
@@ -71,8 +85,22 @@ impl StarIndex {
             .filter(|star| star.magnitude < magnitude_limit)
             .map(|star| indexed_star(star, &colour_of))
             .collect();
-        let (stars, cell_starts) = sorted_by_cell(&stars);
-        StarIndex { stars, cell_starts }
+        let filed: Vec<(usize, IndexedStar)> = stars
+            .iter()
+            .map(|&star| (cell_of(star.direction), star))
+            .collect();
+        let (stars, cell_starts) = sorted_by_cell(&filed);
+        let near: Vec<(usize, IndexedStar)> = stars
+            .iter()
+            .flat_map(|&star| near_cells(star.direction).map(move |cell| (cell, star)))
+            .collect();
+        let (near_stars, near_starts) = sorted_by_cell(&near);
+        StarIndex {
+            stars,
+            cell_starts,
+            near_stars,
+            near_starts,
+        }
     }
 
     /// Calls `visit` for every star whose angular distance to `direction` is
@@ -94,6 +122,16 @@ impl StarIndex {
     /// produced subnormal numbers and tripled its cost.
     #[inline(never)]
     fn search(&self, cone: &Cone, mut visit: impl FnMut(&IndexedStar)) {
+        if cone.reach <= NEAR_REACH {
+            let cell = cell_of(cone.axis);
+            let near = self.near_starts[cell] as usize..self.near_starts[cell + 1] as usize;
+            for star in &self.near_stars[near] {
+                if cone.contains(star.direction) {
+                    visit(star);
+                }
+            }
+            return;
+        }
         cone.cell_runs(|cells| {
             for star in &self.stars[self.star_range(cells)] {
                 if cone.contains(star.direction) {
@@ -128,12 +166,12 @@ fn indexed_star(star: &CatalogueStar, colour_of: &impl Fn(f32) -> Vec3) -> Index
     }
 }
 
-/// `stars` sorted by cell, keeping their order within a cell, and the CSR
-/// offsets of all cells, by counting sort.
-fn sorted_by_cell(stars: &[IndexedStar]) -> (Vec<IndexedStar>, Vec<u32>) {
-    let cells: Vec<usize> = stars.iter().map(|star| cell_of(star.direction)).collect();
+/// The stars of `filed` (each with the cell it is filed under) sorted by
+/// cell, keeping their order within a cell, and the CSR offsets of all cells,
+/// by counting sort.
+fn sorted_by_cell(filed: &[(usize, IndexedStar)]) -> (Vec<IndexedStar>, Vec<u32>) {
     let mut starts = vec![0_u32; CELL_COUNT + 1];
-    for &cell in &cells {
+    for &(cell, _) in filed {
         starts[cell] += 1;
     }
     // Running sums: `starts[c]` becomes the end of cell `c`.
@@ -144,12 +182,25 @@ fn sorted_by_cell(stars: &[IndexedStar]) -> (Vec<IndexedStar>, Vec<u32>) {
     }
     // Filling each cell backwards from its end moves `starts[c]` to its
     // start; every slot of the copy is overwritten.
-    let mut sorted = stars.to_vec();
-    for (star, &cell) in stars.iter().zip(&cells).rev() {
+    let mut sorted: Vec<IndexedStar> = filed.iter().map(|&(_, star)| star).collect();
+    for &(cell, star) in filed.iter().rev() {
         starts[cell] -= 1;
-        sorted[starts[cell] as usize] = *star;
+        sorted[starts[cell] as usize] = star;
     }
     (sorted, starts)
+}
+
+/// The cells whose boxes widened by [`NEAR_REACH`] hold `point`: those of
+/// the points within that reach of it, axis by axis (widened by [`MARGIN`]
+/// against rounding). Grid coordinates are monotonic, so a query axis within
+/// the reach of a star lies in one of these cells.
+fn near_cells(point: Vec3) -> impl Iterator<Item = usize> {
+    let reach = NEAR_REACH + MARGIN;
+    let [low_x, low_y, low_z] = grid_coordinates(point - reach);
+    let [high_x, high_y, high_z] = grid_coordinates(point + reach);
+    (low_x..=high_x).flat_map(move |x| {
+        (low_y..=high_y).flat_map(move |y| (low_z..=high_z).map(move |z| cell_number([x, y, z])))
+    })
 }
 
 /// The number of the cell holding `point`.
@@ -175,6 +226,18 @@ fn grid_coordinates(point: Vec3) -> [usize; 3] {
     scaled.to_array().map(|t| t as u32 as usize)
 }
 
+/// (2 sin(r/2))², the squared chord of an arc of `radius` radians: by its Taylor series
+/// r² - r⁴/12 + r⁶/360 - r⁸/20160 for the small cones of per-sample queries (the next term,
+/// below 3e-17 for r < 0.1, is far under f32 resolution), else by the sine.
+fn chord_squared(radius: f64) -> f64 {
+    if radius < 0.1 {
+        let r2 = radius * radius;
+        r2 * (1.0 - r2 * (1.0 / 12.0 - r2 * (1.0 / 360.0 - r2 * (1.0 / 20160.0))))
+    } else {
+        (2.0 * (radius / 2.0).sin()).powi(2)
+    }
+}
+
 /// A query cone with what cell selection needs to know about it.
 #[derive(Debug, Clone, Copy)]
 struct Cone {
@@ -198,7 +261,7 @@ impl Cone {
         let radius = f64::from(radius).min(PI);
         Some(Cone {
             axis,
-            chord_squared: (2.0 * (radius / 2.0).sin()).powi(2) as f32,
+            chord_squared: chord_squared(radius) as f32,
             reach: radius as f32 + MARGIN,
         })
     }
@@ -259,6 +322,15 @@ mod tests {
 
     fn full_index() -> StarIndex {
         StarIndex::build(Catalogue::embedded(), 10.0, temperature_colour)
+    }
+
+    #[test]
+    fn the_chord_series_matches_the_sine_on_both_sides_of_its_switch() {
+        for radius in [1e-6, 1e-3, 0.05, 0.0999, 0.1, 0.5, 3.0] {
+            let exact = (2.0 * (radius / 2.0_f64).sin()).powi(2);
+            let relative = (chord_squared(radius) - exact).abs() / exact;
+            assert!(relative < 1e-14, "{radius}: {relative}");
+        }
     }
 
     /// A star's identity: the bits of its direction and flux.
@@ -360,6 +432,21 @@ mod tests {
             .sum();
         // Not a vacuous comparison: about 8,500 stars per steradian.
         assert!(found > 1000, "{found}");
+    }
+
+    /// Queries just inside the reach of the near lists are answered from one
+    /// cell's list, those just beyond it cell by cell: both must find the same.
+    #[test]
+    fn queries_on_both_sides_of_the_near_reach_match_brute_force() {
+        let index = full_index();
+        let mut random = Random(0xace);
+        for _ in 0..100 {
+            let z = 2.0 * random.next() - 1.0;
+            let direction = equatorial_direction(TAU * random.next(), z.asin()).as_vec3();
+            for radius in [NEAR_REACH - 2.0 * MARGIN, NEAR_REACH - MARGIN, NEAR_REACH] {
+                assert_matches_brute_force(&index, direction, radius, 10.0);
+            }
+        }
     }
 
     #[test]

@@ -33,8 +33,8 @@ const RADIAL_GAP: f64 = 1e-7;
 #[derive(Clone, Debug)]
 struct Side {
     rows: Vec<Row>,
-    /// w(span): the mapped coordinate of the last row.
-    extent: f64,
+    /// (N - 1)/w(span): rows per unit of the mapped coordinate (the last row is at w(span)).
+    rows_per_unit: f64,
 }
 
 /// Where the row spacing turns from geometric to even (radians from the critical angle).
@@ -71,7 +71,7 @@ impl Side {
 
     /// Fractional row index of distance `delta` from the critical angle.
     fn position(&self, delta: f64) -> f64 {
-        (mapped(delta) / self.extent).clamp(0.0, 1.0) * (ROWS_PER_SIDE - 1) as f64
+        (mapped(delta) * self.rows_per_unit).clamp(0.0, (ROWS_PER_SIDE - 1) as f64)
     }
 }
 
@@ -129,7 +129,10 @@ impl RayTable {
                     Self::row(radius, strength, psi)
                 })
                 .collect();
-            Side { rows, extent }
+            Side {
+                rows,
+                rows_per_unit: (ROWS_PER_SIDE - 1) as f64 / extent,
+            }
         };
         RayTable {
             radius,
@@ -165,19 +168,67 @@ impl RayTable {
     /// local-frame direction `local`.
     pub fn trace(&self, position: DVec3, local: DVec3) -> Path {
         let radial = position.normalize();
+        self.follow(radial, &self.start(radial, local))
+    }
+
+    /// The paths of the rays leaving `position` in the unit local-frame directions
+    /// `locals`, passed to `visit` in order. The same paths as [`RayTable::trace`], found
+    /// in two stages over blocks of rays: first every ray's plane, row position and first
+    /// disk-plane crossing, then every ray's look-ups. Each stage's rays are independent, so
+    /// the processor overlaps their long chains of dependent operations (square root, atan2,
+    /// log), which a single ray must wait out one after another.
+    pub fn trace_each(&self, position: DVec3, locals: &[DVec3], mut visit: impl FnMut(&Path)) {
+        let radial = position.normalize();
+        let mut starts = [RayStart::default(); BLOCK];
+        for block in locals.chunks(BLOCK) {
+            for (start, &local) in starts.iter_mut().zip(block) {
+                *start = self.start(radial, local);
+            }
+            for start in &starts[..block.len()] {
+                visit(&self.follow(radial, start));
+            }
+        }
+    }
+
+    /// The plane and row position of the ray leaving in direction `local`, where the unit
+    /// outward radial direction is `radial`.
+    fn start(&self, radial: DVec3, local: DVec3) -> RayStart {
         let along = local.dot(radial);
         let tangential = local - along * radial;
         let sin = tangential.length();
         let across = if sin > 1e-12 {
-            tangential / sin
+            tangential * (1.0 / sin)
         } else {
             radial.any_orthonormal_vector()
         };
         let psi = sin.atan2(along);
-        let lookup = self.lookup(psi);
+        let (side, delta, captured) = if psi < self.critical {
+            (&self.escaping, self.critical - psi, false)
+        } else {
+            (&self.captured, psi - self.critical, true)
+        };
+        let x = side.position(delta);
+        let base = (x as usize).min(ROWS_PER_SIDE - 2); // x ≥ 0: truncation is the floor
+        let (first_crossing, towards_crossing) = first_plane_crossing(radial, across);
+        RayStart {
+            across,
+            first_crossing,
+            towards_crossing,
+            captured,
+            base,
+            fraction: x - base as f64,
+        }
+    }
+
+    /// The path of the ray `start`, with `radial` as in [`RayTable::start`].
+    fn follow(&self, radial: DVec3, start: &RayStart) -> Path {
+        let across = start.across;
+        let lookup = self.lookup(start);
         let mut path = Path::new();
         let mut last_column = 0.0;
-        let (first, mut outward) = first_plane_crossing(radial, across);
+        let (first, mut outward) = (start.first_crossing, start.towards_crossing);
+        // `outward` turned a quarter turn forwards in the plane.
+        let mut ahead = radial.cross(across).cross(outward);
         let per_sweep = 1.0 / lookup.end_angle;
         for k in 0..MAX_CROSSINGS {
             let phi = first + k as f64 * std::f64::consts::PI;
@@ -188,8 +239,9 @@ impl RayTable {
             if u * FARTHEST_CROSSING <= 1.0 {
                 break;
             }
-            let (direction, position) = plane_point(radial, across, outward, u, slope);
-            outward = -outward; // the next crossing is half a turn further on
+            let (direction, position) = plane_point(outward, ahead, u, slope);
+            // The next crossing is half a turn further on.
+            (outward, ahead) = (-outward, -ahead);
             path.push_crossing(DiskCrossing {
                 position: DVec3::new(position.x, 0.0, position.z),
                 face: if direction.y < 0.0 {
@@ -214,26 +266,45 @@ impl RayTable {
         path
     }
 
-    /// The interpolated row of angle `psi`.
-    fn lookup(&self, psi: f64) -> Lookup<'_> {
-        let (side, delta, captured) = if psi < self.critical {
-            (&self.escaping, self.critical - psi, false)
+    /// The interpolated row of a ray.
+    fn lookup(&self, start: &RayStart) -> Lookup<'_> {
+        let side = if start.captured {
+            &self.captured
         } else {
-            (&self.captured, psi - self.critical, true)
+            &self.escaping
         };
-        let x = side.position(delta);
-        let base = (x.floor() as usize).min(ROWS_PER_SIDE - 2);
-        let (rows, weights) = neighbours(&side.rows, base, catmull_rom(x - base as f64));
+        let weights = catmull_rom(start.fraction);
+        let (rows, weights) = neighbours(&side.rows, start.base, weights);
         let blend = |f: fn(&Row) -> f64| -> f64 { (0..4).map(|k| weights[k] * f(rows[k])).sum() };
         Lookup {
             end_angle: blend(|r| r.end_angle),
             end_direction: [blend(|r| r.end_direction[0]), blend(|r| r.end_direction[1])],
             end_column: blend(|r| r.end_column),
-            captured,
+            captured: start.captured,
             rows,
             weights,
         }
     }
+}
+
+/// Rays [`RayTable::trace_each`] takes through each stage together.
+const BLOCK: usize = 32;
+
+/// What the first stage of a look-up finds for one ray.
+#[derive(Clone, Copy, Debug, Default)]
+struct RayStart {
+    /// Unit vector in the ray's plane, perpendicular to the radial direction, towards the
+    /// ray's initial direction.
+    across: DVec3,
+    /// The swept angle of the ray's first crossing of the disk plane, and the unit vector
+    /// towards it (see [`first_plane_crossing`]).
+    first_crossing: f64,
+    towards_crossing: DVec3,
+    /// Whether the ray lies on the captured side of the critical angle.
+    captured: bool,
+    /// The row before the ray's angle on its side, and its fractional distance beyond it.
+    base: usize,
+    fraction: f64,
 }
 
 /// Four neighbouring rows and their Catmull-Rom weights.
@@ -343,21 +414,23 @@ fn first_plane_crossing(radial: DVec3, across: DVec3) -> (f64, DVec3) {
     if a == 0.0 {
         return (std::f64::consts::PI, -radial);
     }
-    let sign = -a.signum();
-    let (cos, sin) = (sign * b / norm, sign * -a / norm);
+    let scale = -a.signum() / norm;
+    let (cos, sin) = (scale * b, scale * -a);
     // Single precision is plenty for where along the sweep the crossing falls.
     (
-        f64::from((sin as f32).atan2(cos as f32)),
+        f64::from(crate::approx::atan2(sin as f32, cos as f32)),
         cos * radial + sin * across,
     )
 }
 
 /// The unit tangent and the position of the orbit where it points along the unit in-plane
-/// vector `outward`, with u and u' there.
-fn plane_point(radial: DVec3, across: DVec3, outward: DVec3, u: f64, slope: f64) -> (DVec3, DVec3) {
-    // `ahead` is `outward` turned a quarter turn forwards in the plane.
-    let ahead = radial.cross(across).cross(outward);
-    let r = 1.0 / u;
-    let tangent = (-slope * r * r) * outward + r * ahead;
-    (tangent.normalize(), r * outward)
+/// vector `outward`, with u and u' there; `ahead` is `outward` turned a quarter turn
+/// forwards in the plane. The tangent dr/dφ·outward + r·ahead = r²(-u'·outward + u·ahead)
+/// has the direction (-u'·outward + u·ahead)/n, n = sqrt(u'² + u²), and r = 1/u: both from
+/// the one reciprocal of u·n.
+fn plane_point(outward: DVec3, ahead: DVec3, u: f64, slope: f64) -> (DVec3, DVec3) {
+    let norm = (slope * slope + u * u).sqrt();
+    let scale = 1.0 / (u * norm);
+    let tangent = (-slope * outward + u * ahead) * (u * scale);
+    (tangent, outward * (norm * scale))
 }

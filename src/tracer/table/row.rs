@@ -57,7 +57,13 @@ struct Point {
 fn rate(strength: f64) -> impl Fn(&[f64; 3]) -> [f64; 3] {
     move |&[u, w, _]: &[f64; 3]| {
         let fade = if u > 0.0 { dust_fade(1.0 / u) } else { 1.0 };
-        [w, -u + 1.5 * strength * u * u, fade * w.hypot(u)]
+        // sqrt of the sum of squares rather than hypot: 0 ≤ u ≤ 1 and |u'| stays far from
+        // overflow, and libm's correctly rounded hypot is the costliest part of a build.
+        [
+            w,
+            -u + 1.5 * strength * u * u,
+            fade * (w * w + u * u).sqrt(),
+        ]
     }
 }
 
@@ -75,8 +81,9 @@ pub fn integrate_row(u0: f64, slope: f64, strength: f64, samples: usize) -> Row 
     loop {
         let last = *points.last().expect("starts with one point");
         let step = dormand_prince(&f, &last.y, &last.dy, h);
-        let scale = last.y[0].hypot(last.y[1]);
-        let orbit_error = step.error[0].hypot(step.error[1]) / scale;
+        let norm = |x: f64, y: f64| (x * x + y * y).sqrt();
+        let scale = norm(last.y[0], last.y[1]);
+        let orbit_error = norm(step.error[0], step.error[1]) / scale;
         let column_error = (step.error[2] / (last.y[2] + COLUMN_SCALE)).abs();
         let error = orbit_error.max(column_error) / TOLERANCE;
         let factor = if error > 0.0 {

@@ -4,7 +4,7 @@
 use std::f32::consts::{FRAC_PI_2, PI};
 
 /// Coefficients c_k of atan(x) ≈ x·Σ c_k x^(2k) on [0, 1]: a least-squares fit weighted
-/// towards the largest error, so close to minimax; the error is below 4e-8 rad in exact
+/// towards the largest error, so close to minimax; the error is below 4.2e-8 rad in exact
 /// arithmetic and 1.2e-7 rad in single precision.
 const ATAN_COEFFICIENTS: [f32; 8] = [
     0.999_999_33,
@@ -28,13 +28,13 @@ fn atan_unit(x: f32) -> f32 {
 }
 
 /// atan2(y, x) in [-π, π], within 4e-7 rad (two units in the last place at π) of the exact
-/// value for finite arguments not both zero (0 for (0, 0); NaN in, NaN out). The octant is
-/// found from the signs and the larger magnitude, so only the ratio of the smaller to the
-/// larger is fed to the series.
+/// value for finite arguments not both zero (0 for (0, 0); NaN in, NaN out). Signed zeros
+/// are not told apart: atan2(-0, -1) is π. The octant is found from the signs and the
+/// larger magnitude, so only the ratio of the smaller to the larger is fed to the series.
 pub fn atan2(y: f32, x: f32) -> f32 {
     let (ay, ax) = (y.abs(), x.abs());
     let (small, large) = if ay > ax { (ax, ay) } else { (ay, ax) };
-    if large == 0.0 {
+    if large == 0.0 && small == 0.0 {
         return 0.0;
     }
     let mut angle = atan_unit(small / large);
@@ -74,5 +74,7 @@ mod tests {
         assert_eq!(atan2(0.0, 0.0), 0.0);
         assert!(atan2(f32::NAN, 1.0).is_nan());
         assert!(atan2(1.0, f32::NAN).is_nan());
+        assert!(atan2(f32::NAN, 0.0).is_nan());
+        assert!(atan2(0.0, f32::NAN).is_nan());
     }
 }

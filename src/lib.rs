@@ -9,7 +9,7 @@
 
 #![forbid(unsafe_code)]
 
-pub mod approx;
+pub(crate) mod approx;
 pub mod benchmark;
 pub mod camera;
 pub mod color;

@@ -231,9 +231,9 @@ impl<'a> SampleWindow<'a> {
         self.rows.get(index as usize)?.get(column as usize)
     }
 
-    /// Fills the pixel rows from `first_row` on, in parallel: their beauty into `beauty`
+    /// Fills the pixel rows from `first_pixel_row` on, in parallel: their beauty into `beauty`
     /// and, when given, their passes into `passes` (both row by row).
-    fn fill(&self, first_row: u32, beauty: &mut [Beauty], passes: Option<&mut [Passes]>) {
+    fn fill(&self, first_pixel_row: u32, beauty: &mut [Beauty], passes: Option<&mut [Passes]>) {
         let width = self.settings.width as usize;
         let passes_rows: Vec<Option<&mut [Passes]>> = match passes {
             Some(passes) => passes.chunks_mut(width).map(Some).collect(),
@@ -244,10 +244,11 @@ impl<'a> SampleWindow<'a> {
             .zip(passes_rows)
             .enumerate()
             .for_each(|(i, (beauty_row, passes_row))| {
-                self.fill_row(first_row + i as u32, beauty_row, passes_row)
+                self.fill_row(first_pixel_row + i as u32, beauty_row, passes_row)
             });
     }
 
+    /// Fills pixel row `y`: its beauty, and its passes when given.
     fn fill_row(&self, y: u32, beauty: &mut [Beauty], mut passes: Option<&mut [Passes]>) {
         for (x, b) in (0..).zip(beauty) {
             let pixel = self.pixel(x, y);

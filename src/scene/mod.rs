@@ -86,10 +86,16 @@ pub struct FrontShading {
 
 impl Scene {
     /// Composites the disk and dust along `path`, front to back, up to its end, as
-    /// `observer` (the camera) receives them; with `data`, also the shift factor of the
+    /// `observer` (the camera) receives them; `for_passes`, also the shift factor of the
     /// first disk hit (for the data passes). Stretches of dust with no disk hit between
-    /// them are composited as one (e^(-a)·e^(-b) = e^(-(a+b))).
-    pub fn shade_front(&self, path: &Path, observer: StaticObserver, data: bool) -> FrontShading {
+    /// them are composited as one (e^(-a)·e^(-b) = e^(-(a+b))). Once the transmittance
+    /// falls below 1e-5 it is 0 and nothing further along is seen.
+    pub fn shade_front(
+        &self,
+        path: &Path,
+        observer: StaticObserver,
+        for_passes: bool,
+    ) -> FrontShading {
         let mut out = FrontShading {
             disk: Vec3::ZERO,
             dust: Vec3::ZERO,
@@ -105,6 +111,9 @@ impl Scene {
                 continue;
             };
             self.add_dust(&mut out, std::mem::take(&mut column));
+            if hidden_beyond(&mut out) {
+                return out;
+            }
             out.disk += sample.colour * (sample.alpha * out.transmittance);
             out.transmittance *= 1.0 - sample.alpha;
             out.first_disk_hit.get_or_insert_with(|| DiskHit {
@@ -112,18 +121,18 @@ impl Scene {
                 azimuth: sample.point.azimuth,
                 order: crossing.order,
                 temperature: sample.point.temperature,
-                redshift: if data {
+                redshift: if for_passes {
                     disk::exact_redshift(crossing, observer)
                 } else {
                     0.0
                 },
             });
-            if out.transmittance < OPAQUE {
-                out.transmittance = 0.0;
+            if hidden_beyond(&mut out) {
                 return out;
             }
         }
         self.add_dust(&mut out, column + path.dust_after);
+        hidden_beyond(&mut out);
         out
     }
 
@@ -170,10 +179,97 @@ impl Scene {
     }
 }
 
+/// Whether what lies beyond this point of the path is hidden (transmittance below
+/// [`OPAQUE`]), making the transmittance exactly 0 if so.
+fn hidden_beyond(out: &mut FrontShading) -> bool {
+    let hidden = out.transmittance < OPAQUE;
+    if hidden {
+        out.transmittance = 0.0;
+    }
+    hidden
+}
+
 fn end_of(path: &Path) -> End {
     match path.ending {
         Ending::Escaped { direction } => End::Sky(direction.as_vec3()),
         Ending::Horizon { position } => End::Horizon(position.normalize().as_vec3()),
         Ending::StepLimit | Ending::NonFinite => End::Fault,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use glam::DVec3;
+
+    use super::*;
+    use crate::tracer::{DiskCrossing, Face};
+
+    /// A path from far away straight through the disk plane at radius `r`, with dust
+    /// columns `before` the crossing and `after` it, escaping.
+    fn path_through(r: f64, before: f64, after: f64) -> Path {
+        let mut path = Path::new();
+        path.push_crossing(DiskCrossing {
+            position: DVec3::new(r, 0.0, 0.0),
+            direction: DVec3::NEG_Y,
+            face: Face::Top,
+            order: 1,
+            dust_before: before,
+        });
+        path.dust_after = after;
+        path.ending = Ending::Escaped {
+            direction: DVec3::NEG_Y,
+        };
+        path
+    }
+
+    fn dusty_scene(strength: f32) -> Scene {
+        Scene {
+            sky: Sky::new(sky::SkyKind::Black),
+            horizon: None,
+            disk: Some(Disk {
+                inner: 2.0,
+                outer: 10.0,
+                opacity: 1.0,
+                shading: disk::DiskShading::Solid(Vec3::ONE),
+            }),
+            dust: Some(Dust {
+                strength,
+                colour: Vec3::new(1.0, 0.5, 0.25),
+            }),
+        }
+    }
+
+    const OBSERVER: StaticObserver = StaticObserver {
+        radius: 1e6,
+        strength: 1.0,
+    };
+
+    #[test]
+    fn dust_composites_to_the_exact_sum_over_its_column_whether_the_disk_is_missed_or_hit() {
+        let scene = dusty_scene(0.5);
+        // Missed (r = 20 lies outside the disk): one stretch of the whole column.
+        let missed = scene.shade_front(&path_through(20.0, 0.3, 0.5), OBSERVER, false);
+        let t = (-0.5_f32 * 0.8).exp();
+        assert!((missed.transmittance - t).abs() < 1e-6);
+        assert!((missed.dust - Vec3::new(1.0, 0.5, 0.25) * (1.0 - t)).length() < 1e-6);
+        // Hit: the dust in front of the opaque disk, and nothing behind it.
+        let hit = scene.shade_front(&path_through(5.0, 0.3, 0.5), OBSERVER, false);
+        let t = (-0.5_f32 * 0.3).exp();
+        assert_eq!(hit.transmittance, 0.0);
+        assert!((hit.dust - Vec3::new(1.0, 0.5, 0.25) * (1.0 - t)).length() < 1e-6);
+        assert!((hit.disk - Vec3::ONE * t).length() < 1e-6);
+    }
+
+    #[test]
+    fn dust_thick_enough_hides_everything_beyond_it() {
+        let scene = dusty_scene(1.0);
+        // τ = 20 in front of the disk: the disk is not seen, and not reported as seen.
+        let front = scene.shade_front(&path_through(5.0, 20.0, 0.0), OBSERVER, false);
+        assert_eq!(front.transmittance, 0.0);
+        assert_eq!(front.disk, Vec3::ZERO);
+        assert!(front.first_disk_hit.is_none());
+        // Opaque by the dust alone, with the disk missed.
+        let front = scene.shade_front(&path_through(20.0, 10.0, 10.0), OBSERVER, false);
+        assert_eq!(front.transmittance, 0.0);
     }
 }

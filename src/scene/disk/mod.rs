@@ -54,7 +54,8 @@ pub struct Disk {
 }
 
 /// Azimuth of a point in the disk plane, counter-clockwise seen from +y (the direction the
-/// disk rotates), in [0, 2π): φ = atan2(-z, x), in single precision (plenty for shading).
+/// disk rotates), in [0, 2π): φ = atan2(-z, x), in single precision (plenty for shading)
+/// by a polynomial approximation within 4e-7 rad.
 pub fn azimuth(x: f64, z: f64) -> f32 {
     let phi = crate::approx::atan2(-z as f32, x as f32);
     let phi = if phi < 0.0 {

@@ -28,7 +28,8 @@ use glam::Vec3;
 use super::{Catalogue, CatalogueStar, equatorial_direction, relative_flux, temperature_from_b_v};
 
 /// Cells along each axis of the grid, each 1/48 wide: a cone of radius
-/// 0.05° meets one to four runs of cells holding a few stars (see the
+/// 0.05° has a few candidate stars in the near list of its cell, or in
+/// the one to four runs of cells it meets (see the
 /// `tiny_queries_touch_few_cells_and_stars` test), and each of the two
 /// offset arrays (cells, near lists) takes 3.5 MB.
 const CELLS_PER_AXIS: usize = 96;
@@ -39,8 +40,10 @@ const CELLS_PER_UNIT: f32 = CELLS_PER_AXIS as f32 / 2.0;
 /// Grid coordinate of the last cell along an axis.
 const LAST_CELL: f32 = (CELLS_PER_AXIS - 1) as f32;
 /// Half-width of the box beyond which a query is answered cell by cell
-/// rather than from the lists of nearby stars (about 0.6°: a pixel's
-/// footprint is far smaller at any useful resolution).
+/// rather than from the lists of nearby stars (about 0.6°). A renderer's
+/// query reaches about 2.1 pixels: at 1080p with a 60° field, 0.0023; at
+/// 640×360 with 70°, 0.008 where the sky is not magnified, so that next to
+/// the shadow such small renders often take the cell-by-cell path.
 const NEAR_REACH: f32 = 0.01;
 /// Length by which a query's box exceeds the radius, so that f32 rounding
 /// of the box and of the chord test never hides a star on a cone's rim.
@@ -195,9 +198,7 @@ fn sorted_by_cell(filed: &[(usize, IndexedStar)]) -> (Vec<IndexedStar>, Vec<u32>
 /// against rounding). Grid coordinates are monotonic, so a query axis within
 /// the reach of a star lies in one of these cells.
 fn near_cells(point: Vec3) -> impl Iterator<Item = usize> {
-    let reach = NEAR_REACH + MARGIN;
-    let [low_x, low_y, low_z] = grid_coordinates(point - reach);
-    let [high_x, high_y, high_z] = grid_coordinates(point + reach);
+    let ([low_x, low_y, low_z], [high_x, high_y, high_z]) = grid_box(point, NEAR_REACH + MARGIN);
     (low_x..=high_x).flat_map(move |x| {
         (low_y..=high_y).flat_map(move |y| (low_z..=high_z).map(move |z| cell_number([x, y, z])))
     })
@@ -236,6 +237,15 @@ fn chord_squared(radius: f64) -> f64 {
     } else {
         (2.0 * (radius / 2.0).sin()).powi(2)
     }
+}
+
+/// Grid coordinates of the lowest and the highest cell of the box of
+/// half-width `reach` around `centre`.
+fn grid_box(centre: Vec3, reach: f32) -> ([usize; 3], [usize; 3]) {
+    (
+        grid_coordinates(centre - reach),
+        grid_coordinates(centre + reach),
+    )
 }
 
 /// A query cone with what cell selection needs to know about it.
@@ -279,8 +289,7 @@ impl Cone {
     /// Calls `visit` with runs of consecutive cells, each along z, that
     /// together cover the box around the cone.
     fn cell_runs(&self, mut visit: impl FnMut(Range<usize>)) {
-        let [low_x, low_y, low_z] = grid_coordinates(self.axis - self.reach);
-        let [high_x, high_y, high_z] = grid_coordinates(self.axis + self.reach);
+        let ([low_x, low_y, low_z], [high_x, high_y, high_z]) = grid_box(self.axis, self.reach);
         for x in low_x..=high_x {
             for y in low_y..=high_y {
                 let column = cell_number([x, y, 0]);
@@ -550,7 +559,7 @@ mod tests {
         let index = full_index();
         let radius = 0.05_f32.to_radians();
         let mut random = Random(7);
-        let (mut cells, mut stars, queries) = (0, 0, 10_000);
+        let (mut cells, mut stars, mut near, queries) = (0, 0, 0, 10_000);
         for _ in 0..queries {
             let direction =
                 equatorial_direction(TAU * random.next(), (2.0 * random.next() - 1.0).asin());
@@ -559,9 +568,15 @@ mod tests {
                 cells += run.len();
                 stars += index.star_range(run).len();
             });
+            let cell = cell_of(cone.axis);
+            near += (index.near_starts[cell + 1] - index.near_starts[cell]) as usize;
         }
-        let (cells, stars) = (cells as f64 / queries as f64, stars as f64 / queries as f64);
-        println!("0.05° query: {cells:.2} cells, {stars:.2} candidate stars on average");
+        let per_query = |n: usize| n as f64 / queries as f64;
+        let (cells, stars, near) = (per_query(cells), per_query(stars), per_query(near));
+        println!(
+            "0.05° query: {cells:.2} cells, {stars:.2} candidate stars by cells, {near:.2} by near list"
+        );
         assert!(cells < 6.0 && stars < 6.0, "{cells} cells, {stars} stars");
+        assert!(near < 30.0, "{near} stars in the near list");
     }
 }

@@ -3,18 +3,15 @@
 //! written. The cases cover syntax, types, unknown names, each validation rule, and missing
 //! or unreadable files.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use common::cli::{lensing, refusal};
+
 fn cases() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/bad_inputs");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    files.sort();
-    files
+    common::cli::ron_files("tests/bad_inputs")
 }
 
 /// The words a case's message must contain, from its first line.
@@ -28,10 +25,7 @@ fn expected_words(file: &Path) -> Vec<String> {
 }
 
 fn empty_folder(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lensing-bad-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::cli::scratch("bad", name)
 }
 
 #[test]
@@ -76,12 +70,8 @@ fn every_bad_input_is_refused_clearly_and_writes_nothing() {
 
 #[test]
 fn a_missing_sequence_file_is_refused() {
-    let result = Command::new(env!("CARGO_BIN_EXE_lensing"))
-        .args(["render", "no/such/file.ron"])
-        .output()
-        .unwrap();
-    assert_eq!(result.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&result.stderr);
+    let result = lensing(&["render", "no/such/file.ron"]);
+    let stderr = refusal(&result);
     assert!(
         stderr.contains("no/such/file.ron") && stderr.contains("cannot read"),
         "{stderr}"
@@ -97,11 +87,7 @@ fn bad_flags_are_usage_errors() {
         &["render", "sequences/default.ron", "--threads", "0"],
         &["paint"],
     ] {
-        let result = Command::new(env!("CARGO_BIN_EXE_lensing"))
-            .args(args)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .output()
-            .unwrap();
+        let result = lensing(args);
         let stderr = String::from_utf8_lossy(&result.stderr);
         assert_eq!(result.status.code(), Some(2), "{args:?}: {stderr}");
         assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");

@@ -23,10 +23,7 @@ fn load(ron: &str) -> Sequence {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lensing-bb-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::cli::scratch("bb", name)
 }
 
 /// Renders view `view` of frame 0.

@@ -1,35 +1,20 @@
 //! The command line end to end: the example files, outputs read back by the `image` crate's
 //! PNG decoder, and errors for bad input.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod common;
 
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use common::cli::{lensing, refusal};
 use lensing::sequence::{Overrides, Sequence};
 
-fn lensing(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lensing"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the lensing binary runs")
-}
-
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lensing-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::cli::scratch("cli", name)
 }
 
 fn example_files() -> Vec<PathBuf> {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("sequences");
-    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
-        .collect();
-    files.sort();
-    files
+    common::cli::ron_files("sequences")
 }
 
 #[test]
@@ -153,8 +138,7 @@ fn a_misspelt_field_is_refused_with_exit_code_2_and_nothing_is_written() {
     )
     .unwrap();
     let result = lensing(&["render", file.to_str().unwrap()]);
-    assert_eq!(result.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&result.stderr);
+    let stderr = refusal(&result);
     assert!(
         stderr.contains("bad.ron:1:") && stderr.contains("did you mean `fov`?"),
         "{stderr}"
@@ -173,8 +157,7 @@ fn an_observer_inside_the_horizon_is_refused() {
     )
     .unwrap();
     let result = lensing(&["check", file.to_str().unwrap()]);
-    assert_eq!(result.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&result.stderr);
+    let stderr = refusal(&result);
     assert!(
         stderr.contains("camera.position") && stderr.contains("outside the horizon"),
         "{stderr}"
@@ -249,8 +232,7 @@ fn a_missing_texture_is_refused_naming_the_field_and_the_file() {
     )
     .unwrap();
     let result = lensing(&["render", file.to_str().unwrap()]);
-    assert_eq!(result.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&result.stderr);
+    let stderr = refusal(&result);
     assert!(
         stderr.contains("scene.sky.path") && stderr.contains("nowhere.hdr"),
         "{stderr}"

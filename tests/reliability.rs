@@ -2,6 +2,8 @@
 //! uninterrupted one, Ctrl-C stops cleanly, and no mangled input makes the loader or the
 //! frame evaluation panic.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -10,10 +12,7 @@ use lensing::render::{Settings, render};
 use lensing::sequence::{Overrides, Sequence};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lensing-rel-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::cli::scratch("rel", name)
 }
 
 /// A sequence slow enough to interrupt: six integrated frames written as PNG and EXR.

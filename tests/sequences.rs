@@ -5,8 +5,9 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
+use common::cli::{lensing as lensing_status, refusal};
 use common::exr::expected_exr_json;
 use common::oracle::run_oracle;
 use glam::DVec3;
@@ -18,18 +19,11 @@ fn load(ron: &str) -> Sequence {
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lensing-seq-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::cli::scratch("seq", name)
 }
 
 fn lensing(args: &[&str]) -> Output {
-    let output = Command::new(env!("CARGO_BIN_EXE_lensing"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the lensing binary runs");
+    let output = lensing_status(args);
     assert!(
         output.status.success(),
         "lensing {args:?} failed: {}",
@@ -298,19 +292,10 @@ fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
     assert!(film.pixels().any(|p| p.horizon_mask > 0.0));
 }
 
-fn lensing_status(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_lensing"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("the lensing binary runs")
-}
-
 #[test]
 fn a_frame_range_past_the_end_is_refused() {
     let result = lensing_status(&["render", "sequences/orbit.ron", "--frames", "110..130"]);
-    assert_eq!(result.status.code(), Some(2));
-    let stderr = String::from_utf8_lossy(&result.stderr);
+    let stderr = refusal(&result);
     assert!(
         stderr.contains("--frames") && stderr.contains("0 to 119"),
         "{stderr}"

@@ -1,6 +1,8 @@
 //! Texture orientation in actual renders: where an equirectangular sky and a disk image put
 //! their texels, checked in flat space (straight rays) against the documented conventions.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 
 use glam::{DVec3, Vec3};
@@ -8,10 +10,7 @@ use lensing::render::render;
 use lensing::sequence::{Overrides, Sequence};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lensing-tex-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::cli::scratch("tex", name)
 }
 
 /// An 8-bit PNG whose pixel (x, y) has `colour(x, y)`.

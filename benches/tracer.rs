@@ -22,7 +22,7 @@ fn main() {
 /// The default camera's position and 4096 local directions across its view.
 fn default_rays() -> (DVec3, Vec<DVec3>) {
     let sequence = default_scene(64, 64, TracerMode::Table);
-    let camera = sequence.frame(0).unwrap().views[0];
+    let camera = sequence.frame(0).views[0].camera;
     let rays = (0..4096)
         .map(|i| camera.local_direction(f64::from(i % 64) + 0.5, f64::from(i / 64) + 0.5, 64, 64))
         .collect();
@@ -72,7 +72,7 @@ fn build_table() -> RayTable {
 #[divan::bench(sample_count = 20)]
 fn shade_sky_stars(bencher: Bencher) {
     let sequence = default_scene(64, 64, TracerMode::Table);
-    let scene = sequence.frame(0).unwrap().scene;
+    let scene = sequence.frame(0).views.remove(0).scene;
     let directions: Vec<Vec3> = (0..4096)
         .map(|i| Vec3::new((i as f32 * 0.37).sin(), (i as f32 * 0.11).cos(), 1.0).normalize())
         .collect();
@@ -89,15 +89,14 @@ fn shade_sky_stars(bencher: Bencher) {
 #[divan::bench(args = ["stars", "stars without the Milky Way", "black sky"], sample_count = 5)]
 fn frame_1920x1080_table(bencher: Bencher, sky: &str) {
     let sequence = default_scene(1920, 1080, TracerMode::Table);
-    let tracers = sequence.tracers();
-    let mut spec = sequence.frame(0).unwrap();
-    match (&mut spec.scene.sky.kind, sky) {
+    let mut view = sequence.frame(0).views.remove(0);
+    match (&mut view.scene.sky.kind, sky) {
         (SkyKind::Stars(stars), "stars without the Milky Way") => stars.milky_way = 0.0,
         (kind, "black sky") => *kind = SkyKind::Black,
         _ => {}
     }
-    let frame = spec.frame(0, &tracers);
-    bencher.bench(|| black_box(render(&frame, &sequence.settings)));
+    let tracer = view.tracer(&sequence.tracer_cache());
+    bencher.bench(|| black_box(render(&view, &tracer, sequence.settings())));
 }
 /// Sample radius of the star-index benchmarks (radians), about the renderer's.
 const STAR_QUERY_RADIUS: f32 = 2e-3;
@@ -150,7 +149,7 @@ fn star_index_query<const LIMIT: i32>(bencher: Bencher, pattern: &str) {
         for &direction in &directions {
             // black_box: the renderer's radius varies per sample, so keep it from being hoisted.
             index.query(direction, black_box(STAR_QUERY_RADIUS), |star| {
-                flux += star.flux
+                flux += star.flux;
             });
         }
         black_box(flux)

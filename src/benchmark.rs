@@ -43,32 +43,31 @@ fn embedded(text: &str, name: &str, resolution: (u32, u32), tracer: TracerMode) 
         samples: Some(1),
         ..Overrides::default()
     };
-    let mut sequence = Sequence::from_ron(text, Path::new(name), &overrides)
-        .expect("the embedded scenes are valid");
-    sequence.tracer = tracer;
-    sequence
+    Sequence::from_ron(text, Path::new(name), &overrides)
+        .and_then(|sequence| sequence.with_tracer(tracer))
+        .expect("the embedded scenes are valid with every back-end")
 }
 
 /// Renders frame 0 of `sequence` once (building any ray table first, outside the timing)
 /// and returns the seconds the render took and its counts.
 pub fn time_frame(sequence: &Sequence) -> (f64, Stats) {
-    let tracers = sequence.tracers();
-    let spec = sequence.frame(0).expect("benchmark scenes are valid");
-    let frame = spec.frame(0, &tracers);
+    let view = &sequence.frame(0).views[0];
+    let tracer = view.tracer(&sequence.tracer_cache());
     let started = Instant::now();
-    let (_, stats) = render(&frame, &sequence.settings);
+    let (_, stats) = render(view, &tracer, sequence.settings());
     (started.elapsed().as_secs_f64(), stats)
 }
 
 /// Renders frame 0 of `sequence` and returns the seconds its display transform took: bloom,
 /// exposure and tone curve to 8-bit sRGB, as for a PNG (without the PNG encoding).
 pub fn time_display(sequence: &Sequence) -> f64 {
-    let tracers = sequence.tracers();
-    let spec = sequence.frame(0).expect("benchmark scenes are valid");
-    let (film, _) = render(&spec.frame(0, &tracers), &sequence.settings);
+    let spec = sequence.frame(0);
+    let view = &spec.views[0];
+    let tracer = view.tracer(&sequence.tracer_cache());
+    let (film, _) = render(view, &tracer, sequence.settings());
     let films = [film];
     let started = Instant::now();
-    let (display, transform) = sequence.post.prepare(&films, spec.exposure);
+    let (display, transform) = sequence.display().prepare(&films, spec.exposure);
     std::hint::black_box(beauty_srgb8(&display[0], &transform));
     started.elapsed().as_secs_f64()
 }

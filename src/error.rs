@@ -1,4 +1,9 @@
 //! The errors a user can meet, each naming the file, the place and the rule broken.
+//!
+//! One convention for causes, here and in every error type of the crate: a message says what
+//! went wrong, and an underlying error (an operating system's or a decoder's) is its
+//! [`std::error::Error::source`], not repeated in the message. [`with_causes`] writes the
+//! whole chain, as the command line prints it.
 
 use std::path::PathBuf;
 
@@ -6,7 +11,7 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// A file could not be read.
-    #[error("{}: cannot read: {source}", path.display())]
+    #[error("{}: cannot read", path.display())]
     Read {
         /// The file.
         path: PathBuf,
@@ -47,7 +52,7 @@ pub enum Error {
         frames: u32,
     },
     /// An output file could not be written.
-    #[error("{}: cannot write: {source}", path.display())]
+    #[error("{}: cannot write", path.display())]
     Write {
         /// The output file.
         path: PathBuf,
@@ -59,7 +64,7 @@ pub enum Error {
 impl Error {
     /// The same error, with a field under `from` (such as `scene.disk.inner`) renamed to lie
     /// under `to` (`compare.disk.inner`): for parts of a file checked by the same code.
-    pub fn in_field(self, from: &str, to: &str) -> Error {
+    pub(crate) fn in_field(self, from: &str, to: &str) -> Error {
         match self {
             Error::Invalid { file, field, rule } => {
                 let field = match field.strip_prefix(from) {
@@ -79,4 +84,21 @@ impl Error {
             Error::Write { .. } | Error::Interrupted { .. } => 1,
         }
     }
+}
+
+/// `error`'s message followed by those of its causes, each after ": ". A cause whose text
+/// the message already holds is not repeated (some libraries' errors, such as the image
+/// decoder's, show their source in their own message too).
+pub fn with_causes(error: &dyn std::error::Error) -> String {
+    let mut message = error.to_string();
+    let mut cause = error.source();
+    while let Some(error) = cause {
+        let text = error.to_string();
+        if !message.contains(&text) {
+            message.push_str(": ");
+            message.push_str(&text);
+        }
+        cause = error.source();
+    }
+    message
 }

@@ -2,7 +2,7 @@
 
 use std::io::IsTerminal;
 use std::ops::Range;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -10,7 +10,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use clap::{Args, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use lensing::error::Error;
+use lensing::error::{Error, with_causes};
 
 /// Prints a line to standard output, ignoring a closed pipe (as in `lensing check f | head`),
 /// which `println!` would turn into a panic.
@@ -20,8 +20,9 @@ macro_rules! say {
         let _ = writeln!(std::io::stdout(), $($arg)*);
     }};
 }
+use lensing::render::display::Display;
 use lensing::run::{Progress, RunOptions, Summary, run};
-use lensing::sequence::{Overrides, Sequence};
+use lensing::sequence::{Overrides, Sequence, Views};
 
 /// Renders a Schwarzschild black hole by tracing light backwards along null geodesics.
 #[derive(Parser)]
@@ -114,7 +115,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::Render(args) => run_render(args),
-        Command::Check { file } => run_check(file),
+        Command::Check { file } => run_check(&file),
         Command::Bench { runs, threads } => {
             set_threads(threads);
             run_bench(usize::from(runs));
@@ -124,7 +125,7 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(error) => {
-            eprintln!("error: {error}");
+            eprintln!("error: {}", with_causes(&error));
             ExitCode::from(error.exit_code() as u8)
         }
     }
@@ -138,14 +139,14 @@ fn run_render(args: RenderArgs) -> Result<(), Error> {
         preview: args.preview,
     };
     let sequence = Sequence::load(&args.file, &overrides)?;
-    let frames = args.frames.unwrap_or(0..sequence.frames);
-    if frames.end > sequence.frames {
+    let frames = args.frames.unwrap_or(0..sequence.frames());
+    if frames.end > sequence.frames() {
         return Err(Error::Invalid {
             file: args.file.clone(),
             field: "--frames".into(),
             rule: format!(
                 "the sequence has frames 0 to {}, got {}..{}",
-                sequence.frames - 1,
+                sequence.frames() - 1,
                 frames.start,
                 frames.end
             ),
@@ -185,13 +186,13 @@ fn run_bench(runs: usize) {
     use lensing::benchmark::{
         blackbody_scene, default_scene, median, time_display, time_frame, time_table_build,
     };
-    use lensing::tracer::{Scheme, TracerMode};
+    use lensing::tracer::{Integrator, Scheme, TracerMode};
+    type Scene = fn(u32, u32, TracerMode) -> lensing::sequence::Sequence;
     say!(
         "lensing bench: medians of {runs} runs on {} threads, 1 sample per pixel",
         rayon::current_num_threads()
     );
     let tolerance = |tolerance| Some(Scheme::DormandPrince { tolerance });
-    type Scene = fn(u32, u32, TracerMode) -> lensing::sequence::Sequence;
     let (default, blackbody): (Scene, Scene) = (default_scene, blackbody_scene);
     let cases = [
         (
@@ -246,7 +247,13 @@ fn run_bench(runs: usize) {
     for (name, scene, (width, height), mode, scheme, runs) in cases {
         let mut sequence = scene(width, height, mode);
         if let Some(scheme) = scheme {
-            sequence.integrator.scheme = scheme;
+            let integrator = Integrator {
+                scheme,
+                ..*sequence.integrator()
+            };
+            sequence = sequence
+                .with_integrator(integrator)
+                .expect("the benchmark tolerances are valid");
         }
         let mut rays = 0;
         let seconds = median(runs, || {
@@ -281,7 +288,7 @@ fn report(sequence: &Sequence, summary: &Summary) {
     for path in &summary.written {
         eprintln!("wrote {}", path.display());
     }
-    let s = &sequence.settings;
+    let s = sequence.settings();
     if summary.skipped > 0 {
         eprintln!(
             "skipped {} frames whose files exist (--resume)",
@@ -308,16 +315,16 @@ fn report(sequence: &Sequence, summary: &Summary) {
     }
 }
 
-fn run_check(file: PathBuf) -> Result<(), Error> {
-    let sequence = Sequence::load(&file, &Overrides::default())?;
+fn run_check(file: &Path) -> Result<(), Error> {
+    let sequence = Sequence::load(file, &Overrides::default())?;
     sequence.check_outputs_writable()?;
-    let s = &sequence.settings;
+    let s = sequence.settings();
     say!("{}: valid", file.display());
     say!(
         "  frames: {} at {} fps ({:.2} s)",
-        sequence.frames,
-        sequence.fps,
-        f64::from(sequence.frames) / sequence.fps
+        sequence.frames(),
+        sequence.fps(),
+        f64::from(sequence.frames()) / sequence.fps()
     );
     say!(
         "  resolution: {}x{}, {}x{} samples per pixel",
@@ -326,12 +333,11 @@ fn run_check(file: PathBuf) -> Result<(), Error> {
         s.samples,
         s.samples
     );
-    print_camera_path(&sequence)?;
-    print_display(&sequence.post);
-    let two_views = sequence.has_two_views();
-    for output in &sequence.outputs {
-        let first = output.files(0, two_views);
-        let last = output.files(sequence.frames - 1, two_views);
+    print_camera_path(&sequence);
+    print_display(sequence.display());
+    for output in sequence.outputs() {
+        let first = output.files(0);
+        let last = output.files(sequence.frames() - 1);
         for (first, last) in first.iter().zip(&last) {
             if first == last {
                 say!("  output: {}", first.display());
@@ -344,59 +350,63 @@ fn run_check(file: PathBuf) -> Result<(), Error> {
 }
 
 /// How PNG and GIF outputs show the film, in one line.
-fn print_display(post: &lensing::render::post::Post) {
+fn print_display(display: &Display) {
     use lensing::color::tone::ToneMap;
-    let tone = match post.tone_map {
+    let tone = match display.tone_map {
         ToneMap::Clip => "clip".to_string(),
         ToneMap::Reinhard { white } => format!("Reinhard (white {white})"),
         ToneMap::Filmic => "filmic".to_string(),
     };
-    let exposure = match post.auto_exposure {
+    let exposure = match display.auto_exposure {
         Some(percentile) => format!("metered at the {percentile}th percentile"),
         None => "fixed exposure".to_string(),
     };
-    let bloom = match post.bloom {
+    let bloom = match display.bloom {
         Some(b) => format!("bloom {} within {} of the height", b.strength, b.radius),
         None => "no bloom".to_string(),
     };
     say!(
         "  display: {exposure}, saturation {}, {tone} tone curve, {bloom}",
-        post.saturation
+        display.saturation
     );
 }
 
 /// The camera path in a few lines: where it starts and ends, the range of radii and of the
 /// field of view, and the gravity strengths it sees.
-fn print_camera_path(sequence: &Sequence) -> Result<(), Error> {
+fn print_camera_path(sequence: &Sequence) {
     let (mut r_min, mut r_max) = (f64::INFINITY, 0.0_f64);
     let (mut fov_min, mut fov_max) = (f64::INFINITY, 0.0_f64);
     let (mut g_min, mut g_max) = (f64::INFINITY, f64::NEG_INFINITY);
-    for index in 0..sequence.frames {
-        let frame = sequence.frame(index)?;
-        for view in &frame.views {
-            r_min = r_min.min(view.position.length());
-            r_max = r_max.max(view.position.length());
+    for index in 0..sequence.frames() {
+        let frame = sequence.frame(index);
+        let main = &frame.views[0];
+        let eyes = match sequence.views() {
+            Views::Stereo(_) => &frame.views[..],
+            Views::One | Views::Comparison(_) => &frame.views[..1],
+        };
+        for eye in eyes {
+            r_min = r_min.min(eye.camera.position.length());
+            r_max = r_max.max(eye.camera.position.length());
         }
-        let fov = 2.0 * frame.views[0].tan_half_fov.atan().to_degrees();
+        let fov = 2.0 * main.camera.tan_half_fov.atan().to_degrees();
         (fov_min, fov_max) = (fov_min.min(fov), fov_max.max(fov));
-        (g_min, g_max) = (g_min.min(frame.gravity), g_max.max(frame.gravity));
+        (g_min, g_max) = (g_min.min(main.gravity), g_max.max(main.gravity));
     }
-    let start = sequence.camera.at(0.0);
-    let end = sequence.camera.at(f64::from(sequence.frames - 1));
+    let path = sequence.camera_path();
+    let start = path.at(0.0);
+    let end = path.at(f64::from(sequence.frames() - 1));
     say!(
         "  camera: from {:.3} to {:.3}, r between {r_min:.3} and {r_max:.3}",
         start.position,
         end.position
     );
     say!("  field of view: {fov_min:.2} to {fov_max:.2} degrees");
-    if let Some(rig) = &sequence.stereo {
-        say!("  stereo: baseline {} r_s", rig.baseline);
-    }
-    if sequence.comparison.is_some() {
-        say!("  comparison: a second scene beside the first");
+    match sequence.views() {
+        Views::Stereo(rig) => say!("  stereo: baseline {} r_s", rig.baseline),
+        Views::Comparison(_) => say!("  comparison: a second scene beside the first"),
+        Views::One => {}
     }
     say!("  gravity: {g_min} to {g_max}");
-    Ok(())
 }
 
 #[cfg(test)]

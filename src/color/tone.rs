@@ -10,11 +10,13 @@
 //! channel by design: like film, it desaturates highlights toward white.
 
 use glam::Vec3;
+use serde::Deserialize;
 
 use super::srgb::luminance;
 
-/// The tone curve applied after exposure and saturation.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
+/// The tone curve applied after exposure and saturation (the RON field `display.tone_map`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum ToneMap {
     /// None: luminance above 1 is clipped to white (colours desaturate toward white rather
     /// than clipping per channel).
@@ -24,12 +26,17 @@ pub enum ToneMap {
     /// (W) maps to 1, highlights roll off smoothly, hue is kept.
     Reinhard {
         /// The luminance that becomes display white.
+        #[serde(default = "default_reinhard_white")]
         white: f32,
     },
     /// An ACES-like filmic curve per channel (Narkowicz's 2015 fit of the ACES reference
     /// rendering transform), f(x) = x(2.51x + 0.03) / (x(2.43x + 0.59) + 0.14): a toe, a
     /// shoulder, and highlights that desaturate toward white as film does.
     Filmic,
+}
+
+fn default_reinhard_white() -> f32 {
+    4.0
 }
 
 /// Everything that turns one frame's linear radiance into display values.

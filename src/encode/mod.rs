@@ -1,13 +1,13 @@
 //! Writes rendered films to files: PNG stills and sequences, animated GIFs, OpenEXR
-//! sequences with render passes; stereo layouts; frame-numbered names. Every file is written
-//! atomically. Nothing here knows any physics.
+//! sequences with render passes; the layouts of frames with two images; frame-numbered
+//! names. Every file is written atomically. Nothing here knows any physics.
 
-pub mod atomic;
+pub(crate) mod atomic;
 pub mod exr;
 pub mod gif;
-pub mod naming;
+pub mod layout;
+pub(crate) mod naming;
 pub mod png;
-pub mod stereo;
 
 use std::path::PathBuf;
 
@@ -18,8 +18,8 @@ use crate::error::Error;
 use crate::render::Film;
 use exr::ExrSettings;
 use gif::GifSettings;
+use layout::Layout;
 use naming::FileNames;
-use stereo::StereoLayout;
 
 /// What kind of file an output is.
 #[derive(Clone, Debug, PartialEq)]
@@ -40,40 +40,61 @@ pub enum OutputKind {
 /// One output of a sequence.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Output {
-    /// What kind of file.
-    pub kind: OutputKind,
-    /// The path as written in the sequence file.
-    pub path: PathBuf,
-    /// How frame numbers become file names.
-    pub names: FileNames,
-    /// The number written for frame 0.
-    pub start_number: u32,
-    /// How the two images of a frame (a stereo camera's eyes, or a scene and its
-    /// comparison) are arranged.
-    pub layout: StereoLayout,
+    kind: OutputKind,
+    names: FileNames,
+    start_number: u32,
+    layout: Layout,
+    images: &'static [Option<&'static str>],
 }
 
 impl Output {
-    /// The names of the images this output writes per frame: one, or with two views
-    /// and the `Separate` layout the two eyes'.
-    pub fn views(&self, two_views: bool) -> &'static [Option<&'static str>] {
-        if two_views && self.layout == StereoLayout::Separate {
+    /// The output of `kind` at `path` (a run of `#` marks the frame number) for a sequence
+    /// of `frames` frames with `views` images each (1, or 2 arranged by `layout`), numbering
+    /// frame 0 as `start_number`.
+    pub fn new(
+        kind: OutputKind,
+        path: &str,
+        frames: u32,
+        views: usize,
+        start_number: u32,
+        layout: Layout,
+    ) -> Output {
+        let one_file = matches!(kind, OutputKind::Gif(_));
+        let images: &'static [Option<&'static str>] = if views == 2 && layout == Layout::Separate {
             &[Some("left"), Some("right")]
         } else {
             &[None]
+        };
+        Output {
+            names: FileNames::new(path, frames > 1 && !one_file),
+            kind,
+            start_number,
+            layout,
+            images,
         }
     }
 
-    /// The files this output writes for frame `index` (every frame of a GIF goes into the
-    /// same file).
-    pub fn files(&self, index: u32, two_views: bool) -> Vec<PathBuf> {
+    /// What kind of file it is.
+    pub fn kind(&self) -> &OutputKind {
+        &self.kind
+    }
+
+    /// How the two images of a frame (a stereo camera's eyes, or a scene and its
+    /// comparison) are arranged.
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+
+    /// The files this output writes for frame `index`, one per image of its layout (every
+    /// frame of a GIF goes into the same file).
+    pub fn files(&self, index: u32) -> Vec<PathBuf> {
         let number = match self.kind {
             OutputKind::Gif(_) => 0,
             _ => self.start_number.saturating_add(index),
         };
-        self.views(two_views)
+        self.images
             .iter()
-            .map(|view| self.names.file(number, *view))
+            .map(|image| self.names.file(number, *image))
             .collect()
     }
 

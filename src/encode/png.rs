@@ -6,6 +6,7 @@ use std::path::Path;
 use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use rayon::prelude::*;
+use serde::Deserialize;
 
 use super::atomic::write_atomically;
 use crate::color::display::{srgb8, srgb16};
@@ -13,7 +14,7 @@ use crate::color::tone::DisplayTransform;
 use crate::render::Film;
 
 /// How hard the PNG encoder compresses: a trade of file size against time.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 pub enum PngCompression {
     /// Fast deflate with the Sub filter: quickest, files about twice as large.
     Fast,

@@ -260,7 +260,7 @@ mod tests {
     use glam::DVec3;
 
     fn total(image: &Image) -> DVec3 {
-        image.pixels.iter().map(|p| p.as_dvec3()).sum()
+        image.pixels.iter().map(Vec3::as_dvec3).sum()
     }
 
     fn point_image(width: usize, height: usize, at: (usize, usize)) -> Image {

@@ -56,25 +56,13 @@ pub struct Passes {
 /// Everything the film knows about one pixel (passes zero when not rendered).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PixelValue {
-    /// Total linear radiance.
-    pub beauty: Vec3,
-    /// Coverage, see [`Beauty::alpha`].
-    pub alpha: f32,
-    /// Light from the sky.
-    pub sky: Vec3,
-    /// Light from the disk.
-    pub disk: Vec3,
-    /// Light from the dust.
-    pub dust: Vec3,
-    /// Light from the horizon.
-    pub horizon: Vec3,
-    /// Fraction of the pixel's samples that fell into the horizon.
-    pub horizon_mask: f32,
-    /// What the representative sample sees.
-    pub data: PixelData,
+    /// The beauty image.
+    pub beauty: Beauty,
+    /// The render passes.
+    pub passes: Passes,
 }
 
-/// A rendered frame in linear float.
+/// A rendered view in linear float.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Film {
     /// Width in pixels.
@@ -95,17 +83,9 @@ impl Film {
 
     /// Everything about the pixel at row-major `index`.
     pub fn pixel_at(&self, index: usize) -> PixelValue {
-        let b = self.beauty[index];
-        let p = self.passes.get(index).copied().unwrap_or_default();
         PixelValue {
-            beauty: b.rgb,
-            alpha: b.alpha,
-            sky: p.sky,
-            disk: p.disk,
-            dust: p.dust,
-            horizon: p.horizon,
-            horizon_mask: p.horizon_mask,
-            data: p.data,
+            beauty: self.beauty[index],
+            passes: self.passes.get(index).copied().unwrap_or_default(),
         }
     }
 
@@ -117,27 +97,5 @@ impl Film {
     /// Every pixel, row by row.
     pub fn pixels(&self) -> impl Iterator<Item = PixelValue> + '_ {
         (0..self.beauty.len()).map(|i| self.pixel_at(i))
-    }
-}
-
-impl PixelValue {
-    /// The beauty part.
-    pub fn beauty_part(&self) -> Beauty {
-        Beauty {
-            rgb: self.beauty,
-            alpha: self.alpha,
-        }
-    }
-
-    /// The passes part.
-    pub fn passes_part(&self) -> Passes {
-        Passes {
-            sky: self.sky,
-            disk: self.disk,
-            dust: self.dust,
-            horizon: self.horizon,
-            horizon_mask: self.horizon_mask,
-            data: self.data,
-        }
     }
 }

@@ -1,7 +1,8 @@
-//! Renders a frame: traces k×k samples per pixel, shades them, and averages them into a
-//! [`Film`]; [`post`] prepares films for 8-bit outputs ([`bloom`], tone transform).
+//! Renders one view of a frame: traces k×k samples per pixel, shades them, and averages
+//! them into a [`Film`]; [`display`] prepares films for 8-bit outputs ([`bloom`], tone
+//! transform).
 //!
-//! The frame is done in chunks of rows, each in two parallel passes. The first traces every
+//! The view is rendered in chunks of rows, each in two parallel passes. The first traces every
 //! sample row the chunk needs (its own rows and one beyond each side, rows already traced
 //! for the previous chunk being kept) and composites what lies in front of each path's end.
 //! The second estimates each sample's pixel footprint on the sky (or horizon) from its
@@ -11,8 +12,8 @@
 //! ([`Tracer::trace_each`]), which the table back-end turns into speed.
 
 pub mod bloom;
+pub mod display;
 mod film;
-pub mod post;
 
 pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
 
@@ -26,22 +27,27 @@ use crate::scene::footprint::Footprint;
 use crate::scene::texture::equirect_uv;
 use crate::scene::{End, FrontShading, Scene};
 use crate::spacetime::disk_orbit::StaticObserver;
-use crate::tracer::{Ending, Path, Tracer};
+use crate::tracer::{Ending, Path, Tracer, TracerCache};
 
 /// Sample rows per chunk (about; chunks hold whole pixel rows).
 const CHUNK_SAMPLE_ROWS: u32 = 64;
 
-/// One frame's worth of inputs.
+/// One view of a frame: a camera, what it sees, and the gravity the light moves in.
 #[derive(Clone, Debug)]
-pub struct Frame<'a> {
+pub struct View {
     /// The observer's camera.
     pub camera: Camera,
     /// What is there to see.
-    pub scene: &'a Scene,
+    pub scene: Scene,
     /// Gravity strength s in [0, 1].
     pub gravity: f64,
-    /// The tracer back-end for this observer.
-    pub tracer: Tracer,
+}
+
+impl View {
+    /// The back-end `cache` chooses for this view's observer.
+    pub fn tracer(&self, cache: &TracerCache) -> Tracer {
+        cache.for_observer(self.camera.position, self.gravity)
+    }
 }
 
 /// Image size and sampling.
@@ -97,22 +103,23 @@ impl Stats {
     }
 }
 
-/// Renders one frame.
-pub fn render(frame: &Frame, settings: &Settings) -> (Film, Stats) {
-    render_unless_stopped(frame, settings, &AtomicBool::new(false))
+/// Renders one view, its rays traced by `tracer`.
+pub fn render(view: &View, tracer: &Tracer, settings: &Settings) -> (Film, Stats) {
+    render_unless_stopped(view, tracer, settings, &AtomicBool::new(false))
         .expect("a flag nobody sets never stops the render")
 }
 
-/// Renders one frame, giving up between chunks of rows (returning `None`) once `stop` is
+/// Renders one view, giving up between chunks of rows (returning `None`) once `stop` is
 /// set.
 pub fn render_unless_stopped(
-    frame: &Frame,
+    view: &View,
+    tracer: &Tracer,
     settings: &Settings,
     stop: &AtomicBool,
 ) -> Option<(Film, Stats)> {
     let k = settings.samples;
     let rows_per_chunk = (CHUNK_SAMPLE_ROWS / k).max(1);
-    let mut window = SampleWindow::new(frame, settings);
+    let mut window = SampleWindow::new(view, tracer, settings);
     let width = settings.width as usize;
     let count = width * settings.height as usize;
     let mut beauty = vec![Beauty::default(); count];
@@ -140,7 +147,8 @@ pub fn render_unless_stopped(
 
 /// The traced sample rows a chunk of pixel rows needs.
 struct SampleWindow<'a> {
-    frame: &'a Frame<'a>,
+    view: &'a View,
+    tracer: &'a Tracer,
     settings: &'a Settings,
     /// The sample row of `rows[0]`.
     first_row: u32,
@@ -152,9 +160,10 @@ struct SampleWindow<'a> {
 }
 
 impl<'a> SampleWindow<'a> {
-    fn new(frame: &'a Frame<'a>, settings: &'a Settings) -> SampleWindow<'a> {
+    fn new(view: &'a View, tracer: &'a Tracer, settings: &'a Settings) -> SampleWindow<'a> {
         SampleWindow {
-            frame,
+            view,
+            tracer,
             settings,
             first_row: 0,
             rows: Vec::new(),
@@ -197,7 +206,7 @@ impl<'a> SampleWindow<'a> {
     /// of each sample's end.
     fn trace_row(&self, row: u32, mut samples: Vec<FrontShading>) -> (Vec<FrontShading>, Stats) {
         let k = f64::from(self.settings.samples);
-        let camera = &self.frame.camera;
+        let camera = &self.view.camera;
         let (width, height) = (self.settings.width, self.settings.height);
         let y = (f64::from(row) + 0.5) / k;
         let locals: Vec<DVec3> = (0..self.sample_width())
@@ -206,19 +215,20 @@ impl<'a> SampleWindow<'a> {
         let observer = self.observer();
         let mut stats = Stats::default();
         samples.clear();
-        let (tracer, scene) = (&self.frame.tracer, self.frame.scene);
-        tracer.trace_each(camera.position, &locals, self.frame.gravity, |path| {
-            stats.count(path);
-            samples.push(scene.shade_front(path, observer, self.settings.passes));
-        });
+        let scene = &self.view.scene;
+        self.tracer
+            .trace_each(camera.position, &locals, self.view.gravity, |path| {
+                stats.count(path);
+                samples.push(scene.shade_front(path, observer, self.settings.passes));
+            });
         (samples, stats)
     }
 
     /// The camera as a static observer.
     fn observer(&self) -> StaticObserver {
         StaticObserver {
-            radius: self.frame.camera.position.length(),
-            strength: self.frame.gravity,
+            radius: self.view.camera.position.length(),
+            strength: self.view.gravity,
         }
     }
 
@@ -244,7 +254,7 @@ impl<'a> SampleWindow<'a> {
             .zip(passes_rows)
             .enumerate()
             .for_each(|(i, (beauty_row, passes_row))| {
-                self.fill_row(first_pixel_row + i as u32, beauty_row, passes_row)
+                self.fill_row(first_pixel_row + i as u32, beauty_row, passes_row);
             });
     }
 
@@ -252,9 +262,9 @@ impl<'a> SampleWindow<'a> {
     fn fill_row(&self, y: u32, beauty: &mut [Beauty], mut passes: Option<&mut [Passes]>) {
         for (x, b) in (0..).zip(beauty) {
             let pixel = self.pixel(x, y);
-            *b = pixel.beauty_part();
+            *b = pixel.beauty;
             if let Some(passes) = passes.as_deref_mut() {
-                passes[x as usize] = pixel.passes_part();
+                passes[x as usize] = pixel.passes;
             }
         }
     }
@@ -273,50 +283,49 @@ impl<'a> SampleWindow<'a> {
                 self.add_sample(&mut sum, front, (column, row));
             }
         }
-        let centre = (i64::from(x * k + k / 2), i64::from(y * k + k / 2));
-        let representative = self
-            .record(centre.0, centre.1)
-            .expect("the window holds the chunk's rows");
         let weight = 1.0 / (k * k) as f32;
-        PixelValue {
-            beauty: sum.beauty * weight,
-            alpha: sum.alpha * weight,
-            sky: sum.sky * weight,
-            disk: sum.disk * weight,
-            dust: sum.dust * weight,
-            horizon: sum.horizon * weight,
-            horizon_mask: sum.horizon_mask * weight,
-            data: if self.settings.passes {
-                pixel_data(representative, self.frame.scene)
-            } else {
-                PixelData::default()
-            },
+        sum.beauty.rgb *= weight;
+        sum.beauty.alpha *= weight;
+        let passes = &mut sum.passes;
+        passes.sky *= weight;
+        passes.disk *= weight;
+        passes.dust *= weight;
+        passes.horizon *= weight;
+        passes.horizon_mask *= weight;
+        if self.settings.passes {
+            let centre = (i64::from(x * k + k / 2), i64::from(y * k + k / 2));
+            let representative = self
+                .record(centre.0, centre.1)
+                .expect("the window holds the chunk's rows");
+            passes.data = pixel_data(representative, &self.view.scene);
         }
+        sum
     }
 
     /// Adds the sample at sample-grid `at` to `sum`: what lies in front of its end, and its
     /// end shaded over its footprint (estimated only when the end is seen and shows
     /// something that needs it).
     fn add_sample(&self, sum: &mut PixelValue, front: &FrontShading, at: (i64, i64)) {
-        let scene = self.frame.scene;
+        let scene = &self.view.scene;
         let end_light = if front.transmittance > 0.0 && scene.end_shows_light(front.end) {
             let footprint = self.footprint(front.end, at.0, at.1);
             scene.shade_end(front.end, &footprint) * front.transmittance
         } else {
             Vec3::ZERO
         };
+        let passes = &mut sum.passes;
         match front.end {
-            End::Sky(_) => sum.sky += end_light,
+            End::Sky(_) => passes.sky += end_light,
             End::Horizon(_) => {
-                sum.horizon += end_light;
-                sum.horizon_mask += 1.0;
+                passes.horizon += end_light;
+                passes.horizon_mask += 1.0;
             }
             End::Fault => {}
         }
-        sum.disk += front.disk;
-        sum.dust += front.dust;
-        sum.beauty += front.disk + front.dust + end_light;
-        sum.alpha += if scene.end_is_opaque(front.end) {
+        passes.disk += front.disk;
+        passes.dust += front.dust;
+        sum.beauty.rgb += front.disk + front.dust + end_light;
+        sum.beauty.alpha += if scene.end_is_opaque(front.end) {
             1.0
         } else {
             1.0 - front.transmittance
@@ -349,7 +358,7 @@ impl<'a> SampleWindow<'a> {
             },
             (None, None) => Footprint::isotropic(
                 here,
-                self.frame.camera.pixel_angle(self.settings.height) as f32,
+                self.view.camera.pixel_angle(self.settings.height) as f32,
             ),
         }
     }

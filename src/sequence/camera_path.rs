@@ -5,6 +5,7 @@
 //! log space (zooms feel uniform).
 
 use glam::DVec3;
+use serde::Deserialize;
 
 use super::keys::{Ease, Interpolation, Key, Track};
 
@@ -94,10 +95,11 @@ pub fn constant<const N: usize>(value: [f64; N]) -> Track<N> {
     }])
 }
 
-/// Which way round an orbit goes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Sense {
-    /// Counter-clockwise seen from +y.
+/// Which way round an orbit goes (the RON field `direction` of an orbit).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum Direction {
+    /// Counter-clockwise seen from +y: with the disk's rotation.
+    #[default]
     CounterClockwise,
     /// Clockwise seen from +y.
     Clockwise,
@@ -118,7 +120,7 @@ pub struct Orbit {
     /// Turns over the sequence.
     pub turns: f64,
     /// Which way round.
-    pub sense: Sense,
+    pub direction: Direction,
 }
 
 impl Orbit {
@@ -126,9 +128,9 @@ impl Orbit {
     /// travel there (horizontal).
     fn basis(&self) -> (DVec3, DVec3) {
         let start = from_spherical(1.0, 90.0 - self.inclination, self.start_azimuth);
-        let ahead = match self.sense {
-            Sense::CounterClockwise => self.start_azimuth + 90.0,
-            Sense::Clockwise => self.start_azimuth - 90.0,
+        let ahead = match self.direction {
+            Direction::CounterClockwise => self.start_azimuth + 90.0,
+            Direction::Clockwise => self.start_azimuth - 90.0,
         };
         (start, from_spherical(1.0, 90.0, ahead))
     }
@@ -189,13 +191,13 @@ pub fn dolly(
 mod tests {
     use super::*;
 
-    fn orbit(inclination: f64, sense: Sense) -> Orbit {
+    fn orbit(inclination: f64, direction: Direction) -> Orbit {
         Orbit {
             radius: 10.0,
             inclination,
             start_azimuth: -90.0,
             turns: 1.0,
-            sense,
+            direction,
         }
     }
 
@@ -210,8 +212,8 @@ mod tests {
 
     #[test]
     fn every_orbit_frame_is_at_the_radius_and_the_loop_is_seamless() {
-        for sense in [Sense::CounterClockwise, Sense::Clockwise] {
-            let o = orbit(20.0, sense);
+        for direction in [Direction::CounterClockwise, Direction::Clockwise] {
+            let o = orbit(20.0, direction);
             let frames = 48;
             for f in 0..frames {
                 let p = o.position(f64::from(f), frames);
@@ -239,13 +241,13 @@ mod tests {
 
     #[test]
     fn orbit_starts_at_its_highest_point_and_turns_the_requested_way() {
-        let o = orbit(30.0, Sense::CounterClockwise);
+        let o = orbit(30.0, Direction::CounterClockwise);
         let start = o.position(0.0, 100);
         assert!((start.y - 10.0 * 30f64.to_radians().sin()).abs() < 1e-12);
         let [_, _, a0] = to_spherical(start);
         let [_, _, a1] = to_spherical(o.position(1.0, 100));
         assert!(a1 > a0);
-        let cw = orbit(30.0, Sense::Clockwise);
+        let cw = orbit(30.0, Direction::Clockwise);
         let [_, _, b1] = to_spherical(cw.position(1.0, 100));
         assert!(b1 < a0);
     }

@@ -1,29 +1,34 @@
-//! Sequence files: the RON format ([`schema`]), parsing with readable errors ([`parse`]),
-//! and validation into what the renderer needs ([`build`]). A still is a sequence of one
+//! Sequence files: the RON format ([`schema`]), parsing with readable errors, and validation
+//! into a [`Sequence`], the sealed model the renderer reads. A still is a sequence of one
 //! frame.
+//!
+//! A [`Sequence`] is checked once, when it is built: every frame of it is evaluated and
+//! checked then, so [`Sequence::frame`] cannot fail afterwards. What the benchmarks change
+//! after loading (tracer, integrator, samples) goes through the `with_*` methods, which
+//! check again what they change.
 
 pub mod animation;
-pub mod build;
+pub(crate) mod build;
 pub mod camera_path;
 pub mod keys;
-pub mod parse;
+pub(crate) mod parse;
 pub mod schema;
 
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
 
-use crate::camera::{Camera, StereoRig};
+use crate::camera::{Camera, CameraError, StereoRig};
 use crate::encode::Output;
 use crate::error::Error;
-use crate::render::post::Post;
-use crate::render::{Frame, Settings};
+use crate::render::display::Display;
+use crate::render::{Settings, View};
 use crate::scene::Scene;
 use crate::scene::sky::Sky;
-use crate::tracer::{Integrator, TracerMode, Tracers};
+use crate::tracer::{Integrator, TracerCache, TracerMode};
 use animation::{SceneParams, SceneTracks};
 use build::Context;
-use camera_path::CameraPath;
+use camera_path::{CameraPath, CameraPose};
 use schema::{OutputConfig, SequenceFile};
 
 /// Command-line changes applied to a file before it is validated.
@@ -40,35 +45,25 @@ pub struct Overrides {
     pub preview: bool,
 }
 
-/// A validated sequence, ready to render.
+/// What each frame shows: one view, or two that the outputs arrange by their layouts.
 #[derive(Clone, Debug)]
-pub struct Sequence {
-    /// The RON file it came from.
-    pub file: PathBuf,
-    /// Number of frames.
-    pub frames: u32,
-    /// Frames per second.
-    pub fps: f64,
-    /// Image size and sampling (of each eye).
-    pub settings: Settings,
-    /// The camera's motion.
-    pub camera: CameraPath,
-    /// Two eyes instead of one camera, if set.
-    pub stereo: Option<StereoRig>,
-    /// The scene, before the animated parameters of a frame are applied.
-    pub scene: Scene,
-    /// The animated scene parameters.
-    pub animation: SceneTracks,
-    /// A second scene seen by the same camera, shown beside the first.
-    pub comparison: Option<Comparison>,
-    /// Which tracer back-end renders the rays.
-    pub tracer: TracerMode,
-    /// The integrating back-end's settings.
-    pub integrator: Integrator,
-    /// How 8-bit outputs show the film.
-    pub post: Post,
-    /// The files to write.
-    pub outputs: Vec<Output>,
+pub enum Views {
+    /// One camera seeing the scene.
+    One,
+    /// The two eyes of a stereo camera, seeing the scene.
+    Stereo(StereoRig),
+    /// The scene and a comparison scene, seen by the same camera.
+    Comparison(Box<Comparison>),
+}
+
+impl Views {
+    /// How many images each frame has: 1 or 2.
+    pub fn count(&self) -> usize {
+        match self {
+            Views::One => 1,
+            Views::Stereo(_) | Views::Comparison(_) => 2,
+        }
+    }
 }
 
 /// The comparison scene of a sequence: its own objects and, where `animate` does not set
@@ -81,49 +76,33 @@ pub struct Comparison {
     pub animation: SceneTracks,
 }
 
+/// A validated sequence, ready to render. Built only by [`Sequence::load`] and
+/// [`Sequence::from_ron`], changed only through the `with_*` methods, so every value in it
+/// has been checked.
+#[derive(Clone, Debug)]
+pub struct Sequence {
+    file: PathBuf,
+    frames: u32,
+    fps: f64,
+    settings: Settings,
+    camera: CameraPath,
+    views: Views,
+    scene: Scene,
+    animation: SceneTracks,
+    tracer: TracerMode,
+    integrator: Integrator,
+    display: Display,
+    outputs: Vec<Output>,
+}
+
 /// Everything one frame needs.
 #[derive(Clone, Debug)]
 pub struct FrameSpec {
-    /// The frame's index, from 0.
-    pub index: u32,
-    /// One camera, or the left and right eyes.
-    pub views: Vec<Camera>,
-    /// The scene with this frame's parameters.
-    pub scene: Scene,
-    /// Gravity strength.
-    pub gravity: f64,
+    /// Its views, as many as [`Views::count`]: the eyes of a stereo camera, or the scene and
+    /// its comparison.
+    pub views: Vec<View>,
     /// Exposure of 8-bit outputs in stops.
     pub exposure: f32,
-    /// The comparison scene with this frame's parameters, and its gravity strength.
-    pub comparison: Option<(Scene, f64)>,
-}
-
-impl FrameSpec {
-    /// How many images the frame has: two for a stereo camera or a comparison, else one.
-    pub fn view_count(&self) -> usize {
-        if self.comparison.is_some() {
-            2
-        } else {
-            self.views.len()
-        }
-    }
-
-    /// The renderer's input for view `view` (below [`FrameSpec::view_count`]: the eyes
-    /// of a stereo camera, or the scene and its comparison), with the tracer back-end
-    /// `tracers` choose for that observer.
-    pub fn frame(&self, view: usize, tracers: &Tracers) -> Frame<'_> {
-        let (camera, scene, gravity) = match &self.comparison {
-            // One camera sees both scenes.
-            Some((scene, gravity)) if view == 1 => (self.views[0], scene, *gravity),
-            _ => (self.views[view], &self.scene, self.gravity),
-        };
-        Frame {
-            camera,
-            scene,
-            gravity,
-            tracer: tracers.for_observer(camera.position, gravity),
-        }
-    }
 }
 
 impl Sequence {
@@ -146,92 +125,197 @@ impl Sequence {
         let stereo = build::stereo(&ctx, &config.camera)?;
         let scene = build::scene(&ctx, &config.scene)?;
         let comparison = comparison(&ctx, &config, frames, fps, stereo.is_some())?;
-        let pair = match (&stereo, &comparison) {
-            (Some(_), _) => build::Pair::Stereo,
-            (None, Some(_)) => build::Pair::Comparison,
-            (None, None) => build::Pair::None,
+        let display = build::display(&ctx, &config.display, &scene, comparison.as_ref())?;
+        let views = match (stereo, comparison) {
+            (Some(rig), _) => Views::Stereo(rig),
+            (None, Some(comparison)) => Views::Comparison(Box::new(comparison)),
+            (None, None) => Views::One,
         };
-        let post = build::post(&ctx, &config.display, &scene, comparison.as_ref())?;
         let sequence = Sequence {
             file: file.to_path_buf(),
             frames,
             fps,
             settings: build::settings(&ctx, &config)?,
             camera: build::camera_path(&ctx, &config.camera, frames, fps)?,
-            stereo,
             scene,
             animation: build::scene_tracks(&ctx, &config.animate, &config.scene, frames, fps)?,
-            comparison,
-            tracer: build::tracer_mode(config.tracer),
+            tracer: config.tracer,
             integrator: build::integrator(&ctx, &config.integrator)?,
-            post,
-            outputs: build::outputs(&ctx, &config.outputs, frames, fps, pair)?,
-        };
-        let views = if sequence.has_two_views() { 2 } else { 1 };
-        build::check_memory(
-            &ctx,
-            &sequence.settings,
-            frames,
+            display,
+            outputs: build::outputs(&ctx, &config.outputs, frames, fps, &views)?,
             views,
-            &sequence.outputs,
-            &sequence.post,
-        )?;
-        for index in 0..frames {
-            sequence.checked_frame(&ctx, index)?;
-        }
-        Ok(sequence)
+        };
+        sequence.checked()
     }
 
-    /// Whether every frame has two images (a stereo camera or a comparison), which the
-    /// outputs arrange by their layout.
-    pub fn has_two_views(&self) -> bool {
-        self.stereo.is_some() || self.comparison.is_some()
+    /// This sequence, traced by the back-end `tracer` (checked against every frame).
+    pub fn with_tracer(mut self, tracer: TracerMode) -> Result<Sequence, Error> {
+        self.tracer = tracer;
+        self.checked()
+    }
+
+    /// This sequence, integrating with `integrator` (checked).
+    pub fn with_integrator(mut self, integrator: Integrator) -> Result<Sequence, Error> {
+        self.integrator = build::integrator(&self.context(), &integrator)?;
+        Ok(self)
+    }
+
+    /// This sequence with `samples`×`samples` samples per pixel (checked).
+    pub fn with_samples(mut self, samples: u32) -> Result<Sequence, Error> {
+        self.settings.samples = build::samples(&self.context(), samples, "samples")?;
+        self.checked()
+    }
+
+    /// The RON file it came from.
+    pub fn file(&self) -> &Path {
+        &self.file
+    }
+
+    /// Number of frames.
+    pub fn frames(&self) -> u32 {
+        self.frames
+    }
+
+    /// Frames per second.
+    pub fn fps(&self) -> f64 {
+        self.fps
+    }
+
+    /// Image size and sampling (of each view).
+    pub fn settings(&self) -> &Settings {
+        &self.settings
+    }
+
+    /// The camera's motion (of the rig's centre, for a stereo camera).
+    pub fn camera_path(&self) -> &CameraPath {
+        &self.camera
+    }
+
+    /// What each frame shows: one view or two.
+    pub fn views(&self) -> &Views {
+        &self.views
+    }
+
+    /// Which tracer back-end renders the rays.
+    pub fn tracer(&self) -> TracerMode {
+        self.tracer
+    }
+
+    /// The integrating back-end's settings.
+    pub fn integrator(&self) -> &Integrator {
+        &self.integrator
+    }
+
+    /// How 8-bit outputs show the film.
+    pub fn display(&self) -> &Display {
+        &self.display
+    }
+
+    /// The files to write.
+    pub fn outputs(&self) -> &[Output] {
+        &self.outputs
     }
 
     /// Checks, without creating anything, that every output can be written.
     pub fn check_outputs_writable(&self) -> Result<(), Error> {
-        build::check_writable(&Context { file: &self.file }, &self.outputs)
+        build::check_writable(&self.context(), &self.outputs)
     }
 
     /// The tracer back-ends of a run of this sequence.
-    pub fn tracers(&self) -> Tracers {
-        Tracers::new(self.tracer, self.integrator)
+    pub fn tracer_cache(&self) -> TracerCache {
+        TracerCache::new(self.tracer, self.integrator)
     }
 
-    /// Frame `index` (which must be below [`Sequence::frames`]).
-    pub fn frame(&self, index: u32) -> Result<FrameSpec, Error> {
-        self.checked_frame(&Context { file: &self.file }, index)
+    /// Frame `index`, which must be below [`Sequence::frames`].
+    pub fn frame(&self, index: u32) -> FrameSpec {
+        let cameras = self
+            .cameras(index)
+            .expect("every frame's camera was checked when the sequence was built");
+        self.frame_with(cameras, index)
     }
 
-    fn checked_frame(&self, ctx: &Context, index: u32) -> Result<FrameSpec, Error> {
-        let place = format!("at frame {index}");
-        let at = f64::from(index);
-        let views = build::views(ctx, &self.camera.at(at), self.stereo.as_ref(), &place)?;
-        let params = self.animation.at(at);
-        build::check_params(ctx, &params, self.scene.disk.as_ref(), &place)?;
-        if self.tracer == TracerMode::Table {
-            build::check_table_serves(ctx, &views, params.gravity, &place)?;
+    fn context(&self) -> Context<'_> {
+        Context { file: &self.file }
+    }
+
+    /// This sequence, after checking what the renderer needs of all its frames together
+    /// (memory) and of each frame.
+    fn checked(self) -> Result<Sequence, Error> {
+        let ctx = self.context();
+        build::check_memory(
+            &ctx,
+            &self.settings,
+            self.frames,
+            self.views.count() as u32,
+            &self.outputs,
+            &self.display,
+        )?;
+        for index in 0..self.frames {
+            self.check_frame(&ctx, index)?;
         }
-        let comparison = match &self.comparison {
-            Some(comparison) => {
-                let params = comparison.animation.at(at);
-                let place = format!("{place}, in the comparison scene");
-                build::check_params(ctx, &params, comparison.scene.disk.as_ref(), &place)?;
-                if self.tracer == TracerMode::Table {
-                    build::check_table_serves(ctx, &views, params.gravity, &place)?;
-                }
-                Some((scene_at(&comparison.scene, &params), params.gravity))
+        Ok(self)
+    }
+
+    /// Checks frame `index`: its cameras can be built and are outside the horizon, its
+    /// animated parameters are consistent, and the table serves it if it must.
+    fn check_frame(&self, ctx: &Context, index: u32) -> Result<(), Error> {
+        let place = format!("at frame {index}");
+        let cameras = self
+            .cameras(index)
+            .map_err(|e| ctx.invalid("camera", format!("{place}: {e}")))?;
+        build::check_outside_horizon(ctx, &cameras, &place)?;
+        let frame = self.frame_with(cameras, index);
+        let comparison = matches!(self.views, Views::Comparison(_));
+        for (i, view) in frame.views.iter().enumerate() {
+            let place = if comparison && i == 1 {
+                format!("{place}, in the comparison scene")
+            } else {
+                place.clone()
+            };
+            build::check_scene_at_frame(ctx, &view.scene, &place)?;
+            if self.tracer == TracerMode::Table {
+                build::check_table_serves(ctx, view, &place)?;
             }
-            None => None,
-        };
-        Ok(FrameSpec {
-            index,
-            views,
-            scene: scene_at(&self.scene, &params),
-            gravity: params.gravity,
-            exposure: params.exposure as f32,
-            comparison,
+        }
+        Ok(())
+    }
+
+    /// The camera, or the stereo eyes, of frame `index`.
+    fn cameras(&self, index: u32) -> Result<Vec<Camera>, CameraError> {
+        let pose: CameraPose = self.camera.at(f64::from(index));
+        let camera = Camera::look_at(pose.position, pose.look_at, pose.up, pose.fov)?;
+        Ok(match &self.views {
+            Views::Stereo(rig) => {
+                let convergence = rig.convergence.unwrap_or_else(|| pose.position.length());
+                camera.stereo_eyes(rig.baseline, convergence).to_vec()
+            }
+            Views::One | Views::Comparison(_) => vec![camera],
         })
+    }
+
+    /// Frame `index` seen by `cameras`.
+    fn frame_with(&self, cameras: Vec<Camera>, index: u32) -> FrameSpec {
+        let at = f64::from(index);
+        let params = self.animation.at(at);
+        let view = |camera: Camera, base: &Scene, params: &SceneParams| View {
+            camera,
+            scene: scene_at(base, params),
+            gravity: params.gravity,
+        };
+        let views = match &self.views {
+            Views::One | Views::Stereo(_) => cameras
+                .into_iter()
+                .map(|camera| view(camera, &self.scene, &params))
+                .collect(),
+            Views::Comparison(comparison) => vec![
+                view(cameras[0], &self.scene, &params),
+                view(cameras[0], &comparison.scene, &comparison.animation.at(at)),
+            ],
+        };
+        FrameSpec {
+            views,
+            exposure: params.exposure as f32,
+        }
     }
 }
 
@@ -283,41 +367,28 @@ fn scene_at(base: &Scene, params: &SceneParams) -> Scene {
 }
 
 fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Result<(), Error> {
-    let flag = |field: &str, rule: String| Error::Invalid {
-        file: file.to_path_buf(),
-        field: field.into(),
-        rule,
-    };
+    let ctx = Context { file };
     if let Some((width, height)) = overrides.resolution {
         let max = build::MAX_SIDE;
-        if !(1..=max).contains(&width) || !(1..=max).contains(&height) {
-            let rule =
-                format!("width and height must be between 1 and {max}, got {width}x{height}");
-            return Err(flag("--resolution", rule));
-        }
+        ctx.require(
+            (1..=max).contains(&width) && (1..=max).contains(&height),
+            "--resolution",
+            format!("width and height must be between 1 and {max}, got {width}x{height}"),
+        )?;
         config.resolution = (width, height);
     }
     if let Some(samples) = overrides.samples {
-        if !(1..=build::MAX_SAMPLES).contains(&samples) {
-            let rule = format!(
-                "must be between 1 and {}, got {samples}",
-                build::MAX_SAMPLES
-            );
-            return Err(flag("--samples", rule));
-        }
-        config.samples = samples;
+        config.samples = build::samples(&ctx, samples, "--samples")?;
     }
     if let Some(output) = &overrides.output {
-        if config.outputs.len() != 1 {
-            return Err(Error::Invalid {
-                file: file.to_path_buf(),
-                field: "outputs".into(),
-                rule: format!(
-                    "--output needs exactly one output in the file, found {}",
-                    config.outputs.len()
-                ),
-            });
-        }
+        ctx.require(
+            config.outputs.len() == 1,
+            "outputs",
+            format!(
+                "--output needs exactly one output in the file, found {}",
+                config.outputs.len()
+            ),
+        )?;
         *output_path(&mut config.outputs[0]) = output.to_string_lossy().into_owned();
     }
     if overrides.preview {

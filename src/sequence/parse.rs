@@ -5,11 +5,14 @@ use std::path::Path;
 use ron::error::SpannedError;
 use ron::extensions::Extensions;
 
+use serde::de::DeserializeOwned;
+
 use super::schema::SequenceFile;
 use crate::error::Error;
+use crate::tracer::TracerMode;
 
 /// Parses RON `text` read from `file`. `Some(...)` may be written without the `Some`.
-pub fn parse(text: &str, file: &Path) -> Result<SequenceFile, Error> {
+pub(crate) fn parse(text: &str, file: &Path) -> Result<SequenceFile, Error> {
     ron::Options::default()
         .with_default_extension(Extensions::IMPLICIT_SOME | Extensions::UNWRAP_VARIANT_NEWTYPES)
         .from_str(text)
@@ -23,8 +26,8 @@ fn syntax_error(text: &str, file: &Path, error: &SpannedError) -> Error {
     if matches!(error.code, ron::Error::ExpectedComma)
         && let Some(name) = variant_before_parenthesis(text, line, column)
     {
-        message += &format!("; `{name}` takes no settings in parentheses here");
-        if ["Auto", "Integrate", "Table"].contains(&name.as_str()) {
+        message = format!("{message}; `{name}` takes no settings in parentheses here");
+        if is_variant_of::<TracerMode>(&name) {
             message += " (the integrator's settings are the top-level field \
                         `integrator: (scheme: …, max_steps: …)`)";
         }
@@ -36,6 +39,11 @@ fn syntax_error(text: &str, file: &Path, error: &SpannedError) -> Error {
         message,
         excerpt: excerpt(text, line, column),
     }
+}
+
+/// Whether `name` is a unit variant of `T` as the format writes it.
+fn is_variant_of<T: DeserializeOwned>(name: &str) -> bool {
+    ron::from_str::<T>(name).is_ok()
 }
 
 /// The name just before a `(` at `line`, `column` (1-based), as in `Integrate(`, where the
@@ -68,19 +76,18 @@ fn describe(code: &ron::Error) -> String {
         ron::Error::MissingStructField { field, .. } => {
             format!("missing field `{field}`")
         }
-        ron::Error::Message(m) if m.contains("untagged enum PositionConfig") => {
-            "expected a position: (x, y, z) or Spherical(r: …, polar: …, azimuth: …)".into()
-        }
         other => other.to_string(),
     }
 }
 
 fn unknown_name(kind: &str, found: &str, expected: &[&str]) -> String {
-    let mut message = format!("unknown {kind} `{found}`");
-    if let Some(best) = closest(found, expected) {
-        message += &format!("; did you mean `{best}`?");
-    }
-    message + &format!(" (expected one of: {})", expected.join(", "))
+    let suggestion = closest(found, expected)
+        .map(|best| format!("; did you mean `{best}`?"))
+        .unwrap_or_default();
+    format!(
+        "unknown {kind} `{found}`{suggestion} (expected one of: {})",
+        expected.join(", ")
+    )
 }
 
 /// The expected name nearest to `found` by edit distance, if it is near enough to be a typo.

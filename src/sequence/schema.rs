@@ -4,7 +4,15 @@
 
 use serde::Deserialize;
 
+use super::camera_path::Direction;
 use super::keys::{Ease, Interpolation};
+use crate::color::tone::ToneMap;
+use crate::encode::PngCompression;
+use crate::encode::exr::{ExrCompression, ExrPass, ExrPrecision};
+use crate::encode::gif::{GifDither, GifPalette};
+use crate::encode::layout::Layout;
+use crate::scene::disk::blackbody::TemperatureProfile;
+use crate::tracer::{Integrator, TracerMode};
 
 /// A vector or a point: `(x, y, z)`.
 pub type Vector = [f64; 3];
@@ -43,11 +51,11 @@ pub struct SequenceFile {
     pub animate: AnimateConfig,
     /// Which tracer back-end renders the rays.
     #[serde(default)]
-    pub tracer: TracerConfig,
+    pub tracer: TracerMode,
     /// Settings of the integrating back-end (used by `Integrate`, and by `Auto` where the
     /// table cannot serve).
     #[serde(default)]
-    pub integrator: IntegratorConfig,
+    pub integrator: Integrator,
     /// How 8-bit outputs show the linear film.
     #[serde(default)]
     pub display: DisplayConfig,
@@ -100,7 +108,10 @@ pub struct CameraConfig {
 /// A position: Cartesian `(x, y, z)`, or `Spherical(r, polar, azimuth)` around the hole
 /// (degrees; polar from +y, azimuth counter-clockwise from +x seen from +y).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(untagged)]
+#[serde(
+    untagged,
+    expecting = "expected a position: (x, y, z) or Spherical(r: …, polar: …, azimuth: …)"
+)]
 pub enum PositionConfig {
     /// `(x, y, z)`.
     Cartesian(Vector),
@@ -189,16 +200,6 @@ impl Default for CameraInterpolation {
             fov: Interpolation::Smooth,
         }
     }
-}
-
-/// Which way round an orbit goes, seen from +y.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum Direction {
-    /// Counter-clockwise: with the disk's rotation.
-    #[default]
-    CounterClockwise,
-    /// Clockwise: against it.
-    Clockwise,
 }
 
 /// The adiabatic orbit: static observers photographed at successive points of a circle
@@ -372,7 +373,7 @@ pub struct GridConfig {
 
 /// A grid with every field given.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct GridDefaults {
+pub struct GridStyle {
     /// Degrees between lines.
     pub spacing: f32,
     /// Line width in degrees.
@@ -385,14 +386,14 @@ pub struct GridDefaults {
 
 impl GridConfig {
     /// Defaults of the sky grid.
-    pub const SKY: GridDefaults = GridDefaults {
+    pub const SKY: GridStyle = GridStyle {
         spacing: 10.0,
         width: 0.4,
         background: [0.02, 0.03, 0.08],
         lines: [0.9, 0.9, 0.9],
     };
     /// Defaults of the horizon grid.
-    pub const HORIZON: GridDefaults = GridDefaults {
+    pub const HORIZON: GridStyle = GridStyle {
         spacing: 15.0,
         width: 1.5,
         background: [0.0, 0.0, 0.0],
@@ -400,8 +401,8 @@ impl GridConfig {
     };
 
     /// This grid with `defaults` filled in where fields were left out.
-    pub fn with_defaults(&self, defaults: GridDefaults) -> GridDefaults {
-        GridDefaults {
+    pub fn with_defaults(&self, defaults: GridStyle) -> GridStyle {
+        GridStyle {
             spacing: self.spacing.unwrap_or(defaults.spacing),
             width: self.width.unwrap_or(defaults.width),
             background: self.background.unwrap_or(defaults.background),
@@ -483,7 +484,7 @@ pub enum DiskShadingConfig {
     Blackbody {
         /// T(r).
         #[serde(default)]
-        temperature: TemperatureConfig,
+        temperature: TemperatureProfile,
         /// Apply the Doppler part of the shift.
         #[serde(default = "yes")]
         doppler: bool,
@@ -497,28 +498,6 @@ pub enum DiskShadingConfig {
         #[serde(default = "default_disk_brightness")]
         brightness: f32,
     },
-}
-
-/// A blackbody disk's temperature profile.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub enum TemperatureConfig {
-    /// T = inner · (r / r_inner)^(-3/4).
-    PowerLaw {
-        /// Temperature at the inner edge, in kelvin.
-        inner: f64,
-    },
-    /// The Novikov–Thorne thin disk: zero at the ISCO, `peak` at r = 4.775464.
-    NovikovThorne {
-        /// The hottest temperature, in kelvin.
-        peak: f64,
-    },
-}
-
-impl Default for TemperatureConfig {
-    fn default() -> TemperatureConfig {
-        TemperatureConfig::NovikovThorne { peak: 10_000.0 }
-    }
 }
 
 fn yes() -> bool {
@@ -659,76 +638,6 @@ pub struct GravityToggleConfig {
     pub morph: u32,
 }
 
-/// Which tracer back-end renders the rays.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum TracerConfig {
-    /// The ray table wherever it can serve (the observer outside the photon sphere),
-    /// integration elsewhere.
-    #[default]
-    Auto,
-    /// Integrate every ray.
-    Integrate,
-    /// The ray table only; frames where it cannot serve are an error.
-    Table,
-}
-
-/// The integrating back-end's settings.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields, default)]
-pub struct IntegratorConfig {
-    /// The integration scheme.
-    pub scheme: SchemeConfig,
-    /// Step attempts before a ray is given up (and counted as a fault).
-    pub max_steps: u32,
-}
-
-impl Default for IntegratorConfig {
-    fn default() -> IntegratorConfig {
-        IntegratorConfig {
-            scheme: SchemeConfig::default(),
-            max_steps: default_max_steps(),
-        }
-    }
-}
-
-fn default_max_steps() -> u32 {
-    20_000
-}
-
-/// The integration scheme.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub enum SchemeConfig {
-    /// Adaptive Dormand–Prince 5(4) with a relative local tolerance.
-    DormandPrince {
-        /// Allowed local error per step, relative to radius and speed.
-        #[serde(default = "default_tolerance")]
-        tolerance: f64,
-    },
-    /// Fixed-step classical RK4, the step a fraction of the current radius.
-    Rk4 {
-        /// Step as a fraction of the radius.
-        #[serde(default = "default_rk4_step")]
-        step: f64,
-    },
-}
-
-impl Default for SchemeConfig {
-    fn default() -> SchemeConfig {
-        SchemeConfig::DormandPrince {
-            tolerance: default_tolerance(),
-        }
-    }
-}
-
-fn default_tolerance() -> f64 {
-    1e-7
-}
-
-fn default_rk4_step() -> f64 {
-    0.02
-}
-
 /// How PNG and GIF outputs show the linear film (EXR keeps it as rendered).
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
@@ -737,7 +646,7 @@ pub struct DisplayConfig {
     /// before `scene.exposure`. `None`: `scene.exposure` alone.
     pub auto_exposure: Option<f32>,
     /// The tone curve.
-    pub tone_map: ToneMapConfig,
+    pub tone_map: ToneMap,
     /// Saturation: 0 grey, 1 unchanged, above 1 more colourful.
     pub saturation: f32,
     /// The glow of bright light.
@@ -748,32 +657,11 @@ impl Default for DisplayConfig {
     fn default() -> DisplayConfig {
         DisplayConfig {
             auto_exposure: None,
-            tone_map: ToneMapConfig::Clip,
+            tone_map: ToneMap::Clip,
             saturation: 1.0,
             bloom: BloomConfig::Auto,
         }
     }
-}
-
-/// A tone curve.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub enum ToneMapConfig {
-    /// Clip at white (colours desaturate toward white, keeping their hue).
-    #[default]
-    Clip,
-    /// Extended Reinhard on luminance.
-    Reinhard {
-        /// The luminance that becomes white.
-        #[serde(default = "default_reinhard_white")]
-        white: f32,
-    },
-    /// An ACES-like filmic curve.
-    Filmic,
-}
-
-fn default_reinhard_white() -> f32 {
-    4.0
 }
 
 /// Bloom.
@@ -819,16 +707,16 @@ pub enum OutputConfig {
         path: String,
         /// Deflate effort.
         #[serde(default)]
-        compression: PngCompressionConfig,
+        compression: PngCompression,
         /// 8 or 16 bits per channel.
         #[serde(default = "default_bit_depth")]
         bit_depth: u8,
         /// Number written for frame 0.
         #[serde(default = "default_start_number")]
         start_number: u32,
-        /// How the two eyes of a stereo camera are arranged (stereo cameras only; default
-        /// side by side).
-        layout: Option<StereoLayoutConfig>,
+        /// How the two images of a frame are arranged (a stereo camera or a comparison
+        /// only; default side by side).
+        layout: Option<Layout>,
     },
     /// An animated GIF of the whole sequence.
     Gif {
@@ -839,13 +727,13 @@ pub enum OutputConfig {
         loop_count: Option<u16>,
         /// Dithering down to the palette.
         #[serde(default)]
-        dither: GifDitherConfig,
+        dither: GifDither,
         /// One palette for all frames, or one per frame.
         #[serde(default)]
-        palette: GifPaletteConfig,
-        /// How the two eyes of a stereo camera are arranged (stereo cameras only; default
-        /// side by side).
-        layout: Option<StereoLayoutConfig>,
+        palette: GifPalette,
+        /// How the two images of a frame are arranged (a stereo camera or a comparison
+        /// only; default side by side).
+        layout: Option<Layout>,
     },
     /// OpenEXR: linear scene-referred values with render passes.
     Exr {
@@ -853,19 +741,19 @@ pub enum OutputConfig {
         path: String,
         /// Sample precision of colour channels.
         #[serde(default)]
-        precision: ExrPrecisionConfig,
+        precision: ExrPrecision,
         /// Compression.
         #[serde(default)]
-        compression: ExrCompressionConfig,
+        compression: ExrCompression,
         /// Which groups of channels to write (default: all).
         #[serde(default = "all_passes")]
-        passes: Vec<ExrPassConfig>,
+        passes: Vec<ExrPass>,
         /// Number written for frame 0.
         #[serde(default = "default_start_number")]
         start_number: u32,
-        /// How the two eyes of a stereo camera are arranged (stereo cameras only; default
-        /// side by side).
-        layout: Option<StereoLayoutConfig>,
+        /// How the two images of a frame are arranged (a stereo camera or a comparison
+        /// only; default side by side).
+        layout: Option<Layout>,
     },
 }
 
@@ -877,101 +765,6 @@ fn default_start_number() -> u32 {
     1
 }
 
-fn all_passes() -> Vec<ExrPassConfig> {
-    vec![
-        ExrPassConfig::Beauty,
-        ExrPassConfig::Emission,
-        ExrPassConfig::Disk,
-        ExrPassConfig::Sky,
-        ExrPassConfig::Horizon,
-    ]
-}
-
-/// How the two eyes of a stereo camera are arranged in an output.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum StereoLayoutConfig {
-    /// Left eye on the left: for parallel (wall-eyed) viewing.
-    #[default]
-    SideBySide,
-    /// Right eye on the left: for cross-eyed viewing.
-    CrossEye,
-    /// Left eye above the right.
-    OverUnder,
-    /// One red-cyan anaglyph image.
-    Anaglyph,
-    /// Two files, `name.left.ext` and `name.right.ext`.
-    Separate,
-}
-
-/// GIF dithering.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum GifDitherConfig {
-    /// Error diffusion: the finest for stills, but its pattern shimmers between frames.
-    FloydSteinberg,
-    /// A fixed screen-space pattern that does not crawl between frames.
-    #[default]
-    Ordered,
-    /// Nearest palette colour.
-    None,
-}
-
-/// GIF palettes.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum GifPaletteConfig {
-    /// One palette built from samples of every frame.
-    #[default]
-    Global,
-    /// A palette per frame.
-    PerFrame,
-}
-
-/// EXR sample precision.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum ExrPrecisionConfig {
-    /// 16-bit half floats.
-    #[default]
-    Half,
-    /// 32-bit floats.
-    Float,
-}
-
-/// EXR compression.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum ExrCompressionConfig {
-    /// None.
-    None,
-    /// Lossless ZIP.
-    #[default]
-    Zip,
-    /// Lossless PIZ wavelet.
-    Piz,
-    /// Lossy DWAA.
-    Dwaa,
-}
-
-/// Groups of EXR channels.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq, Eq)]
-pub enum ExrPassConfig {
-    /// R, G, B, A.
-    Beauty,
-    /// sky.*, disk.*, dust.*, horizon.* RGB emission.
-    Emission,
-    /// disk.r, disk.phi, disk.order.
-    Disk,
-    /// sky.u, sky.v, sky.dir.x/y/z.
-    Sky,
-    /// horizon.mask.
-    Horizon,
-}
-
-/// Deflate effort of PNG outputs.
-#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
-pub enum PngCompressionConfig {
-    /// Quickest, larger files.
-    Fast,
-    /// Balanced.
-    #[default]
-    Default,
-    /// Smallest, slowest.
-    Best,
+fn all_passes() -> Vec<ExrPass> {
+    ExrPass::ALL.to_vec()
 }

@@ -11,6 +11,7 @@
 //! integrator itself.
 
 use glam::{DVec2, DVec3};
+use serde::Deserialize;
 
 use super::medium::{dust_fade, straight_column_to_infinity};
 use super::path::{DiskCrossing, Ending, FARTHEST_CROSSING, Face, Path};
@@ -24,25 +25,45 @@ pub const ESCAPE_RADIUS_MIN: f64 = 200.0;
 /// See [`ESCAPE_RADIUS_MIN`].
 pub const ESCAPE_RADIUS_FACTOR: f64 = 5.0;
 
-/// The integration scheme and its accuracy setting.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The integration scheme and its accuracy setting (the RON field `integrator.scheme`).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum Scheme {
-    /// Adaptive, error-controlled Dormand–Prince 5(4). `tolerance` is the allowed local error
-    /// per step, relative to the radius (positions) and the speed (velocities).
-    DormandPrince { tolerance: f64 },
-    /// Classical fourth-order Runge–Kutta without error control, with a step of `step`
-    /// times the current radius (so steps are small near the hole and large far away).
-    Rk4 { step: f64 },
+    /// Adaptive, error-controlled Dormand–Prince 5(4).
+    DormandPrince {
+        /// The allowed local error per step, relative to the radius (positions) and the
+        /// speed (velocities).
+        #[serde(default = "default_tolerance")]
+        tolerance: f64,
+    },
+    /// Classical fourth-order Runge–Kutta without error control (steps are small near the
+    /// hole and large far away).
+    Rk4 {
+        /// The step as a fraction of the current radius.
+        #[serde(default = "default_rk4_step")]
+        step: f64,
+    },
+}
+
+fn default_tolerance() -> f64 {
+    1e-7
+}
+
+fn default_rk4_step() -> f64 {
+    0.02
 }
 
 impl Default for Scheme {
     fn default() -> Scheme {
-        Scheme::DormandPrince { tolerance: 1e-7 }
+        Scheme::DormandPrince {
+            tolerance: default_tolerance(),
+        }
     }
 }
 
-/// The integrating tracer: a scheme and a step limit.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The integrating tracer: a scheme and a step limit (the RON field `integrator`).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields, default)]
 pub struct Integrator {
     /// How to integrate.
     pub scheme: Scheme,

@@ -14,6 +14,7 @@ pub mod table;
 use std::sync::{Arc, Mutex};
 
 use glam::DVec3;
+use serde::Deserialize;
 
 pub use integrate::{Integrator, Scheme};
 pub use path::{DiskCrossing, Ending, Face, MAX_CROSSINGS, Path};
@@ -64,8 +65,8 @@ impl Tracer {
     }
 }
 
-/// Which back-end a sequence asks for.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+/// Which back-end a sequence asks for (the RON field `tracer`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
 pub enum TracerMode {
     /// The table wherever it can serve, integration elsewhere.
     #[default]
@@ -76,22 +77,22 @@ pub enum TracerMode {
     Table,
 }
 
-/// How many tables [`Tracers`] keeps (stereo eyes, and a few radii revisited).
+/// How many tables [`TracerCache`] keeps (stereo eyes, and a few radii revisited).
 const CACHED_TABLES: usize = 4;
 
 /// Chooses a back-end per observer, building ray tables as needed and keeping the last few
 /// so that a sequence at a fixed radius (an orbit) builds its table once.
 #[derive(Debug, Default)]
-pub struct Tracers {
+pub struct TracerCache {
     mode: TracerMode,
     integrator: Integrator,
     tables: Mutex<Vec<Arc<RayTable>>>,
 }
 
-impl Tracers {
+impl TracerCache {
     /// Back-ends for `mode`, integrating with `integrator`.
-    pub fn new(mode: TracerMode, integrator: Integrator) -> Tracers {
-        Tracers {
+    pub fn new(mode: TracerMode, integrator: Integrator) -> TracerCache {
+        TracerCache {
             mode,
             integrator,
             tables: Mutex::new(Vec::new()),
@@ -109,7 +110,10 @@ impl Tracers {
         if !self.uses_table(radius, strength) {
             return Tracer::Integrate(self.integrator);
         }
-        let mut tables = self.tables.lock().unwrap_or_else(|e| e.into_inner());
+        let mut tables = self
+            .tables
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
         // Radii equal to rounding (an orbit's |position| wobbles in its last bits) share a
         // table.
         let cached = tables.iter().position(|t| {

@@ -39,10 +39,16 @@ pub struct DiskCrossing {
 /// How a traced ray ended.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Ending {
-    /// The ray entered the horizon sphere r = 1 at this point.
-    Horizon { position: DVec3 },
-    /// The ray escaped to infinity towards this unit direction.
-    Escaped { direction: DVec3 },
+    /// The ray entered the horizon sphere r = 1.
+    Horizon {
+        /// Where it entered.
+        position: DVec3,
+    },
+    /// The ray escaped to infinity.
+    Escaped {
+        /// The unit direction it escaped towards.
+        direction: DVec3,
+    },
     /// The integrator took its maximum number of steps without the ray ending: a fault.
     StepLimit,
     /// The state became NaN or infinite: a fault.

@@ -6,6 +6,7 @@ pub trait OdeState: Copy {
     /// The zero vector.
     fn zero() -> Self;
     /// self + h·Σ cᵢ·kᵢ
+    #[must_use]
     fn plus(&self, h: f64, terms: &[(f64, &Self)]) -> Self;
 }
 

@@ -4,13 +4,16 @@
 //! brightness both follow from g·T; no narrow-band approximation is made.
 
 use glam::Vec3;
+use serde::Deserialize;
 
 use crate::color::blackbody::blackbody_table;
 use crate::spacetime::disk_orbit::Shifts;
 use crate::spacetime::thin_disk;
 
-/// How the disk's temperature falls with radius.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// How the disk's temperature falls with radius (the RON field `temperature` of a
+/// `Blackbody` disk).
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
 pub enum TemperatureProfile {
     /// T = T_inner · (r / r_inner)^(-3/4): hottest at the disk's inner edge.
     PowerLaw {
@@ -23,6 +26,13 @@ pub enum TemperatureProfile {
         /// Temperature at the hottest radius, in kelvin.
         peak: f64,
     },
+}
+
+impl Default for TemperatureProfile {
+    /// A Novikov–Thorne disk peaking at 10,000 K.
+    fn default() -> TemperatureProfile {
+        TemperatureProfile::NovikovThorne { peak: 10_000.0 }
+    }
 }
 
 impl TemperatureProfile {

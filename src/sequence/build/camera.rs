@@ -6,10 +6,13 @@ use glam::DVec3;
 use super::tracks::{KeyTimes, track};
 use super::{Context, Result};
 use crate::camera::{Camera, StereoRig};
+use crate::render::View;
 use crate::sequence::camera_path::{
-    CameraPath, CameraPose, Orbit, PositionTrack, Sense, constant, dolly, from_spherical,
+    CameraPath, Orbit, PositionTrack, constant, dolly, from_spherical,
 };
-use crate::sequence::schema::*;
+use crate::sequence::schema::{
+    CameraConfig, CameraKey, DollyConfig, OrbitConfig, PositionConfig, SphericalConfig, Vector,
+};
 use crate::spacetime::HORIZON_RADIUS;
 use crate::tracer::table::RayTable;
 
@@ -44,40 +47,34 @@ fn position_track(
     config: &CameraConfig,
     times: &KeyTimes,
 ) -> Result<Option<PositionTrack>> {
-    let mode = config.interpolation.position;
-    let cartesian = track(
-        ctx,
-        &config.keys,
-        times,
-        "position",
-        mode,
-        |k| match k.position {
-            Some(PositionConfig::Cartesian(v)) => Some(v),
-            _ => None,
-        },
-        |v, field| Ok(ctx.finite_vector(v, field)?.to_array()),
-    )?;
-    let spherical = track(
-        ctx,
-        &config.keys,
-        times,
-        "position",
-        mode,
-        |k| match k.position {
-            Some(PositionConfig::Spherical(s)) => Some(s),
-            _ => None,
-        },
-        |s, field| spherical_array(ctx, &s, field),
-    )?;
-    match (cartesian, spherical) {
-        (Some(_), Some(_)) => Err(ctx.invalid(
+    let is_spherical = |p: &PositionConfig| matches!(p, PositionConfig::Spherical(_));
+    let mut positions = config.keys.iter().filter_map(|k| k.position.as_ref());
+    let spherical = positions.next().is_some_and(is_spherical);
+    if positions.any(|p| is_spherical(p) != spherical) {
+        return Err(ctx.invalid(
             "camera.keys",
             "position keys must all be Cartesian or all Spherical (a track is interpolated in one kind of coordinates)",
-        )),
-        (Some(t), None) => Ok(Some(PositionTrack::Cartesian(t))),
-        (None, Some(t)) => Ok(Some(PositionTrack::Spherical(t))),
-        (None, None) => Ok(None),
+        ));
     }
+    let track = track(
+        ctx,
+        &config.keys,
+        times,
+        "position",
+        config.interpolation.position,
+        |k| k.position,
+        |p, field| match p {
+            PositionConfig::Cartesian(v) => Ok(ctx.finite_vector(v, field)?.to_array()),
+            PositionConfig::Spherical(s) => spherical_array(ctx, &s, field),
+        },
+    )?;
+    Ok(track.map(|t| {
+        if spherical {
+            PositionTrack::Spherical(t)
+        } else {
+            PositionTrack::Cartesian(t)
+        }
+    }))
 }
 
 /// The camera's tracks: keys, generators (orbit, dolly) and base values.
@@ -199,10 +196,7 @@ fn orbit_generator(ctx: &Context, o: &OrbitConfig) -> Result<Orbit> {
         inclination: o.inclination,
         start_azimuth: o.start_azimuth,
         turns: o.turns,
-        sense: match o.direction {
-            Direction::CounterClockwise => Sense::CounterClockwise,
-            Direction::Clockwise => Sense::Clockwise,
-        },
+        direction: o.direction,
     })
 }
 
@@ -229,53 +223,31 @@ pub fn stereo(ctx: &Context, config: &CameraConfig) -> Result<Option<StereoRig>>
     }))
 }
 
-/// The camera (or the two eyes) at one pose, which must be outside the horizon and not
-/// degenerate. `place` names the frame in messages.
-pub fn views(
-    ctx: &Context,
-    pose: &CameraPose,
-    stereo: Option<&StereoRig>,
-    place: &str,
-) -> Result<Vec<Camera>> {
-    let camera = Camera::look_at(pose.position, pose.look_at, pose.up, pose.fov)
-        .map_err(|e| ctx.invalid("camera", format!("{place}: {e}")))?;
-    let views = match stereo {
-        None => vec![camera],
-        Some(rig) => {
-            let convergence = rig.convergence.unwrap_or_else(|| pose.position.length());
-            camera.stereo_eyes(rig.baseline, convergence).to_vec()
-        }
-    };
-    for view in &views {
-        let r = view.position.length();
+/// Every camera of a frame must be outside the horizon. `place` names the frame in
+/// messages.
+pub fn check_outside_horizon(ctx: &Context, cameras: &[Camera], place: &str) -> Result<()> {
+    for camera in cameras {
+        let r = camera.position.length();
         ctx.require(
             r > HORIZON_RADIUS,
             "camera",
             format!("{place}: the observer must be outside the horizon (r > 1), got r = {r}"),
         )?;
     }
-    Ok(views)
+    Ok(())
 }
 
 /// With `tracer: Table`, every view of a frame must be one the table can serve.
-pub fn check_table_serves(
-    ctx: &Context,
-    views: &[Camera],
-    gravity: f64,
-    place: &str,
-) -> Result<()> {
-    for view in views {
-        let r = view.position.length();
-        ctx.require(
-            RayTable::serves(r, gravity),
-            "tracer",
-            format!(
-                "{place}: the ray table serves observers with {} < r < {} in gravity {gravity} \
-                 (outside the horizon and the photon sphere), got r = {r}; use Auto or Integrate",
-                RayTable::served_radii(gravity).start,
-                RayTable::served_radii(gravity).end
-            ),
-        )?;
-    }
-    Ok(())
+pub fn check_table_serves(ctx: &Context, view: &View, place: &str) -> Result<()> {
+    let (r, gravity) = (view.camera.position.length(), view.gravity);
+    ctx.require(
+        RayTable::serves(r, gravity),
+        "tracer",
+        format!(
+            "{place}: the ray table serves observers with {} < r < {} in gravity {gravity} \
+             (outside the horizon and the photon sphere), got r = {r}; use Auto or Integrate",
+            RayTable::served_radii(gravity).start,
+            RayTable::served_radii(gravity).end
+        ),
+    )
 }

@@ -3,22 +3,22 @@
 use super::{Context, Result};
 use crate::color::tone::ToneMap;
 use crate::render::bloom::Bloom;
-use crate::render::post::Post;
+use crate::render::display::Display;
 use crate::scene::Scene;
 use crate::scene::disk::DiskShading;
 use crate::sequence::Comparison;
 use crate::sequence::schema::{
-    BloomConfig, DisplayConfig, ToneMapConfig, default_bloom_radius, default_bloom_strength,
+    BloomConfig, DisplayConfig, default_bloom_radius, default_bloom_strength,
 };
 
-/// The post-processing of 8-bit outputs. `Auto` bloom is on when `scene` or the
-/// `comparison` scene has a blackbody disk.
-pub fn post(
+/// The display of 8-bit outputs. `Auto` bloom is on when `scene` or the `comparison` scene
+/// has a blackbody disk.
+pub fn display(
     ctx: &Context,
     config: &DisplayConfig,
     scene: &Scene,
     comparison: Option<&Comparison>,
-) -> Result<Post> {
+) -> Result<Display> {
     if let Some(percentile) = config.auto_exposure {
         ctx.in_range(f64::from(percentile), 0.0, 100.0, "display.auto_exposure")?;
     }
@@ -28,14 +28,9 @@ pub fn post(
         10.0,
         "display.saturation",
     )?;
-    let tone_map = match config.tone_map {
-        ToneMapConfig::Clip => ToneMap::Clip,
-        ToneMapConfig::Filmic => ToneMap::Filmic,
-        ToneMapConfig::Reinhard { white } => {
-            ctx.in_range(f64::from(white), 1e-3, 1e6, "display.tone_map.white")?;
-            ToneMap::Reinhard { white }
-        }
-    };
+    if let ToneMap::Reinhard { white } = config.tone_map {
+        ctx.in_range(f64::from(white), 1e-3, 1e6, "display.tone_map.white")?;
+    }
     let has_blackbody_disk = |scene: &Scene| {
         scene
             .disk
@@ -57,10 +52,10 @@ pub fn post(
             Some(Bloom { strength, radius })
         }
     };
-    Ok(Post {
+    Ok(Display {
         bloom,
         auto_exposure: config.auto_exposure,
-        tone_map,
+        tone_map: config.tone_map,
         saturation: config.saturation,
     })
 }

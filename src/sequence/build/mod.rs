@@ -7,13 +7,13 @@ mod outputs;
 mod scene;
 mod tracks;
 
-pub use camera::{camera_path, check_table_serves, stereo, views};
-pub use display::post;
-pub use outputs::{Pair, check_writable, outputs};
-pub use scene::{integrator, scene, tracer_mode};
-pub use tracks::{check_params, scene_tracks};
+pub use camera::{camera_path, check_outside_horizon, check_table_serves, stereo};
+pub use display::display;
+pub use outputs::{check_writable, outputs};
+pub use scene::{integrator, scene};
+pub use tracks::{check_scene_at_frame, scene_tracks};
 
-use std::fmt::Display;
+use std::fmt;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -21,8 +21,8 @@ use glam::{DVec3, Vec3};
 
 use super::schema::{Colour, SequenceFile, Vector};
 use crate::encode::{Output, OutputKind};
-use crate::error::Error;
-use crate::render::post::Post;
+use crate::error::{Error, with_causes};
+use crate::render::display::Display;
 use crate::render::{PixelValue, Settings};
 use crate::scene::texture::Texture;
 
@@ -44,7 +44,7 @@ pub struct Context<'a> {
 pub(super) type Result<T> = std::result::Result<T, Error>;
 
 impl Context<'_> {
-    pub(super) fn invalid(&self, field: &str, rule: impl Display) -> Error {
+    pub(super) fn invalid(&self, field: &str, rule: impl fmt::Display) -> Error {
         Error::Invalid {
             file: self.file.to_path_buf(),
             field: field.to_string(),
@@ -52,7 +52,7 @@ impl Context<'_> {
         }
     }
 
-    pub(super) fn require(&self, ok: bool, field: &str, rule: impl Display) -> Result<()> {
+    pub(super) fn require(&self, ok: bool, field: &str, rule: impl fmt::Display) -> Result<()> {
         if ok {
             Ok(())
         } else {
@@ -98,13 +98,8 @@ impl Context<'_> {
     pub(super) fn texture(&self, path: &str, field: &str) -> Result<Arc<Texture>> {
         Texture::load(&self.input_path(path))
             .map(Arc::new)
-            .map_err(|e| self.invalid(field, format!("{e}{}", cause(&e))))
+            .map_err(|e| self.invalid(field, with_causes(&e)))
     }
-}
-
-/// ": <cause>" for an error with a source, so messages say why as well as what.
-fn cause(error: &dyn std::error::Error) -> String {
-    error.source().map(|s| format!(": {s}")).unwrap_or_default()
 }
 
 /// Image size and sampling.
@@ -114,23 +109,29 @@ pub fn settings(ctx: &Context, file: &SequenceFile) -> Result<Settings> {
         format!("width and height must be between 1 and {MAX_SIDE}, got {width}x{height}");
     ctx.require((1..=MAX_SIDE).contains(&width), "resolution", &side_rule)?;
     ctx.require((1..=MAX_SIDE).contains(&height), "resolution", &side_rule)?;
-    ctx.require(
-        (1..=MAX_SAMPLES).contains(&file.samples),
-        "samples",
-        format!("must be between 1 and {MAX_SAMPLES}, got {}", file.samples),
-    )?;
     Ok(Settings {
         width,
         height,
-        samples: file.samples,
+        samples: samples(ctx, file.samples, "samples")?,
         passes: file.outputs.iter().any(writes_passes),
     })
 }
 
+/// k of k×k samples per pixel, given as `field`: 1 to [`MAX_SAMPLES`].
+pub fn samples(ctx: &Context, samples: u32, field: &str) -> Result<u32> {
+    ctx.require(
+        (1..=MAX_SAMPLES).contains(&samples),
+        field,
+        format!("must be between 1 and {MAX_SAMPLES}, got {samples}"),
+    )?;
+    Ok(samples)
+}
+
 /// Whether an output writes render passes besides the beauty image.
 fn writes_passes(output: &super::schema::OutputConfig) -> bool {
-    use super::schema::{ExrPassConfig, OutputConfig};
-    matches!(output, OutputConfig::Exr { passes, .. } if passes.iter().any(|p| *p != ExrPassConfig::Beauty))
+    use super::schema::OutputConfig;
+    use crate::encode::exr::ExrPass;
+    matches!(output, OutputConfig::Exr { passes, .. } if passes.iter().any(|p| *p != ExrPass::Beauty))
 }
 
 /// Frame count and rate.
@@ -168,15 +169,15 @@ pub fn check_memory(
     frames: u32,
     views: u32,
     outputs: &[Output],
-    post: &Post,
+    display: &Display,
 ) -> Result<()> {
     let pixels = u64::from(settings.width) * u64::from(settings.height) * u64::from(views);
-    let bloom_images = if post.bloom.is_some() { 6 } else { 0 };
+    let bloom_images = if display.bloom.is_some() { 6 } else { 0 };
     let films = pixels * 2 * std::mem::size_of::<PixelValue>() as u64
         + pixels * bloom_images * std::mem::size_of::<glam::Vec3>() as u64;
     let gifs = outputs
         .iter()
-        .filter(|o| matches!(o.kind, OutputKind::Gif(_)))
+        .filter(|o| matches!(o.kind(), OutputKind::Gif(_)))
         .count() as u64;
     let needed = films + gifs * pixels * 3 * u64::from(frames);
     ctx.require(

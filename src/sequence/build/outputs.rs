@@ -1,35 +1,24 @@
 //! The outputs: their kinds, file names and stereo layouts.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::{Context, Result};
-use crate::encode::exr::{ExrCompression, ExrPass, ExrPrecision, ExrSettings};
-use crate::encode::gif::{GifDither, GifPalette, GifSettings};
-use crate::encode::naming::FileNames;
-use crate::encode::stereo::StereoLayout;
-use crate::encode::{Output, OutputKind, PngCompression};
-use crate::sequence::schema::*;
+use crate::encode::exr::ExrSettings;
+use crate::encode::gif::GifSettings;
+use crate::encode::layout::Layout;
+use crate::encode::{Output, OutputKind};
+use crate::sequence::Views;
+use crate::sequence::schema::OutputConfig;
 
-/// What two views a frame has, if it has two.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Pair {
-    /// One view.
-    None,
-    /// A stereo camera's two eyes.
-    Stereo,
-    /// The scene and its comparison scene, seen by the same camera.
-    Comparison,
-}
-
-/// The outputs: at least one, each with a path of the right extension.
+/// The outputs: at least one, each with a path of the right extension, no two writing the
+/// same files.
 pub fn outputs(
     ctx: &Context,
     configs: &[OutputConfig],
     frames: u32,
     fps: f64,
-    pair: Pair,
+    views: &Views,
 ) -> Result<Vec<Output>> {
-    let stereo = pair != Pair::None;
     ctx.require(
         !configs.is_empty(),
         "outputs",
@@ -38,13 +27,13 @@ pub fn outputs(
     let outputs: Vec<Output> = configs
         .iter()
         .enumerate()
-        .map(|(i, config)| output(ctx, config, &format!("outputs[{i}]"), (frames, fps), pair))
+        .map(|(i, config)| output(ctx, config, &format!("outputs[{i}]"), (frames, fps), views))
         .collect::<Result<_>>()?;
     for (i, output) in outputs.iter().enumerate() {
-        let first = output.files(0, stereo)[0].clone();
+        let first = output.files(0)[0].clone();
         if let Some(j) = outputs[..i]
             .iter()
-            .position(|o| o.files(0, stereo).contains(&first))
+            .position(|o| o.files(0).contains(&first))
         {
             return Err(ctx.invalid(
                 &format!("outputs[{i}].path"),
@@ -64,7 +53,7 @@ pub fn outputs(
 /// created when the first file is written.
 pub fn check_writable(ctx: &Context, outputs: &[Output]) -> Result<()> {
     for (i, output) in outputs.iter().enumerate() {
-        let file = &output.files(0, false)[0];
+        let file = &output.files(0)[0];
         let folder = file
             .parent()
             .filter(|p| !p.as_os_str().is_empty())
@@ -94,7 +83,7 @@ fn output(
     config: &OutputConfig,
     field: &str,
     (frames, fps): (u32, f64),
-    pair: Pair,
+    views: &Views,
 ) -> Result<Output> {
     let (path, extension, layout, start_number) = match config {
         OutputConfig::Png {
@@ -120,12 +109,12 @@ fn output(
         format!("this output's path must end in .{extension}, got \"{path}\""),
     )?;
     ctx.require(
-        pair != Pair::None || layout.is_none(),
+        views.count() == 2 || layout.is_none(),
         &format!("{field}.layout"),
         "a layout needs two views: a stereo camera (camera.stereo) or a comparison (compare)",
     )?;
     ctx.require(
-        pair != Pair::Comparison || *layout != Some(StereoLayoutConfig::Anaglyph),
+        !matches!(views, Views::Comparison(_)) || *layout != Some(Layout::Anaglyph),
         &format!("{field}.layout"),
         "an anaglyph needs a stereo camera; a comparison is shown SideBySide, OverUnder, \
          CrossEye (swapped) or Separate",
@@ -139,12 +128,22 @@ fn output(
     ctx.require(
         start_number.checked_add(frames - 1).is_some(),
         &format!("{field}.start_number"),
-        format!(
-            "{start_number} + {} frames overflows the frame numbers",
-            frames
-        ),
+        format!("{start_number} + {frames} frames overflows the frame numbers"),
     )?;
-    let kind = match config {
+    let kind = kind(ctx, config, field, fps)?;
+    Ok(Output::new(
+        kind,
+        path,
+        frames,
+        views.count(),
+        start_number,
+        layout.unwrap_or_default(),
+    ))
+}
+
+/// What kind of file an output is, with its settings checked.
+fn kind(ctx: &Context, config: &OutputConfig, field: &str, fps: f64) -> Result<OutputKind> {
+    Ok(match config {
         OutputConfig::Png {
             compression,
             bit_depth,
@@ -156,11 +155,7 @@ fn output(
                 format!("must be 8 or 16, got {bit_depth}"),
             )?;
             OutputKind::Png {
-                compression: match compression {
-                    PngCompressionConfig::Fast => PngCompression::Fast,
-                    PngCompressionConfig::Default => PngCompression::Default,
-                    PngCompressionConfig::Best => PngCompression::Best,
-                },
+                compression: *compression,
                 sixteen_bit: *bit_depth == 16,
             }
         }
@@ -172,15 +167,8 @@ fn output(
         } => OutputKind::Gif(GifSettings {
             fps,
             loop_count: *loop_count,
-            dither: match dither {
-                GifDitherConfig::FloydSteinberg => GifDither::FloydSteinberg,
-                GifDitherConfig::Ordered => GifDither::Ordered,
-                GifDitherConfig::None => GifDither::None,
-            },
-            palette: match palette {
-                GifPaletteConfig::Global => GifPalette::Global,
-                GifPaletteConfig::PerFrame => GifPalette::PerFrame,
-            },
+            dither: *dither,
+            palette: *palette,
         }),
         OutputConfig::Exr {
             precision,
@@ -193,52 +181,11 @@ fn output(
                 &format!("{field}.passes"),
                 "must list at least one pass",
             )?;
-            OutputKind::Exr(exr_settings(*precision, *compression, passes))
-        }
-    };
-    Ok(Output {
-        kind,
-        names: FileNames::new(
-            path,
-            frames > 1 && !matches!(config, OutputConfig::Gif { .. }),
-        ),
-        start_number,
-        layout: match layout.unwrap_or_default() {
-            StereoLayoutConfig::SideBySide => StereoLayout::SideBySide,
-            StereoLayoutConfig::CrossEye => StereoLayout::CrossEye,
-            StereoLayoutConfig::OverUnder => StereoLayout::OverUnder,
-            StereoLayoutConfig::Anaglyph => StereoLayout::Anaglyph,
-            StereoLayoutConfig::Separate => StereoLayout::Separate,
-        },
-        path: PathBuf::from(path),
-    })
-}
-
-fn exr_settings(
-    precision: ExrPrecisionConfig,
-    compression: ExrCompressionConfig,
-    passes: &[ExrPassConfig],
-) -> ExrSettings {
-    ExrSettings {
-        precision: match precision {
-            ExrPrecisionConfig::Half => ExrPrecision::Half,
-            ExrPrecisionConfig::Float => ExrPrecision::Float,
-        },
-        compression: match compression {
-            ExrCompressionConfig::None => ExrCompression::None,
-            ExrCompressionConfig::Zip => ExrCompression::Zip,
-            ExrCompressionConfig::Piz => ExrCompression::Piz,
-            ExrCompressionConfig::Dwaa => ExrCompression::Dwaa,
-        },
-        passes: passes
-            .iter()
-            .map(|p| match p {
-                ExrPassConfig::Beauty => ExrPass::Beauty,
-                ExrPassConfig::Emission => ExrPass::Emission,
-                ExrPassConfig::Disk => ExrPass::Disk,
-                ExrPassConfig::Sky => ExrPass::Sky,
-                ExrPassConfig::Horizon => ExrPass::Horizon,
+            OutputKind::Exr(ExrSettings {
+                precision: *precision,
+                compression: *compression,
+                passes: passes.clone(),
             })
-            .collect(),
-    }
+        }
+    })
 }

@@ -15,45 +15,33 @@ use crate::scene::horizon::Horizon;
 use crate::scene::sky::cube_map::CubeMap;
 use crate::scene::sky::{Sky, SkyKind, Starfield, milky_way};
 use crate::scene::stars::{Catalogue, StarIndex};
-use crate::sequence::schema::*;
+use crate::sequence::schema::{
+    DiskConfig, DiskShadingConfig, DustConfig, GridConfig, GridStyle, HorizonConfig, SceneConfig,
+    SkyConfig,
+};
 use crate::spacetime::disk_orbit::Shifts;
 use crate::spacetime::exact::PHOTON_SPHERE_RADIUS as PHOTON_SPHERE;
-use crate::tracer::{Integrator, Scheme, TracerMode};
+use crate::tracer::{Integrator, Scheme};
 
 /// The faintest stars in the embedded catalogue.
 const CATALOGUE_MAGNITUDE_LIMIT: f32 = 10.0;
 
-/// The tracer back-end.
-pub fn tracer_mode(config: TracerConfig) -> TracerMode {
-    match config {
-        TracerConfig::Auto => TracerMode::Auto,
-        TracerConfig::Integrate => TracerMode::Integrate,
-        TracerConfig::Table => TracerMode::Table,
-    }
-}
-
-/// The integrator's settings.
-pub fn integrator(ctx: &Context, config: &IntegratorConfig) -> Result<Integrator> {
-    let IntegratorConfig { scheme, max_steps } = config;
+/// The integrator's settings, checked.
+pub fn integrator(ctx: &Context, integrator: &Integrator) -> Result<Integrator> {
     ctx.require(
-        *max_steps >= 1,
+        integrator.max_steps >= 1,
         "integrator.max_steps",
-        format!("must be at least 1, got {max_steps}"),
+        format!("must be at least 1, got {}", integrator.max_steps),
     )?;
-    let scheme = match *scheme {
-        SchemeConfig::DormandPrince { tolerance } => {
+    match integrator.scheme {
+        Scheme::DormandPrince { tolerance } => {
             ctx.in_range(tolerance, 1e-14, 1e-2, "integrator.scheme.tolerance")?;
-            Scheme::DormandPrince { tolerance }
         }
-        SchemeConfig::Rk4 { step } => {
+        Scheme::Rk4 { step } => {
             ctx.in_range(step, 1e-5, 0.5, "integrator.scheme.step")?;
-            Scheme::Rk4 { step }
         }
-    };
-    Ok(Integrator {
-        scheme,
-        max_steps: *max_steps,
-    })
+    }
+    Ok(*integrator)
 }
 
 /// The scene objects.
@@ -130,7 +118,7 @@ fn sky(ctx: &Context, config: &SkyConfig) -> Result<SkyKind> {
     })
 }
 
-fn lat_long_grid(ctx: &Context, grid: GridDefaults, field: &str) -> Result<LatLongGrid> {
+fn lat_long_grid(ctx: &Context, grid: GridStyle, field: &str) -> Result<LatLongGrid> {
     ctx.in_range(
         f64::from(grid.spacing),
         0.1,
@@ -245,18 +233,17 @@ const TEMPERATURES: (f64, f64) = (
     BlackbodyTable::MAX_TEMPERATURE_K,
 );
 
-fn temperature_profile(ctx: &Context, config: TemperatureConfig) -> Result<TemperatureProfile> {
+fn temperature_profile(ctx: &Context, profile: TemperatureProfile) -> Result<TemperatureProfile> {
     let (low, high) = TEMPERATURES;
-    Ok(match config {
-        TemperatureConfig::PowerLaw { inner } => {
+    match profile {
+        TemperatureProfile::PowerLaw { inner } => {
             ctx.in_range(inner, low, high, "scene.disk.shading.temperature.inner")?;
-            TemperatureProfile::PowerLaw { inner }
         }
-        TemperatureConfig::NovikovThorne { peak } => {
+        TemperatureProfile::NovikovThorne { peak } => {
             ctx.in_range(peak, low, high, "scene.disk.shading.temperature.peak")?;
-            TemperatureProfile::NovikovThorne { peak }
         }
-    })
+    }
+    Ok(profile)
 }
 
 /// A blackbody disk's gas must be on circular orbits: outside the photon sphere. The rule

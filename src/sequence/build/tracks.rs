@@ -4,11 +4,14 @@
 
 use super::scene::blackbody_inner_problem;
 use super::{Context, MAX_FRAMES, Result};
-use crate::scene::disk::{Disk, DiskShading};
-use crate::sequence::animation::{SceneParams, SceneTracks, gravity_toggle};
+use crate::scene::Scene;
+use crate::scene::disk::DiskShading;
+use crate::sequence::animation::{SceneTracks, gravity_toggle};
 use crate::sequence::camera_path::constant;
 use crate::sequence::keys::{Ease, Interpolation, Key, Track};
-use crate::sequence::schema::*;
+use crate::sequence::schema::{
+    AnimateConfig, CameraKey, GravityToggleConfig, SceneConfig, SceneKey,
+};
 
 /// What camera and scene keys have in common: when they are, and how they move on.
 pub trait Keyed {
@@ -266,25 +269,20 @@ fn toggled_gravity(ctx: &Context, toggle: &GravityToggleConfig, frames: u32) -> 
     Ok(gravity_toggle(toggle.on, toggle.off, toggle.morph, frames))
 }
 
-/// Checks the animated parameters at one frame (keys are checked one by one, but
-/// interpolation can still bring the disk's inner radius past its outer one).
-pub fn check_params(
-    ctx: &Context,
-    params: &SceneParams,
-    disk: Option<&Disk>,
-    place: &str,
-) -> Result<()> {
-    if let Some(disk) = disk {
+/// Checks the scene of one frame, its animated parameters applied (keys are checked one
+/// by one, but interpolation can still bring the disk's inner radius past its outer one).
+pub fn check_scene_at_frame(ctx: &Context, scene: &Scene, place: &str) -> Result<()> {
+    if let Some(disk) = &scene.disk {
         ctx.require(
-            params.disk_inner < params.disk_outer,
+            disk.inner < disk.outer,
             "animate.keys",
             format!(
                 "{place}: the disk's inner radius ({}) must stay below its outer radius ({})",
-                params.disk_inner, params.disk_outer
+                disk.inner, disk.outer
             ),
         )?;
         if matches!(disk.shading, DiskShading::Blackbody(_))
-            && let Some(rule) = blackbody_inner_problem(params.disk_inner)
+            && let Some(rule) = blackbody_inner_problem(disk.inner)
         {
             return Err(ctx.invalid("animate.keys", format!("{place}: {rule}")));
         }

@@ -1,15 +1,15 @@
 //! The shadow's size measured in rendered images against Synge's exact formula.
 
+use std::sync::Arc;
+
 use glam::{DVec3, Vec3};
 use lensing::camera::Camera;
-use lensing::render::{Frame, Settings, render};
+use lensing::render::{Settings, View, render};
 use lensing::scene::Scene;
 use lensing::scene::grid::LatLongGrid;
 use lensing::scene::horizon::Horizon;
 use lensing::scene::sky::{Sky, SkyKind};
 use lensing::spacetime::exact::shadow_angular_radius;
-use std::sync::Arc;
-
 use lensing::tracer::table::RayTable;
 use lensing::tracer::{Integrator, Tracer};
 
@@ -36,15 +36,15 @@ fn white_sky_scene() -> Scene {
 fn shadow_chord(r: f64, fov: f64, size: u32, gravity: f64, table: bool) -> f64 {
     let scene = white_sky_scene();
     let camera = Camera::look_at(DVec3::new(0.0, 0.0, -r), DVec3::ZERO, DVec3::Y, fov).unwrap();
-    let frame = Frame {
+    let view = View {
         camera,
-        scene: &scene,
+        scene,
         gravity,
-        tracer: if table {
-            Tracer::Table(Arc::new(RayTable::build(r, gravity)))
-        } else {
-            Tracer::Integrate(Integrator::default())
-        },
+    };
+    let tracer = if table {
+        Tracer::Table(Arc::new(RayTable::build(r, gravity)))
+    } else {
+        Tracer::Integrate(Integrator::default())
     };
     let settings = Settings {
         width: size,
@@ -52,10 +52,10 @@ fn shadow_chord(r: f64, fov: f64, size: u32, gravity: f64, table: bool) -> f64 {
         samples: 2,
         passes: false,
     };
-    let (film, _) = render(&frame, &settings);
+    let (film, _) = render(&view, &tracer, &settings);
     let row = size / 2;
     (0..size)
-        .map(|x| 1.0 - f64::from(film.pixel(x, row).beauty.x))
+        .map(|x| 1.0 - f64::from(film.pixel(x, row).beauty.rgb.x))
         .sum()
 }
 

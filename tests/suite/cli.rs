@@ -1,20 +1,14 @@
 //! The command line end to end: the example files, outputs read back by the `image` crate's
 //! PNG decoder, and errors for bad input.
 
-mod common;
-
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-use common::cli::{lensing, refusal};
 use lensing::sequence::{Overrides, Sequence};
 
-fn scratch(name: &str) -> PathBuf {
-    common::cli::scratch("cli", name)
-}
+use crate::common::harness::{Scratch, lensing, ron_files};
 
 fn example_files() -> Vec<PathBuf> {
-    common::cli::ron_files("sequences")
+    ron_files("sequences")
 }
 
 #[test]
@@ -69,25 +63,13 @@ fn decoded_size(path: &Path) -> (u32, u32) {
 fn every_example_renders_small_into_readable_files() {
     for file in example_files() {
         let stem = file.file_stem().unwrap().to_string_lossy().into_owned();
-        let dir = scratch(&format!("example-{stem}"));
-        let result = Command::new(env!("CARGO_BIN_EXE_lensing"))
-            .args([
-                "render",
-                file.to_str().unwrap(),
-                "--resolution",
-                "32x24",
-                "--samples",
-                "1",
-            ])
-            .current_dir(&dir)
-            .output()
-            .unwrap();
-        assert!(
-            result.status.success(),
-            "{stem}: {}",
-            String::from_utf8_lossy(&result.stderr)
-        );
-        let written = files_below(&dir);
+        let dir = Scratch::new(&format!("example-{stem}"));
+        lensing(["render"])
+            .arg(&file)
+            .args(["--resolution", "32x24", "--samples", "1"])
+            .dir(dir.path())
+            .ok();
+        let written = files_below(dir.path());
         assert!(!written.is_empty(), "{stem} wrote nothing");
         for path in written {
             let (w, h) = decoded_size(&path);
@@ -97,28 +79,18 @@ fn every_example_renders_small_into_readable_files() {
                 path.display()
             );
         }
-        std::fs::remove_dir_all(dir).unwrap();
     }
 }
 
 #[test]
 fn preview_renders_small_beside_the_real_output() {
-    let dir = scratch("preview");
+    let dir = Scratch::new("preview");
     let out = dir.join("shot.png");
-    let result = lensing(&[
-        "render",
-        "sequences/gridded.ron",
-        "--resolution",
-        "160x120",
-        "--output",
-        out.to_str().unwrap(),
-        "--preview",
-    ]);
-    assert!(
-        result.status.success(),
-        "{}",
-        String::from_utf8_lossy(&result.stderr)
-    );
+    lensing(["render", "sequences/gridded.ron", "--resolution", "160x120"])
+        .arg("--output")
+        .arg(&out)
+        .arg("--preview")
+        .ok();
     assert!(!out.exists());
     let image = image::open(dir.join("shot.preview.png")).unwrap();
     assert_eq!((image.width(), image.height()), (40, 30));
@@ -126,48 +98,37 @@ fn preview_renders_small_beside_the_real_output() {
 
 #[test]
 fn a_misspelt_field_is_refused_with_exit_code_2_and_nothing_is_written() {
-    let dir = scratch("bad");
-    let file = dir.join("bad.ron");
+    let dir = Scratch::new("bad");
     let out = dir.join("never.png");
-    std::fs::write(
-        &file,
+    let file = dir.write(
+        "bad.ron",
         format!(
-            "(camera: (position: (0.0, 0.0, -10.0), fovv: 40.0), outputs: [Png(path: {:?})])",
-            out.to_str().unwrap()
+            "(camera: (position: (0.0, 0.0, -10.0), fovv: 40.0), outputs: [Png(path: {out:?})])"
         ),
-    )
-    .unwrap();
-    let result = lensing(&["render", file.to_str().unwrap()]);
-    let stderr = refusal(&result);
-    assert!(
-        stderr.contains("bad.ron:1:") && stderr.contains("did you mean `fov`?"),
-        "{stderr}"
     );
-    assert!(!stderr.contains("panicked"));
+    let stderr = lensing(["render"])
+        .arg(&file)
+        .refused(2, "did you mean `fov`?");
+    assert!(stderr.contains("bad.ron:1:"), "{stderr}");
     assert!(!out.exists());
 }
 
 #[test]
 fn an_observer_inside_the_horizon_is_refused() {
-    let dir = scratch("inside");
-    let file = dir.join("inside.ron");
-    std::fs::write(
-        &file,
+    let dir = Scratch::new("inside");
+    let file = dir.write(
+        "inside.ron",
         "(camera: (position: (0.0, 0.5, 0.0), look_at: (0.0, 0.0, 1.0)), outputs: [Png(path: \"x.png\")])",
-    )
-    .unwrap();
-    let result = lensing(&["check", file.to_str().unwrap()]);
-    let stderr = refusal(&result);
-    assert!(
-        stderr.contains("camera.position") && stderr.contains("outside the horizon"),
-        "{stderr}"
     );
+    let stderr = lensing(["check"])
+        .arg(&file)
+        .refused(2, "outside the horizon");
+    assert!(stderr.contains("camera.position"), "{stderr}");
 }
 
 #[test]
 fn check_describes_the_default_scene() {
-    let result = lensing(&["check", "sequences/default.ron"]);
-    assert!(result.status.success());
+    let result = lensing(["check", "sequences/default.ron"]).ok();
     let stdout = String::from_utf8_lossy(&result.stdout);
     assert!(
         stdout.contains("valid") && stdout.contains("1024x768"),
@@ -177,14 +138,13 @@ fn check_describes_the_default_scene() {
 
 #[test]
 fn check_shows_that_a_blackbody_disk_turns_bloom_on() {
-    let result = lensing(&["check", "sequences/blackbody.ron"]);
-    assert!(result.status.success());
+    let result = lensing(["check", "sequences/blackbody.ron"]).ok();
     let stdout = String::from_utf8_lossy(&result.stdout);
     assert!(
         stdout.contains("filmic") && stdout.contains("bloom 0.1"),
         "{stdout}"
     );
-    let result = lensing(&["check", "sequences/default.ron"]);
+    let result = lensing(["check", "sequences/default.ron"]).ok();
     assert!(String::from_utf8_lossy(&result.stdout).contains("no bloom"));
 }
 
@@ -197,7 +157,7 @@ fn uniform_png(path: &Path, rgb: [u8; 3]) {
 
 #[test]
 fn image_sky_and_image_disk_render_from_files_beside_the_ron_file() {
-    let dir = scratch("textures");
+    let dir = Scratch::new("textures");
     uniform_png(&dir.join("sky.png"), [200, 0, 0]);
     uniform_png(&dir.join("disk.png"), [0, 200, 0]);
     let out = dir.join("out.png");
@@ -208,13 +168,8 @@ fn image_sky_and_image_disk_render_from_files_beside_the_ron_file() {
           outputs: [Png(path: {:?}, compression: Fast)])",
         out.to_str().unwrap()
     );
-    std::fs::write(dir.join("shot.ron"), ron).unwrap();
-    let result = lensing(&["render", dir.join("shot.ron").to_str().unwrap()]);
-    assert!(
-        result.status.success(),
-        "{}",
-        String::from_utf8_lossy(&result.stderr)
-    );
+    let file = dir.write("shot.ron", ron);
+    lensing(["render"]).arg(&file).ok();
     let image = image::open(&out).unwrap().to_rgb8();
     // A uniform sky stays uniform under lensing (surface brightness is conserved).
     assert_eq!(image.get_pixel(0, 0).0, [200, 0, 0]);
@@ -224,17 +179,11 @@ fn image_sky_and_image_disk_render_from_files_beside_the_ron_file() {
 
 #[test]
 fn a_missing_texture_is_refused_naming_the_field_and_the_file() {
-    let dir = scratch("missing");
-    let file = dir.join("shot.ron");
-    std::fs::write(
-        &file,
+    let dir = Scratch::new("missing");
+    let file = dir.write(
+        "shot.ron",
         "(camera: (position: (0.0, 1.0, -10.0)), scene: (sky: Image(path: \"nowhere.hdr\")), outputs: [Png(path: \"x.png\")])",
-    )
-    .unwrap();
-    let result = lensing(&["render", file.to_str().unwrap()]);
-    let stderr = refusal(&result);
-    assert!(
-        stderr.contains("scene.sky.path") && stderr.contains("nowhere.hdr"),
-        "{stderr}"
     );
+    let stderr = lensing(["render"]).arg(&file).refused(2, "nowhere.hdr");
+    assert!(stderr.contains("scene.sky.path"), "{stderr}");
 }

@@ -2,18 +2,14 @@
 //! uninterrupted one, Ctrl-C stops cleanly, and no mangled input makes the loader or the
 //! frame evaluation panic.
 
-mod common;
-
 use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::process::Command;
 use std::time::{Duration, Instant};
 
 use lensing::render::{Settings, render};
 use lensing::sequence::{Overrides, Sequence};
 
-fn scratch(name: &str) -> PathBuf {
-    common::cli::scratch("rel", name)
-}
+use crate::common::harness::{Scratch, lensing};
 
 /// A sequence slow enough to interrupt: six integrated frames written as PNG and EXR.
 fn slow_sequence(dir: &Path, out: &str) -> PathBuf {
@@ -32,15 +28,6 @@ fn slow_sequence(dir: &Path, out: &str) -> PathBuf {
     )
     .unwrap();
     file
-}
-
-fn lensing(args: &[&str]) -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_lensing"));
-    command
-        .args(args)
-        .stdout(Stdio::null())
-        .stderr(Stdio::piped());
-    command
 }
 
 /// The files of a folder, sorted, with their bytes.
@@ -62,13 +49,17 @@ fn contents(dir: &Path) -> Vec<(String, Vec<u8>)> {
     files
 }
 
+fn is_png(name: &str) -> bool {
+    Path::new(name).extension().is_some_and(|e| e == "png")
+}
+
 /// Waits until `dir` holds at least `count` finished frame files, or a few seconds pass.
 fn wait_for_files(dir: &Path, count: usize) {
     let started = Instant::now();
     while started.elapsed() < Duration::from_secs(60) {
         let done = contents(dir)
             .iter()
-            .filter(|(name, _)| name.ends_with(".png"))
+            .filter(|(name, _)| is_png(name))
             .count();
         if done >= count {
             return;
@@ -79,18 +70,14 @@ fn wait_for_files(dir: &Path, count: usize) {
 
 #[test]
 fn a_killed_render_resumes_to_the_same_bytes_as_an_uninterrupted_one() {
-    let dir = scratch("resume");
-    let whole = slow_sequence(&dir, "whole");
-    assert!(
-        lensing(&["render", whole.to_str().unwrap()])
-            .status()
-            .unwrap()
-            .success()
-    );
-    let resumed = slow_sequence(&dir, "resumed");
-    let mut child = lensing(&["render", resumed.to_str().unwrap(), "--threads", "1"])
-        .spawn()
-        .unwrap();
+    let dir = Scratch::new("resume");
+    let whole = slow_sequence(dir.path(), "whole");
+    lensing(["render"]).arg(&whole).ok();
+    let resumed = slow_sequence(dir.path(), "resumed");
+    let mut child = lensing(["render"])
+        .arg(&resumed)
+        .args(["--threads", "1"])
+        .spawn();
     wait_for_files(&dir.join("resumed"), 2);
     child.kill().unwrap();
     child.wait().unwrap();
@@ -98,9 +85,7 @@ fn a_killed_render_resumes_to_the_same_bytes_as_an_uninterrupted_one() {
         .iter()
         .filter(|(n, _)| !n.starts_with('.'))
         .count();
-    let result = lensing(&["render", resumed.to_str().unwrap(), "--resume"])
-        .output()
-        .unwrap();
+    let result = lensing(["render"]).arg(&resumed).arg("--resume").output();
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert!(result.status.success(), "{stderr}");
     if finished_before > 0 && finished_before < 12 {
@@ -126,11 +111,12 @@ fn a_killed_render_resumes_to_the_same_bytes_as_an_uninterrupted_one() {
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_cleanly_keeping_finished_frames() {
-    let dir = scratch("interrupt");
-    let file = slow_sequence(&dir, "out");
-    let child = lensing(&["render", file.to_str().unwrap(), "--threads", "1"])
-        .spawn()
-        .unwrap();
+    let dir = Scratch::new("interrupt");
+    let file = slow_sequence(dir.path(), "out");
+    let child = lensing(["render"])
+        .arg(&file)
+        .args(["--threads", "1"])
+        .spawn();
     wait_for_files(&dir.join("out"), 1);
     let pid = child.id().to_string();
     Command::new("kill").args(["-INT", &pid]).status().unwrap();
@@ -150,7 +136,7 @@ fn ctrl_c_stops_cleanly_keeping_finished_frames() {
         "temporary files left: {files:?}"
     );
     for (name, bytes) in &files {
-        if name.ends_with(".png") {
+        if is_png(name) {
             image::load_from_memory(bytes).unwrap_or_else(|e| panic!("{name} is broken: {e}"));
         }
     }
@@ -187,7 +173,7 @@ fn mutate(text: &str, random: &mut Random) -> String {
             chars.insert(at, c);
         }
         _ => {
-            for _ in 0..1 + random.below(4) {
+            for _ in 0..=random.below(4) {
                 chars.insert(at, alphabet[random.below(alphabet.len())]);
             }
         }
@@ -205,7 +191,7 @@ fn mangled_sequence_files_never_make_the_loader_or_a_frame_panic() {
         let original = std::fs::read_to_string(&path).unwrap();
         for _ in 0..60 {
             let mut text = original.clone();
-            for _ in 0..1 + random.below(3) {
+            for _ in 0..=random.below(3) {
                 text = mutate(&text, &mut random);
             }
             let outcome = std::panic::catch_unwind(|| {
@@ -217,20 +203,25 @@ fn mangled_sequence_files_never_make_the_loader_or_a_frame_panic() {
                 let Ok(sequence) = Sequence::from_ron(&text, &path, &overrides) else {
                     return false;
                 };
-                let spec = sequence
-                    .frame(sequence.frames - 1)
-                    .expect("validated frames evaluate");
+                let spec = sequence.frame(sequence.frames() - 1);
                 let settings = Settings {
                     passes: true,
-                    ..sequence.settings
+                    ..*sequence.settings()
                 };
-                render(&spec.frame(0, &sequence.tracers()), &settings);
+                let view = &spec.views[0];
+                render(view, &view.tracer(&sequence.tracer_cache()), &settings);
                 true
             });
             match outcome {
                 Ok(true) => loaded += 1,
                 Ok(false) => {}
-                Err(_) => panic!("panicked on this text of {}:\n{text}", path.display()),
+                Err(payload) => {
+                    let message = payload.downcast_ref::<String>().map_or("", String::as_str);
+                    panic!(
+                        "panicked ({message}) on this text of {}:\n{text}",
+                        path.display()
+                    )
+                }
             }
         }
     }

@@ -1,17 +1,12 @@
 //! Texture orientation in actual renders: where an equirectangular sky and a disk image put
 //! their texels, checked in flat space (straight rays) against the documented conventions.
 
-mod common;
-
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use glam::{DVec3, Vec3};
-use lensing::render::render;
 use lensing::sequence::{Overrides, Sequence};
 
-fn scratch(name: &str) -> PathBuf {
-    common::cli::scratch("tex", name)
-}
+use crate::common::harness::{Scratch, render_view};
 
 /// An 8-bit PNG whose pixel (x, y) has `colour(x, y)`.
 fn write_png(path: &Path, width: u32, height: u32, colour: impl Fn(u32, u32) -> [u8; 3]) {
@@ -36,9 +31,7 @@ fn centre_colour(dir: &Path, scene: &str, position: DVec3, view: DVec3, up: DVec
     );
     let sequence = Sequence::from_ron(&ron, &dir.join("shot.ron"), &Overrides::default())
         .unwrap_or_else(|e| panic!("{e}"));
-    let spec = sequence.frame(0).unwrap();
-    let (film, _) = render(&spec.frame(0, &sequence.tracers()), &sequence.settings);
-    film.pixel(2, 2).beauty
+    render_view(&sequence, 0).pixel(2, 2).beauty.rgb
 }
 
 fn linear(c: [u8; 3]) -> Vec3 {
@@ -47,7 +40,7 @@ fn linear(c: [u8; 3]) -> Vec3 {
 
 #[test]
 fn equirectangular_sky_centre_faces_plus_z_with_its_right_half_towards_minus_x() {
-    let dir = scratch("sky");
+    let dir = Scratch::new("sky");
     // Four bands in u over the top half; the bottom half black.
     let bands = [RED, GREEN, BLUE, WHITE];
     write_png(&dir.join("sky.png"), 64, 32, |x, y| {
@@ -68,7 +61,7 @@ fn equirectangular_sky_centre_faces_plus_z_with_its_right_half_towards_minus_x()
         (DVec3::new(-1.0, 0.3, -1.0), WHITE),
         (DVec3::new(-1.0, -0.3, 1.0), BLACK),
     ] {
-        let colour = centre_colour(&dir, scene, position, view, DVec3::Y);
+        let colour = centre_colour(dir.path(), scene, position, view, DVec3::Y);
         assert!(
             (colour - linear(expected)).abs().max_element() < 1e-3,
             "{view}: {colour}"
@@ -78,7 +71,7 @@ fn equirectangular_sky_centre_faces_plus_z_with_its_right_half_towards_minus_x()
 
 #[test]
 fn disk_image_runs_counter_clockwise_in_azimuth_and_outwards_down_the_image() {
-    let dir = scratch("disk");
+    let dir = Scratch::new("disk");
     // Columns are quadrants of φ, rows the inner and outer halves of the disk.
     let colours = [
         [RED, GREEN, BLUE, WHITE],
@@ -94,7 +87,7 @@ fn disk_image_runs_counter_clockwise_in_azimuth_and_outwards_down_the_image() {
             let (sin, cos) = phi.to_radians().sin_cos();
             let point = DVec3::new(r * cos, 0.0, -r * sin);
             let colour = centre_colour(
-                &dir,
+                dir.path(),
                 scene,
                 point + DVec3::new(0.0, 6.0, 0.0),
                 DVec3::NEG_Y,

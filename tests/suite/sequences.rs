@@ -2,35 +2,14 @@
 //! and the files of GIF, PNG and EXR outputs read back by decoders this project did not write
 //! (the image crate's PNG decoder, Pillow, the OpenEXR library's Python bindings).
 
-mod common;
-
 use std::path::{Path, PathBuf};
-use std::process::Output;
 
-use common::cli::{lensing as lensing_status, refusal};
-use common::exr::expected_exr_json;
-use common::oracle::run_oracle;
 use glam::DVec3;
 use lensing::sequence::{Overrides, Sequence};
 
-fn load(ron: &str) -> Sequence {
-    Sequence::from_ron(ron, Path::new("test.ron"), &Overrides::default())
-        .unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    common::cli::scratch("seq", name)
-}
-
-fn lensing(args: &[&str]) -> Output {
-    let output = lensing_status(args);
-    assert!(
-        output.status.success(),
-        "lensing {args:?} failed: {}",
-        String::from_utf8_lossy(&output.stderr)
-    );
-    output
-}
+use crate::common::exr::expected_exr_json;
+use crate::common::harness::{Scratch, lensing, load, render_view};
+use crate::common::oracle::run_oracle;
 
 #[test]
 fn every_orbit_frame_is_at_the_radius_and_looks_at_the_hole() {
@@ -40,7 +19,7 @@ fn every_orbit_frame_is_at_the_radius_and_looks_at_the_hole() {
     );
     let positions: Vec<DVec3> = (0..40)
         .map(|i| {
-            let camera = s.frame(i).unwrap().views[0];
+            let camera = s.frame(i).views[0].camera;
             assert!((camera.position.length() - 10.0).abs() < 1e-9);
             assert!((camera.forward + camera.position.normalize()).length() < 1e-9);
             camera.position
@@ -61,7 +40,7 @@ fn the_gravity_toggle_switches_on_the_right_frames() {
         "(frames: 10, camera: (position: (0.0, 1.0, -20.0)),
           animate: (gravity_toggle: (on: 2, off: 3)), outputs: [Png(path: \"x.png\")])",
     );
-    let gravity: Vec<f64> = (0..10).map(|i| s.frame(i).unwrap().gravity).collect();
+    let gravity: Vec<f64> = (0..10).map(|i| s.frame(i).views[0].gravity).collect();
     assert_eq!(gravity, [1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 1.0, 0.0, 0.0, 0.0]);
 }
 
@@ -76,7 +55,7 @@ fn keys_are_hit_exactly_and_spherical_keys_keep_the_radius() {
             ]),
           outputs: [Png(path: \"x.png\")])",
     );
-    let at = |i| s.frame(i).unwrap().views[0];
+    let at = |i| s.frame(i).views[0].camera;
     let expected = lensing::sequence::camera_path::from_spherical(10.0, 60.0, 150.0);
     assert!(
         (at(10).position - expected).length() < 1e-9,
@@ -96,12 +75,7 @@ fn the_field_of_view_is_interpolated_in_log_space() {
             keys: [(frame: 0, fov: 80.0), (frame: 10, fov: 5.0)]),
           outputs: [Png(path: \"x.png\")])",
     );
-    let fov = |i| {
-        2.0 * s.frame(i).unwrap().views[0]
-            .tan_half_fov
-            .atan()
-            .to_degrees()
-    };
+    let fov = |i| 2.0 * s.frame(i).views[0].camera.tan_half_fov.atan().to_degrees();
     // Halfway the geometric mean, and every frame the same zoom ratio.
     assert!(
         (fov(5) - (80.0_f64 * 5.0).sqrt()).abs() < 1e-9,
@@ -138,8 +112,8 @@ fn stereo_eyes_are_a_baseline_apart_along_the_right_axis() {
         "(camera: (position: (0.0, 1.0, -16.0), up: (0.2, 1.0, 0.0), stereo: (baseline: 0.6)),
           outputs: [Png(path: \"x.png\")])",
     );
-    let frame = s.frame(0).unwrap();
-    let [left, right] = [frame.views[0], frame.views[1]];
+    let frame = s.frame(0);
+    let [left, right] = [frame.views[0].camera, frame.views[1].camera];
     let separation = right.position - left.position;
     assert!((separation.length() - 0.6).abs() < 1e-12);
     assert!(separation.normalize().dot(left.right) > 1.0 - 1e-12);
@@ -148,7 +122,7 @@ fn stereo_eyes_are_a_baseline_apart_along_the_right_axis() {
 
 #[test]
 fn stereo_layouts_have_the_right_dimensions_on_disk() {
-    let dir = scratch("layouts");
+    let dir = Scratch::new("layouts");
     let file = dir.join("pair.ron");
     std::fs::write(
         &file,
@@ -165,7 +139,7 @@ fn stereo_layouts_have_the_right_dimensions_on_disk() {
         ),
     )
     .unwrap();
-    lensing(&["render", file.to_str().unwrap()]);
+    lensing(["render"]).arg(&file).ok();
     let size = |name: &str| {
         let image = image::open(dir.join(name)).unwrap();
         (image.width(), image.height())
@@ -179,7 +153,7 @@ fn stereo_layouts_have_the_right_dimensions_on_disk() {
 
 #[test]
 fn gif_reads_back_in_pillow_with_its_frames_delay_and_loop() {
-    let dir = scratch("gif");
+    let dir = Scratch::new("gif");
     let file = dir.join("spin.ron");
     let gif = dir.join("spin.gif");
     std::fs::write(
@@ -192,7 +166,7 @@ fn gif_reads_back_in_pillow_with_its_frames_delay_and_loop() {
         ),
     )
     .unwrap();
-    lensing(&["render", file.to_str().unwrap()]);
+    lensing(["render"]).arg(&file).ok();
     let args = [gif.to_str().unwrap(), "36", "24", "5", "50", "0"];
     if let Some(out) = run_oracle("check_gif.py", &["PIL"], &args) {
         assert!(out.contains("ok"), "{out}");
@@ -212,7 +186,7 @@ fn sequence_files(dir: &Path) -> Vec<PathBuf> {
 
 #[test]
 fn a_frame_range_renders_the_same_bytes_as_those_frames_of_a_full_render() {
-    let dir = scratch("range");
+    let dir = Scratch::new("range");
     let ron = |out: &Path| {
         format!(
             "(frames: 6, resolution: (32, 24),
@@ -231,11 +205,11 @@ fn a_frame_range_renders_the_same_bytes_as_those_frames_of_a_full_render() {
             out.file_name().unwrap().to_string_lossy()
         ));
         std::fs::write(&file, ron(out)).unwrap();
-        let mut args = vec!["render", file.to_str().unwrap()];
+        let mut command = lensing(["render"]).arg(&file);
         if let Some(range) = frames {
-            args.extend(["--frames", range]);
+            command = command.args(["--frames", range]);
         }
-        lensing(&args);
+        command.ok();
     }
     let full_files = sequence_files(&full);
     let part_files = sequence_files(&part);
@@ -261,15 +235,13 @@ fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
     use lensing::encode::exr::{
         ExrCompression, ExrPass, ExrPrecision, ExrSettings, channel_names, write_exr,
     };
-    use lensing::render::render;
     let s = load(
         "(resolution: (24, 16), samples: 2, camera: (position: (0.0, 2.0, -9.0), fov: 70.0),
           scene: (horizon: Grid(), disk: (inner: 3.0, outer: 8.0), dust: (strength: 0.1)),
           outputs: [Exr(path: \"x.exr\")])",
     );
-    let spec = s.frame(0).unwrap();
-    let (film, _) = render(&spec.frame(0, &s.tracers()), &s.settings);
-    let dir = scratch("exr");
+    let film = render_view(&s, 0);
+    let dir = Scratch::new("exr");
     let file = dir.join("frame.exr");
     let passes = ExrPass::ALL.to_vec();
     let settings = ExrSettings {
@@ -288,23 +260,20 @@ fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
         assert!(out.contains("ok"), "{out}");
     }
     // The film actually saw what the passes describe.
-    assert!(film.pixels().any(|p| p.data.disk_order == 1.0));
-    assert!(film.pixels().any(|p| p.horizon_mask > 0.0));
+    assert!(film.pixels().any(|p| p.passes.data.disk_order == 1.0));
+    assert!(film.pixels().any(|p| p.passes.horizon_mask > 0.0));
 }
 
 #[test]
 fn a_frame_range_past_the_end_is_refused() {
-    let result = lensing_status(&["render", "sequences/orbit.ron", "--frames", "110..130"]);
-    let stderr = refusal(&result);
-    assert!(
-        stderr.contains("--frames") && stderr.contains("0 to 119"),
-        "{stderr}"
-    );
+    let stderr =
+        lensing(["render", "sequences/orbit.ron", "--frames", "110..130"]).refused(2, "0 to 119");
+    assert!(stderr.contains("--frames"), "{stderr}");
 }
 
 #[test]
 fn one_and_two_threads_render_the_same_bytes() {
-    let dir = scratch("threads");
+    let dir = Scratch::new("threads");
     let file = dir.join("t.ron");
     std::fs::write(
         &file,
@@ -320,9 +289,12 @@ fn one_and_two_threads_render_the_same_bytes() {
     .unwrap();
     let mut runs = Vec::new();
     for threads in ["1", "2"] {
-        lensing(&["render", file.to_str().unwrap(), "--threads", threads]);
+        lensing(["render"])
+            .arg(&file)
+            .args(["--threads", threads])
+            .ok();
         runs.push(
-            sequence_files(&dir)
+            sequence_files(dir.path())
                 .iter()
                 .map(|f| std::fs::read(f).unwrap())
                 .collect::<Vec<_>>(),
@@ -337,7 +309,7 @@ fn one_and_two_threads_render_the_same_bytes() {
 
 #[test]
 fn check_lists_the_files_a_stereo_sequence_writes() {
-    let dir = scratch("check");
+    let dir = Scratch::new("check");
     let file = dir.join("c.ron");
     std::fs::write(
         &file,
@@ -345,7 +317,7 @@ fn check_lists_the_files_a_stereo_sequence_writes() {
           outputs: [Png(path: \"out/s.png\", layout: Separate), Gif(path: \"out/a.gif\", layout: Separate)])",
     )
     .unwrap();
-    let result = lensing(&["check", file.to_str().unwrap()]);
+    let result = lensing(["check"]).arg(&file).ok();
     let stdout = String::from_utf8_lossy(&result.stdout);
     for expected in [
         "out/s.left.0001.png … out/s.left.0003.png",
@@ -362,19 +334,18 @@ fn check_lists_the_files_a_stereo_sequence_writes() {
 
 #[test]
 fn exr_passes_mean_what_the_format_docs_say() {
-    use lensing::render::render;
     let s = load(
         "(resolution: (32, 24), samples: 1, camera: (position: (0.0, 2.0, -9.0), fov: 70.0),
           scene: (sky_rotation: (0.0, 30.0, 0.0), horizon: Grid(), disk: (inner: 3.0, outer: 8.0), dust: (strength: 0.1)),
           outputs: [Exr(path: \"x.exr\")])",
     );
-    let spec = s.frame(0).unwrap();
-    let (film, _) = render(&spec.frame(0, &s.tracers()), &s.settings);
+    let film = render_view(&s, 0);
     let to_sky = glam::Mat3::from_rotation_y(-30f32.to_radians());
     assert!(film.has_passes());
-    for p in film.pixels() {
+    for pixel in film.pixels() {
+        let p = &pixel.passes;
         let sum = p.sky + p.disk + p.dust + p.horizon;
-        assert!((p.beauty - sum).length() < 1e-5 * (1.0 + sum.length()));
+        assert!((pixel.beauty.rgb - sum).length() < 1e-5 * (1.0 + sum.length()));
         let d = p.data.sky_direction;
         if d != glam::Vec3::ZERO {
             // u from the panorama's left (+z at its centre, -x at u = 0.75), v from its bottom.

@@ -1,12 +1,6 @@
-//! Independent references for the integration tests: the orbit equation integrated in the
-//! swept angle φ, u'' + u = (3/2) s u² with u = 1/r, by a plain fine-step RK4.
-//! This is a different formulation (a scalar ODE in φ) from the tracer's Cartesian one.
-
-#![allow(dead_code)]
-
-pub mod cli;
-pub mod exr;
-pub mod oracle;
+//! An independent reference for the tracer: the orbit equation integrated in the swept
+//! angle φ, u'' + u = (3/2) s u² with u = 1/r, by a plain fine-step RK4. This is a different
+//! formulation (a scalar ODE in φ) from the tracer's Cartesian one.
 
 /// Where a photon is after sweeping each requested angle, or how it ended before.
 #[derive(Debug, Clone, PartialEq)]

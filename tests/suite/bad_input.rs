@@ -3,15 +3,12 @@
 //! written. The cases cover syntax, types, unknown names, each validation rule, and missing
 //! or unreadable files.
 
-mod common;
-
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
-use common::cli::{lensing, refusal};
+use crate::common::harness::{Scratch, lensing, ron_files};
 
 fn cases() -> Vec<PathBuf> {
-    common::cli::ron_files("tests/bad_inputs")
+    ron_files("tests/bad_inputs")
 }
 
 /// The words a case's message must contain, from its first line.
@@ -24,58 +21,34 @@ fn expected_words(file: &Path) -> Vec<String> {
     words.split(';').map(|w| w.trim().to_string()).collect()
 }
 
-fn empty_folder(name: &str) -> PathBuf {
-    common::cli::scratch("bad", name)
-}
-
 #[test]
 fn every_bad_input_is_refused_clearly_and_writes_nothing() {
     let cases = cases();
     assert!(cases.len() >= 25, "only {} cases", cases.len());
     for file in cases {
         let name = file.file_stem().unwrap().to_string_lossy().into_owned();
-        let cwd = empty_folder(&name);
+        let cwd = Scratch::new(&name);
         for command in ["render", "check"] {
-            let result = Command::new(env!("CARGO_BIN_EXE_lensing"))
-                .args([command, file.to_str().unwrap()])
-                .current_dir(&cwd)
-                .output()
-                .unwrap();
-            let stderr = String::from_utf8_lossy(&result.stderr);
-            assert_eq!(
-                result.status.code(),
-                Some(2),
-                "{name} ({command}): {stderr}"
-            );
+            let stderr = lensing([command])
+                .arg(&file)
+                .dir(cwd.path())
+                .refused(2, &file.to_string_lossy());
             for word in expected_words(&file) {
                 assert!(
                     stderr.contains(&word),
                     "{name} ({command}): no \"{word}\" in:\n{stderr}"
                 );
             }
-            assert!(
-                !stderr.contains("panicked") && !stderr.contains("internal error"),
-                "{name}: {stderr}"
-            );
-            assert!(
-                stderr.contains(&*file.to_string_lossy()),
-                "{name}: the file is not named: {stderr}"
-            );
         }
-        let left: Vec<_> = std::fs::read_dir(&cwd).unwrap().collect();
+        let left: Vec<_> = std::fs::read_dir(cwd.path()).unwrap().collect();
         assert!(left.is_empty(), "{name} wrote {left:?}");
-        std::fs::remove_dir_all(cwd).unwrap();
     }
 }
 
 #[test]
 fn a_missing_sequence_file_is_refused() {
-    let result = lensing(&["render", "no/such/file.ron"]);
-    let stderr = refusal(&result);
-    assert!(
-        stderr.contains("no/such/file.ron") && stderr.contains("cannot read"),
-        "{stderr}"
-    );
+    let stderr = lensing(["render", "no/such/file.ron"]).refused(2, "no/such/file.ron");
+    assert!(stderr.contains("cannot read"), "{stderr}");
 }
 
 #[test]
@@ -87,9 +60,6 @@ fn bad_flags_are_usage_errors() {
         &["render", "sequences/default.ron", "--threads", "0"],
         &["paint"],
     ] {
-        let result = lensing(args);
-        let stderr = String::from_utf8_lossy(&result.stderr);
-        assert_eq!(result.status.code(), Some(2), "{args:?}: {stderr}");
-        assert!(!stderr.contains("panicked"), "{args:?}: {stderr}");
+        lensing(args).refused(2, "");
     }
 }

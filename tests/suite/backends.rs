@@ -6,11 +6,12 @@ use std::path::Path;
 use glam::DVec3;
 use lensing::color::tone::DisplayTransform;
 use lensing::encode::png::beauty_srgb8;
-use lensing::render::render;
 use lensing::sequence::{Overrides, Sequence};
 use lensing::spacetime::{coordinate_direction, impact_parameter_of};
 use lensing::tracer::table::{RayTable, capture_impact_parameter};
 use lensing::tracer::{Ending, Integrator, Scheme, TracerMode};
+
+use crate::common::harness::render_view;
 
 /// Directions spread evenly over the sphere (a golden-angle spiral).
 fn directions(n: usize) -> impl Iterator<Item = DVec3> {
@@ -98,7 +99,7 @@ fn table_and_integrator_agree_on_escape_directions_disk_radii_and_capture() {
     }
 }
 
-const DEFAULT_SCENE: &str = include_str!("../sequences/default.ron");
+const DEFAULT_SCENE: &str = include_str!("../../sequences/default.ron");
 
 fn default_scene_bytes(tracer: TracerMode) -> Vec<u8> {
     let overrides = Overrides {
@@ -106,11 +107,11 @@ fn default_scene_bytes(tracer: TracerMode) -> Vec<u8> {
         samples: Some(1),
         ..Overrides::default()
     };
-    let mut s = Sequence::from_ron(DEFAULT_SCENE, Path::new("default.ron"), &overrides).unwrap();
-    s.tracer = tracer;
-    let spec = s.frame(0).unwrap();
-    let (film, _) = render(&spec.frame(0, &s.tracers()), &s.settings);
-    beauty_srgb8(&film, &DisplayTransform::exposure(spec.exposure))
+    let s = Sequence::from_ron(DEFAULT_SCENE, Path::new("default.ron"), &overrides)
+        .and_then(|s| s.with_tracer(tracer))
+        .unwrap();
+    let film = render_view(&s, 0);
+    beauty_srgb8(&film, &DisplayTransform::exposure(s.frame(0).exposure))
 }
 
 #[test]
@@ -133,7 +134,7 @@ fn the_default_scene_looks_the_same_with_both_back_ends() {
 fn auto_falls_back_to_integration_inside_the_photon_sphere_and_table_refuses() {
     let inside = "(camera: (position: (0.0, 0.0, -1.3), look_at: (1.0, 0.0, 0.0)), outputs: [Png(path: \"x.png\")])";
     let auto = Sequence::from_ron(inside, Path::new("a.ron"), &Overrides::default()).unwrap();
-    assert!(!auto.tracers().uses_table(1.3, 1.0));
+    assert!(!auto.tracer_cache().uses_table(1.3, 1.0));
     let table = inside.replace("outputs:", "tracer: Table, outputs:");
     let error = Sequence::from_ron(&table, Path::new("t.ron"), &Overrides::default())
         .unwrap_err()

@@ -1,9 +1,6 @@
 //! Disk-plane crossings against independent geometry: straight lines in flat space, and
 //! the orbit equation integrated in the swept angle for curved rays.
 
-mod common;
-
-use common::{OrbitPoint, orbit_radii};
 use glam::{DVec3, Vec3};
 use lensing::camera::Camera;
 use lensing::scene::Scene;
@@ -12,6 +9,8 @@ use lensing::scene::sky::{Sky, SkyKind};
 use lensing::spacetime::disk_orbit::StaticObserver;
 use lensing::spacetime::{coordinate_direction, impact_parameter_of};
 use lensing::tracer::{Face, Integrator};
+
+use crate::common::orbit::{OrbitPoint, orbit_radii};
 
 #[test]
 fn a_ray_aimed_at_a_disk_point_in_flat_space_hits_it_there() {

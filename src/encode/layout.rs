@@ -1,14 +1,17 @@
-//! Stereo layouts: how the films of the two eyes become the images an output writes.
+//! Layouts: how the two films of a frame (a stereo camera's eyes, or a scene and its
+//! comparison) become the images an output writes.
 
 use std::borrow::Cow;
 
 use glam::{Mat3, Vec3};
+use serde::Deserialize;
 
 use crate::render::{Beauty, Film};
 
-/// How the two eyes of a stereo camera are arranged.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub enum StereoLayout {
+/// How the two images of a frame are arranged (the RON field `layout` of an output). "Left"
+/// is a stereo camera's left eye, or the scene of a comparison; "right" the other.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
+pub enum Layout {
     /// Left eye on the left, for parallel viewing.
     #[default]
     SideBySide,
@@ -37,23 +40,16 @@ const DUBOIS_RIGHT: [[f32; 3]; 3] = [
     [-0.026, -0.093, 1.234],
 ];
 
-/// The images of an output for one frame: `(view name, film)`, the name `None` for a
-/// single combined image; separate eyes are borrowed, combined images made anew.
-pub fn arrange<'a>(
-    left: &'a Film,
-    right: &'a Film,
-    layout: StereoLayout,
-) -> Vec<(Option<&'static str>, Cow<'a, Film>)> {
-    let made = |film| vec![(None, Cow::Owned(film))];
+/// The images of an output for one frame: one combined image, made anew, or with
+/// `Separate` the two films themselves, left then right.
+pub fn arrange<'a>(left: &'a Film, right: &'a Film, layout: Layout) -> Vec<Cow<'a, Film>> {
+    let made = |film| vec![Cow::Owned(film)];
     match layout {
-        StereoLayout::SideBySide => made(side_by_side(left, right)),
-        StereoLayout::CrossEye => made(side_by_side(right, left)),
-        StereoLayout::OverUnder => made(over_under(left, right)),
-        StereoLayout::Anaglyph => made(anaglyph(left, right)),
-        StereoLayout::Separate => vec![
-            (Some("left"), Cow::Borrowed(left)),
-            (Some("right"), Cow::Borrowed(right)),
-        ],
+        Layout::SideBySide => made(side_by_side(left, right)),
+        Layout::CrossEye => made(side_by_side(right, left)),
+        Layout::OverUnder => made(over_under(left, right)),
+        Layout::Anaglyph => made(anaglyph(left, right)),
+        Layout::Separate => vec![Cow::Borrowed(left), Cow::Borrowed(right)],
     }
 }
 
@@ -140,27 +136,24 @@ mod tests {
         let size = |layout| {
             arrange(&l, &r, layout)
                 .iter()
-                .map(|(view, f)| (*view, f.width, f.height))
+                .map(|f| (f.width, f.height))
                 .collect::<Vec<_>>()
         };
-        assert_eq!(size(StereoLayout::SideBySide), [(None, 8, 3)]);
-        assert_eq!(size(StereoLayout::CrossEye), [(None, 8, 3)]);
-        assert_eq!(size(StereoLayout::OverUnder), [(None, 4, 6)]);
-        assert_eq!(size(StereoLayout::Anaglyph), [(None, 4, 3)]);
-        assert_eq!(
-            size(StereoLayout::Separate),
-            [(Some("left"), 4, 3), (Some("right"), 4, 3)]
-        );
+        assert_eq!(size(Layout::SideBySide), [(8, 3)]);
+        assert_eq!(size(Layout::CrossEye), [(8, 3)]);
+        assert_eq!(size(Layout::OverUnder), [(4, 6)]);
+        assert_eq!(size(Layout::Anaglyph), [(4, 3)]);
+        assert_eq!(size(Layout::Separate), [(4, 3), (4, 3)]);
     }
 
     #[test]
     fn side_by_side_puts_the_left_eye_left_and_cross_eye_swaps() {
         let (l, r) = (film(2, 2, Vec3::X), film(2, 2, Vec3::Y));
         let parallel = side_by_side(&l, &r);
-        assert_eq!(parallel.pixel(0, 1).beauty, Vec3::X);
-        assert_eq!(parallel.pixel(3, 1).beauty, Vec3::Y);
-        let (_, cross) = arrange(&l, &r, StereoLayout::CrossEye).remove(0);
-        assert_eq!(cross.pixel(0, 0).beauty, Vec3::Y);
+        assert_eq!(parallel.pixel(0, 1).beauty.rgb, Vec3::X);
+        assert_eq!(parallel.pixel(3, 1).beauty.rgb, Vec3::Y);
+        let cross = arrange(&l, &r, Layout::CrossEye).remove(0);
+        assert_eq!(cross.pixel(0, 0).beauty.rgb, Vec3::Y);
     }
 
     #[test]

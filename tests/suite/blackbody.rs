@@ -4,33 +4,14 @@
 //! temperature against an independent Novikov–Thorne profile; EXR passes linear and
 //! unclipped while 8-bit outputs go through the filmic curve; the side-by-side comparison.
 
-mod common;
-
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-use common::exr::expected_exr_json;
-use common::oracle::run_oracle;
 use glam::DVec3;
 use lensing::color::tone::DisplayTransform;
 use lensing::encode::png::beauty_srgb8;
-use lensing::render::{Film, render};
 use lensing::sequence::{Overrides, Sequence};
 
-fn load(ron: &str) -> Sequence {
-    Sequence::from_ron(ron, Path::new("test.ron"), &Overrides::default())
-        .unwrap_or_else(|e| panic!("{e}"))
-}
-
-fn scratch(name: &str) -> PathBuf {
-    common::cli::scratch("bb", name)
-}
-
-/// Renders view `view` of frame 0.
-fn render_view(sequence: &Sequence, view: usize) -> Film {
-    let spec = sequence.frame(0).unwrap();
-    render(&spec.frame(view, &sequence.tracers()), &sequence.settings).0
-}
+use crate::common::exr::expected_exr_json;
+use crate::common::harness::{Scratch, lensing, load, render_view};
+use crate::common::oracle::run_oracle;
 
 /// 1 + z of light from a circular orbit at `r` with λ = L_y/E, for a static observer at
 /// `r_obs`: u^t (1 - Ω λ) sqrt(1 - 1/r_obs).
@@ -77,14 +58,14 @@ fn every_disk_pixel_is_shifted_by_the_exact_formula_and_the_approaching_side_is_
 
 fn edge_on_shifts(ron: &str) {
     let sequence = load(ron);
-    let camera = sequence.frame(0).unwrap().views[0];
+    let camera = sequence.frame(0).views[0].camera;
     let film = render_view(&sequence, 0);
     let (width, height) = (film.width, film.height);
     let r_obs = camera.position.length();
     let (mut checked, mut max_approaching, mut max_receding) = (0, 0.0_f64, 0.0_f64);
     for y in 0..height {
         for x in 0..width {
-            let data = film.pixel(x, y).data;
+            let data = film.pixel(x, y).passes.data;
             if data.disk_order != 1.0 {
                 continue;
             }
@@ -115,7 +96,7 @@ fn edge_on_shifts(ron: &str) {
     let mean_g = |columns: std::ops::Range<u32>| {
         let values: Vec<f32> = columns
             .flat_map(|x| (0..height).map(move |y| (x, y)))
-            .map(|(x, y)| film.pixel(x, y).data)
+            .map(|(x, y)| film.pixel(x, y).passes.data)
             .filter(|d| d.disk_order == 1.0)
             .map(|d| d.disk_redshift)
             .collect();
@@ -135,9 +116,9 @@ fn the_isco_seen_face_on_from_far_away_has_one_plus_z_of_root_two() {
     let film = render_view(&sequence, 0);
     let r_obs = 2000.0_f64;
     let mut innermost = (f64::INFINITY, 0.0);
-    for p in film.pixels().filter(|p| p.data.disk_order == 1.0) {
-        let r = f64::from(p.data.disk_radius);
-        let z = 1.0 / f64::from(p.data.disk_redshift);
+    for p in film.pixels().filter(|p| p.passes.data.disk_order == 1.0) {
+        let r = f64::from(p.passes.data.disk_radius);
+        let z = 1.0 / f64::from(p.passes.data.disk_redshift);
         // λ = 0 for every ray of a camera on the axis: 1 + z = sqrt(1 - 1/r_obs)/sqrt(1 - 3/2r).
         let expected = (1.0 - 1.0 / r_obs).sqrt() / (1.0 - 1.5 / r).sqrt();
         assert!(
@@ -152,25 +133,16 @@ fn the_isco_seen_face_on_from_far_away_has_one_plus_z_of_root_two() {
     assert!((innermost.1 - 2f64.sqrt()).abs() < 3e-3, "{innermost:?}");
 }
 
-/// Writes `ron` as `dir/scene.ron`, renders it with `lensing render` in `dir`, and loads it.
-fn render_file(dir: &Path, ron: &str) -> Sequence {
-    std::fs::write(dir.join("scene.ron"), ron).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_lensing"))
-        .args(["render", "scene.ron"])
-        .current_dir(dir)
-        .output()
-        .expect("the lensing binary runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    Sequence::load(&dir.join("scene.ron"), &Overrides::default()).unwrap()
+/// Writes `ron` as `scene.ron` in `dir`, renders it with `lensing render` there, and loads it.
+fn render_file(dir: &Scratch, ron: &str) -> Sequence {
+    let file = dir.write("scene.ron", ron);
+    lensing(["render", "scene.ron"]).dir(dir.path()).ok();
+    Sequence::load(&file, &Overrides::default()).unwrap()
 }
 
 #[test]
 fn exr_keeps_the_linear_unclipped_film_while_png_is_tone_mapped() {
-    let dir = scratch("exr");
+    let dir = Scratch::new("exr");
     let ron = "(
         resolution: (40, 24),
         camera: (position: Spherical(r: 25.0, polar: 80.0, azimuth: 270.0), fov: 40.0),
@@ -243,7 +215,7 @@ fn srgb8(v: f64) -> u8 {
 
 #[test]
 fn a_comparison_shows_both_scenes_side_by_side_through_one_camera() {
-    let dir = scratch("compare");
+    let dir = Scratch::new("compare");
     let ron = "(
         resolution: (32, 20),
         camera: (position: Spherical(r: 20.0, polar: 82.0, azimuth: 270.0), fov: 45.0),

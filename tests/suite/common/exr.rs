@@ -11,10 +11,11 @@ fn channel_value(p: &PixelValue, name: &str) -> (f32, bool) {
         "G" => v.y,
         _ => v.z,
     };
+    let (beauty, p) = (&p.beauty, &p.passes);
     let d = &p.data;
     match name.rsplit_once('.') {
-        None if name == "A" => (p.alpha, false),
-        None => (rgb(p.beauty, name), false),
+        None if name == "A" => (beauty.alpha, false),
+        None => (rgb(beauty.rgb, name), false),
         Some(("sky", c @ ("R" | "G" | "B"))) => (rgb(p.sky, c), false),
         Some(("disk", c @ ("R" | "G" | "B"))) => (rgb(p.disk, c), false),
         Some(("dust", c)) => (rgb(p.dust, c), false),

@@ -1,5 +1,5 @@
-//! Post-processing for 8-bit outputs: the linear film, bloomed when asked, and the tone
-//! transform of its frame (exposure fixed or metered, saturation, tone curve). EXR outputs
+//! The display of 8-bit outputs (the RON section `display`): the linear film, bloomed when
+//! asked, and the tone transform of its frame (exposure fixed or metered, saturation, tone curve). EXR outputs
 //! skip all of it and keep the film as rendered: linear, unclipped, unbloomed, with the
 //! beauty the sum of its emission passes.
 
@@ -9,9 +9,9 @@ use super::bloom::{Bloom, Image};
 use super::film::{Beauty, Film};
 use crate::color::tone::{DisplayTransform, ToneMap, exposure_scale, metered_scale};
 
-/// How a sequence's frames are prepared for display.
+/// How a sequence's frames are shown by 8-bit outputs.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Post {
+pub struct Display {
     /// Bloom, or `None`.
     pub bloom: Option<Bloom>,
     /// Meter the exposure: this percentile (0–100) of the frame's luminance becomes 1
@@ -23,10 +23,10 @@ pub struct Post {
     pub saturation: f32,
 }
 
-impl Default for Post {
+impl Default for Display {
     /// Nothing but the exposure and clipping.
-    fn default() -> Post {
-        Post {
+    fn default() -> Display {
+        Display {
             bloom: None,
             auto_exposure: None,
             tone_map: ToneMap::Clip,
@@ -35,7 +35,7 @@ impl Default for Post {
     }
 }
 
-impl Post {
+impl Display {
     /// What 8-bit outputs show of a frame's films (one per view) at exposure `ev` stops:
     /// the films, bloomed each on its own when bloom is on (only the beauty is kept), and
     /// the frame's display transform, metered over all its views together.

@@ -1,0 +1,17 @@
+//! The integration tests, in one test binary (one link step instead of one per file): the
+//! physics against exact values, the two tracer back-ends against each other, and the
+//! command line end to end with its files read back by decoders this project did not write.
+
+mod common;
+
+mod backends;
+mod bad_input;
+mod blackbody;
+mod cli;
+mod disk;
+mod format_doc;
+mod geodesics;
+mod reliability;
+mod sequences;
+mod shadow;
+mod textures;

@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use crate::encode::png::beauty_srgb8;
 use crate::render::{Stats, render};
+use crate::sequence::schema::SamplesConfig;
 use crate::sequence::{Overrides, Sequence};
 use crate::tracer::TracerMode;
 use crate::tracer::table::RayTable;
@@ -40,7 +41,7 @@ pub fn blackbody_scene(width: u32, height: u32, tracer: TracerMode) -> Sequence 
 fn embedded(text: &str, name: &str, resolution: (u32, u32), tracer: TracerMode) -> Sequence {
     let overrides = Overrides {
         resolution: Some(resolution),
-        samples: Some(1),
+        samples: Some(SamplesConfig::Grid(1)),
         ..Overrides::default()
     };
     Sequence::from_ron(text, Path::new(name), &overrides)

@@ -22,6 +22,7 @@ macro_rules! say {
 }
 use lensing::render::display::Display;
 use lensing::run::{Progress, RunOptions, Summary, run};
+use lensing::sequence::schema::{AdaptiveConfig, SamplesConfig};
 use lensing::sequence::{Overrides, Sequence, Views};
 
 /// Renders a Schwarzschild black hole by tracing light backwards along null geodesics.
@@ -60,9 +61,10 @@ struct RenderArgs {
     /// Image size, replacing the file's `resolution`, e.g. 1920x1080.
     #[arg(long, value_name = "WIDTHxHEIGHT", value_parser = parse_resolution)]
     resolution: Option<(u32, u32)>,
-    /// K×K samples per pixel, replacing the file's `samples`.
-    #[arg(long, value_name = "K")]
-    samples: Option<u32>,
+    /// Samples per pixel, replacing the file's `samples`: K for K×K, or `adaptive` for
+    /// adaptive sampling with its default settings.
+    #[arg(long, value_name = "K|adaptive", value_parser = parse_samples)]
+    samples: Option<SamplesConfig>,
     /// Write to PATH instead of the file's output (which must be the only one).
     #[arg(long, value_name = "PATH")]
     output: Option<PathBuf>,
@@ -98,6 +100,16 @@ fn parse_frames(text: &str) -> Result<Range<u32>, String> {
         return Err(format!("the frame range {text} is empty"));
     }
     Ok(range)
+}
+
+fn parse_samples(text: &str) -> Result<SamplesConfig, String> {
+    if text.eq_ignore_ascii_case("adaptive") {
+        return Ok(SamplesConfig::Adaptive(AdaptiveConfig::default()));
+    }
+    text.trim()
+        .parse()
+        .map(SamplesConfig::Grid)
+        .map_err(|_| format!("expected a whole number K (K×K samples) or adaptive, got \"{text}\""))
 }
 
 fn parse_resolution(text: &str) -> Result<(u32, u32), String> {
@@ -296,16 +308,23 @@ fn report(sequence: &Sequence, summary: &Summary) {
         );
     }
     eprintln!(
-        "{} frames of {}x{} with {}x{} samples per pixel in {:.2} s ({:.2} Mrays/s)",
+        "{} frames of {}x{} with {} samples per pixel in {:.2} s ({:.2} Mrays/s)",
         summary.frames,
         s.width,
         s.height,
-        s.samples,
-        s.samples,
+        s.sampling,
         summary.seconds,
         summary.stats.rays as f64 / summary.seconds / 1e6
     );
     let stats = &summary.stats;
+    if s.sampling.refinement().is_some() && summary.frames > 0 {
+        let pixels = u64::from(s.width) * u64::from(s.height) * u64::from(summary.frames);
+        eprintln!(
+            "adaptive sampling refined {} of {pixels} pixels ({:.2}%)",
+            stats.refined,
+            100.0 * stats.refined as f64 / pixels as f64
+        );
+    }
     if stats.faults() > 0 {
         eprintln!(
             "warning: {} rays hit the step limit and {} became non-finite; they are drawn black \
@@ -327,11 +346,10 @@ fn run_check(file: &Path) -> Result<(), Error> {
         f64::from(sequence.frames()) / sequence.fps()
     );
     say!(
-        "  resolution: {}x{}, {}x{} samples per pixel",
+        "  resolution: {}x{}, {} samples per pixel",
         s.width,
         s.height,
-        s.samples,
-        s.samples
+        s.sampling
     );
     print_camera_path(&sequence);
     print_display(sequence.display());

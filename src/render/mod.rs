@@ -14,20 +14,24 @@
 pub mod bloom;
 pub mod display;
 mod film;
+mod pixel;
+mod refine;
+mod samples;
 
 pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use glam::{DVec3, Vec2, Vec3};
+use glam::{DVec2, Vec2};
 use rayon::prelude::*;
 
 use crate::camera::Camera;
-use crate::scene::footprint::Footprint;
 use crate::scene::texture::equirect_uv;
 use crate::scene::{End, FrontShading, Scene};
-use crate::spacetime::disk_orbit::StaticObserver;
 use crate::tracer::{Ending, Path, Tracer, TracerCache};
+use pixel::Shading;
+use refine::{needs_refinement, refine as refine_pixels};
+use samples::{Sample, SampleGrid, Tracing};
 
 /// Sample rows per chunk (about; chunks hold whole pixel rows).
 const CHUNK_SAMPLE_ROWS: u32 = 64;
@@ -50,15 +54,82 @@ impl View {
     }
 }
 
+/// How many samples each pixel gets.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Sampling {
+    /// k×k samples on a regular grid in every pixel.
+    Grid(u32),
+    /// A first pass of `min`×`min` samples per pixel, then `max`×`max` where it matters.
+    Adaptive(Adaptive),
+}
+
+/// The settings of adaptive sampling.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Adaptive {
+    /// k of the first pass's k×k samples in every pixel.
+    pub min: u32,
+    /// k of the k×k samples of a refined pixel.
+    pub max: u32,
+    /// Relative change of linear luminance between neighbouring samples above which a
+    /// pixel is refined.
+    pub threshold: f32,
+}
+
+impl Default for Adaptive {
+    fn default() -> Adaptive {
+        Adaptive {
+            min: 1,
+            max: 8,
+            threshold: 0.01,
+        }
+    }
+}
+
+impl Sampling {
+    /// k of the k×k samples every pixel gets first.
+    pub fn first_pass(&self) -> u32 {
+        match *self {
+            Sampling::Grid(k) => k,
+            Sampling::Adaptive(adaptive) => adaptive.min,
+        }
+    }
+
+    /// The refinement, if sampling is adaptive.
+    pub fn refinement(&self) -> Option<Adaptive> {
+        match *self {
+            Sampling::Grid(_) => None,
+            Sampling::Adaptive(adaptive) => Some(adaptive),
+        }
+    }
+}
+
+impl std::fmt::Display for Sampling {
+    /// As `lensing check` and `render` say it: "2x2", or "adaptive 1x1 to 8x8 (threshold
+    /// 0.01)".
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Sampling::Grid(k) => write!(f, "{k}x{k}"),
+            Sampling::Adaptive(Adaptive {
+                min,
+                max,
+                threshold,
+            }) => write!(
+                f,
+                "adaptive {min}x{min} to {max}x{max} (threshold {threshold})"
+            ),
+        }
+    }
+}
+
 /// Image size and sampling.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
     /// Width in pixels.
     pub width: u32,
     /// Height in pixels.
     pub height: u32,
-    /// k: each pixel gets k×k samples on a regular (stratified) grid.
-    pub samples: u32,
+    /// Samples per pixel.
+    pub sampling: Sampling,
     /// Whether to render the passes (sky, disk, dust and horizon emission, disk and sky
     /// data) besides the beauty image; only EXR outputs use them.
     pub passes: bool,
@@ -75,6 +146,8 @@ pub struct Stats {
     pub step_limit: u64,
     /// Rays whose state became NaN or infinite (shaded black).
     pub non_finite: u64,
+    /// Pixels refined by adaptive sampling.
+    pub refined: u64,
 }
 
 impl Stats {
@@ -95,6 +168,7 @@ impl Stats {
         self.steps += other.steps;
         self.step_limit += other.step_limit;
         self.non_finite += other.non_finite;
+        self.refined += other.refined;
     }
 
     /// Rays that ended in a numerical fault.
@@ -117,7 +191,7 @@ pub fn render_unless_stopped(
     settings: &Settings,
     stop: &AtomicBool,
 ) -> Option<(Film, Stats)> {
-    let k = settings.samples;
+    let k = settings.sampling.first_pass();
     let rows_per_chunk = (CHUNK_SAMPLE_ROWS / k).max(1);
     let mut window = SampleWindow::new(view, tracer, settings);
     let width = settings.width as usize;
@@ -148,23 +222,41 @@ pub fn render_unless_stopped(
 /// The traced sample rows a chunk of pixel rows needs.
 struct SampleWindow<'a> {
     view: &'a View,
-    tracer: &'a Tracer,
     settings: &'a Settings,
+    tracing: Tracing<'a>,
+    shading: Shading<'a>,
     /// The sample row of `rows[0]`.
     first_row: u32,
     /// Traced sample rows, each `width·k` samples.
-    rows: Vec<Vec<FrontShading>>,
+    rows: Vec<Vec<Sample>>,
     /// Rows traced for earlier chunks, kept for reuse.
-    spare: Vec<Vec<FrontShading>>,
+    spare: Vec<Vec<Sample>>,
     stats: Stats,
+}
+
+impl SampleGrid for SampleWindow<'_> {
+    fn at(&self, column: i64, row: i64) -> Option<&Sample> {
+        let width = i64::from(self.sample_width());
+        let index = row - i64::from(self.first_row);
+        if column < 0 || column >= width || index < 0 {
+            return None;
+        }
+        self.rows.get(index as usize)?.get(column as usize)
+    }
 }
 
 impl<'a> SampleWindow<'a> {
     fn new(view: &'a View, tracer: &'a Tracer, settings: &'a Settings) -> SampleWindow<'a> {
+        let (width, height) = (settings.width, settings.height);
         SampleWindow {
             view,
-            tracer,
             settings,
+            tracing: Tracing::new(view, tracer, width, height, settings.passes),
+            shading: Shading {
+                scene: &view.scene,
+                per_pixel: settings.sampling.first_pass(),
+                pixel_angle: view.camera.pixel_angle(height) as f32,
+            },
             first_row: 0,
             rows: Vec::new(),
             spare: Vec::new(),
@@ -172,24 +264,28 @@ impl<'a> SampleWindow<'a> {
         }
     }
 
+    fn k(&self) -> u32 {
+        self.settings.sampling.first_pass()
+    }
+
     fn sample_width(&self) -> u32 {
-        self.settings.width * self.settings.samples
+        self.settings.width * self.k()
     }
 
     /// Makes the window hold exactly the sample rows `needed`, keeping rows it already
     /// has and tracing the others in parallel.
     fn cover(&mut self, needed: std::ops::Range<u32>) {
         let kept_from = needed.start.saturating_sub(self.first_row) as usize;
-        let mut rows: Vec<Vec<FrontShading>> = self.rows.split_off(kept_from.min(self.rows.len()));
+        let mut rows: Vec<Vec<Sample>> = self.rows.split_off(kept_from.min(self.rows.len()));
         // Rows no longer needed are reused rather than freed: fresh memory for every chunk
         // costs a page fault per page.
         self.spare.append(&mut self.rows);
         let have_until = (self.first_row as usize + kept_from + rows.len()) as u32;
         let from = have_until.max(needed.start);
-        let buffers: Vec<Vec<FrontShading>> = (from..needed.end)
+        let buffers: Vec<Vec<Sample>> = (from..needed.end)
             .map(|_| self.spare.pop().unwrap_or_default())
             .collect();
-        let traced: Vec<(Vec<FrontShading>, Stats)> = (from..needed.end)
+        let traced: Vec<(Vec<Sample>, Stats)> = (from..needed.end)
             .into_par_iter()
             .zip(buffers)
             .map(|(row, buffer)| self.trace_row(row, buffer))
@@ -202,186 +298,93 @@ impl<'a> SampleWindow<'a> {
         self.rows = rows;
     }
 
-    /// Traces sample row `row` into `samples` (emptied first) and shades what lies in front
-    /// of each sample's end.
-    fn trace_row(&self, row: u32, mut samples: Vec<FrontShading>) -> (Vec<FrontShading>, Stats) {
-        let k = f64::from(self.settings.samples);
-        let camera = &self.view.camera;
-        let (width, height) = (self.settings.width, self.settings.height);
+    /// Traces sample row `row` into `samples` (emptied first).
+    fn trace_row(&self, row: u32, mut samples: Vec<Sample>) -> (Vec<Sample>, Stats) {
+        let k = f64::from(self.k());
         let y = (f64::from(row) + 0.5) / k;
-        let locals: Vec<DVec3> = (0..self.sample_width())
-            .map(|column| camera.local_direction((f64::from(column) + 0.5) / k, y, width, height))
+        let points: Vec<DVec2> = (0..self.sample_width())
+            .map(|column| DVec2::new((f64::from(column) + 0.5) / k, y))
             .collect();
-        let observer = self.observer();
         let mut stats = Stats::default();
         samples.clear();
-        let scene = &self.view.scene;
-        self.tracer
-            .trace_each(camera.position, &locals, self.view.gravity, |path| {
-                stats.count(path);
-                samples.push(scene.shade_front(path, observer, self.settings.passes));
-            });
+        self.tracing.trace(&points, &mut samples, &mut stats);
         (samples, stats)
-    }
-
-    /// The camera as a static observer.
-    fn observer(&self) -> StaticObserver {
-        StaticObserver {
-            radius: self.view.camera.position.length(),
-            strength: self.view.gravity,
-        }
-    }
-
-    fn record(&self, column: i64, row: i64) -> Option<&FrontShading> {
-        let width = i64::from(self.sample_width());
-        let index = row - i64::from(self.first_row);
-        if column < 0 || column >= width || index < 0 {
-            return None;
-        }
-        self.rows.get(index as usize)?.get(column as usize)
     }
 
     /// Fills the pixel rows from `first_pixel_row` on, in parallel: their beauty into `beauty`
     /// and, when given, their passes into `passes` (both row by row).
-    fn fill(&self, first_pixel_row: u32, beauty: &mut [Beauty], passes: Option<&mut [Passes]>) {
+    fn fill(&mut self, first_pixel_row: u32, beauty: &mut [Beauty], passes: Option<&mut [Passes]>) {
         let width = self.settings.width as usize;
         let passes_rows: Vec<Option<&mut [Passes]>> = match passes {
             Some(passes) => passes.chunks_mut(width).map(Some).collect(),
             None => beauty.chunks(width).map(|_| None).collect(),
         };
-        beauty
+        let this = &*self;
+        let stats: Vec<Stats> = beauty
             .par_chunks_mut(width)
             .zip(passes_rows)
             .enumerate()
-            .for_each(|(i, (beauty_row, passes_row))| {
-                self.fill_row(first_pixel_row + i as u32, beauty_row, passes_row);
-            });
+            .map(|(i, (beauty_row, passes_row))| {
+                this.fill_row(first_pixel_row + i as u32, beauty_row, passes_row)
+            })
+            .collect();
+        for row in &stats {
+            self.stats.add(row);
+        }
     }
 
-    /// Fills pixel row `y`: its beauty, and its passes when given.
-    fn fill_row(&self, y: u32, beauty: &mut [Beauty], mut passes: Option<&mut [Passes]>) {
-        for (x, b) in (0..).zip(beauty) {
-            let pixel = self.pixel(x, y);
+    /// Fills pixel row `y`: its beauty, and its passes when given; refines the pixels that
+    /// need it when sampling is adaptive.
+    fn fill_row(&self, y: u32, beauty: &mut [Beauty], mut passes: Option<&mut [Passes]>) -> Stats {
+        let k = self.k();
+        let mut refine = Vec::new();
+        for (x, b) in (0..).zip(beauty.iter_mut()) {
+            let at = (i64::from(x * k), i64::from(y * k));
+            let pixel = self.shading.pixel(self, at, k);
             *b = pixel.beauty;
             if let Some(passes) = passes.as_deref_mut() {
-                passes[x as usize] = pixel.passes;
+                passes[x as usize] = Passes {
+                    data: self.pixel_data(x, y),
+                    ..pixel.passes
+                };
+            }
+            if let Some(adaptive) = self.settings.sampling.refinement()
+                && needs_refinement(self, at, k, self.shading.pixel_angle, adaptive.threshold)
+            {
+                refine.push(x);
             }
         }
-    }
-
-    /// The averaged samples of pixel (`x`, `y`), with the data of its representative
-    /// sample (the one nearest the pixel centre).
-    fn pixel(&self, x: u32, y: u32) -> PixelValue {
-        let k = self.settings.samples;
-        let mut sum = PixelValue::default();
-        for j in 0..k {
-            for i in 0..k {
-                let (column, row) = (i64::from(x * k + i), i64::from(y * k + j));
-                let front = self
-                    .record(column, row)
-                    .expect("the window holds the chunk's rows");
-                self.add_sample(&mut sum, front, (column, row));
+        let Some(adaptive) = self.settings.sampling.refinement() else {
+            return Stats::default();
+        };
+        if refine.is_empty() {
+            return Stats::default();
+        }
+        let (values, stats) = refine_pixels(&self.tracing, &self.shading, &refine, y, &adaptive);
+        for (&x, pixel) in refine.iter().zip(values) {
+            beauty[x as usize] = pixel.beauty;
+            if let Some(passes) = passes.as_deref_mut() {
+                let data = passes[x as usize].data;
+                passes[x as usize] = Passes {
+                    data,
+                    ..pixel.passes
+                };
             }
         }
-        let weight = 1.0 / (k * k) as f32;
-        sum.beauty.rgb *= weight;
-        sum.beauty.alpha *= weight;
-        let passes = &mut sum.passes;
-        passes.sky *= weight;
-        passes.disk *= weight;
-        passes.dust *= weight;
-        passes.horizon *= weight;
-        passes.horizon_mask *= weight;
-        if self.settings.passes {
-            let centre = (i64::from(x * k + k / 2), i64::from(y * k + k / 2));
-            let representative = self
-                .record(centre.0, centre.1)
-                .expect("the window holds the chunk's rows");
-            passes.data = pixel_data(representative, &self.view.scene);
-        }
-        sum
+        stats
     }
 
-    /// Adds the sample at sample-grid `at` to `sum`: what lies in front of its end, and its
-    /// end shaded over its footprint (estimated only when the end is seen and shows
-    /// something that needs it).
-    fn add_sample(&self, sum: &mut PixelValue, front: &FrontShading, at: (i64, i64)) {
-        let scene = &self.view.scene;
-        let end_light = if front.transmittance > 0.0 && scene.end_shows_light(front.end) {
-            let footprint = self.footprint(front.end, at.0, at.1);
-            scene.shade_end(front.end, &footprint) * front.transmittance
-        } else {
-            Vec3::ZERO
-        };
-        let passes = &mut sum.passes;
-        match front.end {
-            End::Sky(_) => passes.sky += end_light,
-            End::Horizon(_) => {
-                passes.horizon += end_light;
-                passes.horizon_mask += 1.0;
-            }
-            End::Fault => {}
+    /// The data passes of pixel (`x`, `y`): those of its representative sample (the one
+    /// nearest the pixel centre), when passes are rendered.
+    fn pixel_data(&self, x: u32, y: u32) -> PixelData {
+        if !self.settings.passes {
+            return PixelData::default();
         }
-        passes.disk += front.disk;
-        passes.dust += front.dust;
-        sum.beauty.rgb += front.disk + front.dust + end_light;
-        sum.beauty.alpha += if scene.end_is_opaque(front.end) {
-            1.0
-        } else {
-            1.0 - front.transmittance
-        };
-    }
-
-    /// The change of the end direction per pixel across and down the image, from the
-    /// neighbouring samples that end on the same kind of thing (forward differences, else
-    /// backward); where only one direction is known the other is taken perpendicular to it,
-    /// and where neither is, the camera's own pixel size.
-    fn footprint(&self, end: End, column: i64, row: i64) -> Footprint {
-        let Some(here) = end_point(end) else {
-            return Footprint::isotropic(Vec3::Y, 0.0);
-        };
-        let per_pixel = self.settings.samples as f32;
-        let dx = self.difference(end, here, column, row, 1, 0);
-        let dy = self.difference(end, here, column, row, 0, 1);
-        match (dx, dy) {
-            (Some(dx), Some(dy)) => Footprint {
-                dx: dx * per_pixel,
-                dy: dy * per_pixel,
-            },
-            (Some(dx), None) => Footprint {
-                dx: dx * per_pixel,
-                dy: here.cross(dx) * per_pixel,
-            },
-            (None, Some(dy)) => Footprint {
-                dx: dy.cross(here) * per_pixel,
-                dy: dy * per_pixel,
-            },
-            (None, None) => Footprint::isotropic(
-                here,
-                self.view.camera.pixel_angle(self.settings.height) as f32,
-            ),
-        }
-    }
-
-    /// here(next) - here along (`step_x`, `step_y`), or the backward difference.
-    fn difference(
-        &self,
-        end: End,
-        here: Vec3,
-        column: i64,
-        row: i64,
-        step_x: i64,
-        step_y: i64,
-    ) -> Option<Vec3> {
-        let same_kind = |c: i64, r: i64| {
-            self.record(c, r)
-                .filter(|f| std::mem::discriminant(&f.end) == std::mem::discriminant(&end))
-                .and_then(|f| end_point(f.end))
-        };
-        if let Some(next) = same_kind(column + step_x, row + step_y) {
-            return Some(next - here);
-        }
-        same_kind(column - step_x, row - step_y).map(|previous| here - previous)
+        let k = self.k();
+        let centre = self
+            .at(i64::from(x * k + k / 2), i64::from(y * k + k / 2))
+            .expect("the window holds the chunk's rows");
+        pixel_data(&centre.front, &self.view.scene)
     }
 }
 
@@ -402,11 +405,4 @@ fn pixel_data(front: &FrontShading, scene: &Scene) -> PixelData {
         data.sky_direction = direction;
     }
     data
-}
-
-fn end_point(end: End) -> Option<Vec3> {
-    match end {
-        End::Sky(d) | End::Horizon(d) => Some(d),
-        End::Fault => None,
-    }
 }

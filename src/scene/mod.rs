@@ -4,8 +4,12 @@
 //! L = Σ Tᵢ·Eᵢ,  T ← T·(1 - αᵢ) after each event,
 //!
 //! with the sky or the horizon last. Shading happens in two steps: [`Scene::shade_front`]
-//! composites everything in front of the path's end, and [`Scene::shade_end`] shades the end
-//! (sky or horizon) over the pixel footprint, which the renderer estimates from neighbours.
+//! composites everything in front of the path's end, except the colour of textured disk
+//! hits, which it keeps as [`TexturedHit`]s with their weights; then, once the renderer knows
+//! the footprints, [`Disk::textured_colour`](disk::Disk::textured_colour) shades those hits
+//! over their footprint on the disk and [`Scene::shade_end`] the end (sky or horizon) over
+//! its footprint on the sky. The weights do not depend on colours (the disk's opacity is
+//! uniform), so the composite comes out the same as shading front to back in one go.
 
 pub mod disk;
 pub mod dust;
@@ -19,8 +23,8 @@ pub mod texture;
 use glam::Vec3;
 
 use crate::spacetime::disk_orbit::StaticObserver;
-use crate::tracer::{Ending, Path};
-use disk::Disk;
+use crate::tracer::{Ending, Face, MAX_CROSSINGS, Path};
+use disk::{Disk, DiskCoordinates, DiskLight};
 use dust::Dust;
 use footprint::Footprint;
 use horizon::Horizon;
@@ -62,6 +66,8 @@ pub struct DiskHit {
     pub azimuth: f32,
     /// Image order: 1 for the direct image, 2 for the secondary, …
     pub order: u8,
+    /// The face seen.
+    pub face: Face,
     /// Observed temperature g·T of a blackbody disk, 0 for other shadings.
     pub temperature: f32,
     /// Shift factor g of its light (0 where no circular orbit exists); only found when
@@ -69,11 +75,26 @@ pub struct DiskHit {
     pub redshift: f32,
 }
 
+/// A textured disk hit of a path, to be shaded over its footprint.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TexturedHit {
+    /// Where on the disk.
+    pub at: DiskCoordinates,
+    /// Image order of the crossing, which identifies the image the hit belongs to.
+    pub order: u8,
+    /// Its share of the sample's light: opacity × the transmittance in front of it.
+    pub weight: f32,
+}
+
 /// The composited light in front of a path's end.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrontShading {
-    /// Light from the disk reaching the camera.
+    /// Light from the disk reaching the camera, but for its textured hits.
     pub disk: Vec3,
+    /// The textured disk hits, nearest first (`textured_count` of them).
+    pub textured: [TexturedHit; MAX_CROSSINGS],
+    /// How many of `textured` are hits.
+    pub textured_count: u8,
     /// Light from the dust reaching the camera.
     pub dust: Vec3,
     /// Transmittance from the camera to the end.
@@ -82,6 +103,41 @@ pub struct FrontShading {
     pub end: End,
     /// The first visible disk hit, if any.
     pub first_disk_hit: Option<DiskHit>,
+}
+
+const NO_TEXTURED_HIT: TexturedHit = TexturedHit {
+    at: DiskCoordinates {
+        v: 0.0,
+        azimuth: 0.0,
+        face: Face::Top,
+    },
+    order: 0,
+    weight: 0.0,
+};
+
+impl FrontShading {
+    /// The textured disk hits.
+    pub fn textured_hits(&self) -> &[TexturedHit] {
+        &self.textured[..usize::from(self.textured_count)]
+    }
+
+    /// The linear luminance of what lies in front of the end, its textured hits taken at
+    /// their texture's mean colour (filtering takes care of their detail): what shows
+    /// whether shading varies smoothly from sample to sample.
+    pub fn smooth_luminance(&self, disk: Option<&Disk>) -> f32 {
+        let textured: Vec3 = disk.map_or(Vec3::ZERO, |disk| {
+            self.textured_hits()
+                .iter()
+                .map(|hit| disk.mean_textured_colour(hit.at.face) * hit.weight)
+                .sum()
+        });
+        crate::color::srgb::luminance(self.disk + self.dust + textured)
+    }
+
+    /// The textured hit of image order `order`, if the path has one.
+    pub fn textured_hit(&self, order: u8) -> Option<&TexturedHit> {
+        self.textured_hits().iter().find(|h| h.order == order)
+    }
 }
 
 impl Scene {
@@ -98,6 +154,8 @@ impl Scene {
     ) -> FrontShading {
         let mut out = FrontShading {
             disk: Vec3::ZERO,
+            textured: [NO_TEXTURED_HIT; MAX_CROSSINGS],
+            textured_count: 0,
             dust: Vec3::ZERO,
             transmittance: 1.0,
             end: end_of(path),
@@ -114,12 +172,24 @@ impl Scene {
             if hidden_beyond(&mut out) {
                 return out;
             }
-            out.disk += sample.colour * (sample.alpha * out.transmittance);
+            let weight = sample.alpha * out.transmittance;
+            match sample.light {
+                DiskLight::Emitted(colour) => out.disk += colour * weight,
+                DiskLight::Textured(at) => {
+                    out.textured[usize::from(out.textured_count)] = TexturedHit {
+                        at,
+                        order: crossing.order,
+                        weight,
+                    };
+                    out.textured_count += 1;
+                }
+            }
             out.transmittance *= 1.0 - sample.alpha;
             out.first_disk_hit.get_or_insert_with(|| DiskHit {
                 radius: sample.point.radius as f32,
                 azimuth: sample.point.azimuth,
                 order: crossing.order,
+                face: crossing.face,
                 temperature: sample.point.temperature,
                 redshift: if for_passes {
                     disk::exact_redshift(crossing, observer)

@@ -9,7 +9,7 @@ use std::fmt;
 use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 use image::{ColorType, DynamicImage, ImageError, ImageReader, Limits};
 
 use crate::color::srgb::srgb_to_linear;
@@ -86,6 +86,9 @@ fn describe_dimensions(dimensions: Option<(u32, u32)>) -> String {
         format!(" ({width}×{height} pixels)")
     })
 }
+
+/// Most taps [`Texture::sample_footprint`] takes along a long footprint.
+pub const MAX_TAPS: usize = 8;
 
 /// A linear-light RGB image with a mip pyramid, sampled with wrapping `u` and
 /// clamped `v`.
@@ -204,6 +207,44 @@ impl Texture {
             let coarse = self.levels[level + 1].bilinear(u, v);
             fine.lerp(coarse, coarse_weight)
         }
+    }
+
+    /// The mean colour of the whole image (its coarsest mip level).
+    pub fn mean(&self) -> Vec3 {
+        self.levels[self.levels.len() - 1].texels[0]
+    }
+
+    /// Samples the texture over the footprint spanned by the steps `a` and `b` (in texture
+    /// coordinates) around `uv`: up to [`MAX_TAPS`] trilinear taps spread along the
+    /// footprint's long axis, each from the mip level of the footprint's short axis (or of
+    /// the long axis shared among the taps, whichever is coarser). A round footprint is one
+    /// trilinear tap; a long thin one, as on a disk seen at a grazing angle, keeps its
+    /// detail across and is averaged along. Wrapping and clamping as in [`Texture::sample`].
+    pub fn sample_footprint(&self, uv: Vec2, a: Vec2, b: Vec2) -> Vec3 {
+        let texels = Vec2::new(self.width() as f32, self.height() as f32);
+        let (a_length, b_length) = ((a * texels).length(), (b * texels).length());
+        let (major, major_length, minor_length) = if a_length >= b_length {
+            (a, a_length, b_length)
+        } else {
+            (b, b_length, a_length)
+        };
+        let taps = if minor_length > 0.0 {
+            (major_length / minor_length)
+                .ceil()
+                .clamp(1.0, MAX_TAPS as f32) as usize
+        } else {
+            MAX_TAPS
+        };
+        let per_tap = minor_length.max(major_length / taps as f32);
+        let footprint = per_tap / self.width() as f32;
+        let step = 1.0 / taps as f32;
+        let sum: Vec3 = (0..taps)
+            .map(|i| {
+                let at = uv + major * ((i as f32 + 0.5) * step - 0.5);
+                self.sample(at.x, at.y, footprint)
+            })
+            .sum();
+        sum * step
     }
 
     /// Builds the mip pyramid above `base`.

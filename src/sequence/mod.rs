@@ -29,7 +29,7 @@ use crate::tracer::{Integrator, TracerCache, TracerMode};
 use animation::{SceneParams, SceneTracks};
 use build::Context;
 use camera_path::{CameraPath, CameraPose};
-use schema::{OutputConfig, SequenceFile};
+use schema::{OutputConfig, SamplesConfig, SequenceFile};
 
 /// Command-line changes applied to a file before it is validated.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -37,7 +37,7 @@ pub struct Overrides {
     /// Replaces `resolution`.
     pub resolution: Option<(u32, u32)>,
     /// Replaces `samples`.
-    pub samples: Option<u32>,
+    pub samples: Option<SamplesConfig>,
     /// Replaces the path of the (single) output.
     pub output: Option<PathBuf>,
     /// Small and fast: a quarter of the resolution, one sample per pixel, and outputs
@@ -160,9 +160,9 @@ impl Sequence {
         Ok(self)
     }
 
-    /// This sequence with `samples`×`samples` samples per pixel (checked).
-    pub fn with_samples(mut self, samples: u32) -> Result<Sequence, Error> {
-        self.settings.samples = build::samples(&self.context(), samples, "samples")?;
+    /// This sequence with the sampling `samples` (checked).
+    pub fn with_samples(mut self, samples: SamplesConfig) -> Result<Sequence, Error> {
+        self.settings.sampling = build::sampling(&self.context(), samples, "samples")?;
         self.checked()
     }
 
@@ -378,7 +378,8 @@ fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Resul
         config.resolution = (width, height);
     }
     if let Some(samples) = overrides.samples {
-        config.samples = build::samples(&ctx, samples, "--samples")?;
+        build::sampling(&ctx, samples, "--samples")?;
+        config.samples = samples;
     }
     if let Some(output) = &overrides.output {
         ctx.require(
@@ -395,7 +396,7 @@ fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Resul
         let (width, height) = config.resolution;
         let smaller = |side: u32| (side / 4).max(16).min(side);
         config.resolution = (smaller(width), smaller(height));
-        config.samples = 1;
+        config.samples = SamplesConfig::Grid(1);
         for output in &mut config.outputs {
             let path = output_path(output);
             *path = preview_name(path);

@@ -33,9 +33,9 @@ pub struct SequenceFile {
     /// Image size `(width, height)` in pixels.
     #[serde(default = "default_resolution")]
     pub resolution: (u32, u32),
-    /// k: k×k samples per pixel.
+    /// Samples per pixel: k for k×k, or adaptive.
     #[serde(default = "default_samples")]
-    pub samples: u32,
+    pub samples: SamplesConfig,
     /// The camera.
     #[serde(default)]
     pub camera: CameraConfig,
@@ -71,8 +71,62 @@ fn default_resolution() -> (u32, u32) {
     (640, 480)
 }
 
-fn default_samples() -> u32 {
+fn default_samples() -> SamplesConfig {
+    SamplesConfig::Grid(1)
+}
+
+/// Samples per pixel: `k` (k×k in every pixel) or `Adaptive(min: …, max: …, threshold: …)`.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(
+    untagged,
+    expecting = "expected samples: a whole number k (k×k per pixel) or Adaptive(min: …, max: …, threshold: …)"
+)]
+pub enum SamplesConfig {
+    /// k×k samples in every pixel.
+    Grid(u32),
+    /// A first pass of min×min, refined to max×max where the picture needs it.
+    Adaptive(AdaptiveConfig),
+}
+
+/// Adaptive sampling, every field optional.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum AdaptiveConfig {
+    /// `Adaptive(min: 1, max: 8, threshold: 0.01)`.
+    Adaptive {
+        /// k of the first pass's k×k samples in every pixel.
+        #[serde(default = "default_adaptive_min")]
+        min: u32,
+        /// k of the k×k samples of a refined pixel.
+        #[serde(default = "default_adaptive_max")]
+        max: u32,
+        /// Relative change of linear luminance between neighbouring samples above which a
+        /// pixel is refined.
+        #[serde(default = "default_adaptive_threshold")]
+        threshold: f32,
+    },
+}
+
+impl Default for AdaptiveConfig {
+    fn default() -> AdaptiveConfig {
+        AdaptiveConfig::Adaptive {
+            min: default_adaptive_min(),
+            max: default_adaptive_max(),
+            threshold: default_adaptive_threshold(),
+        }
+    }
+}
+
+fn default_adaptive_min() -> u32 {
     1
+}
+
+fn default_adaptive_max() -> u32 {
+    8
+}
+
+fn default_adaptive_threshold() -> f32 {
+    0.01
 }
 
 /// A static observer's pinhole camera, possibly moving.

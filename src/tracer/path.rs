@@ -68,6 +68,12 @@ pub struct Path {
     pub ending: Ending,
     /// Integration steps taken (0 for analytic back-ends).
     pub steps: u32,
+    /// dΘ/dψ: how fast the angle Θ of the end (escape direction or horizon point) in the
+    /// ray's plane, measured from the outward radial direction, turns per unit of the
+    /// launch angle ψ in the observer's frame. With the tangential stretch sin Θ / sin ψ
+    /// (the plane only turns about the radial axis) it gives the exact Jacobian of the lens
+    /// map at this ray. Known to the table back-end; `None` from the integrator.
+    pub end_stretch: Option<f64>,
 }
 
 const NO_CROSSING: DiskCrossing = DiskCrossing {
@@ -87,6 +93,7 @@ impl Path {
             dust_after: 0.0,
             ending: Ending::StepLimit,
             steps: 0,
+            end_stretch: None,
         }
     }
 

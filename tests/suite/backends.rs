@@ -6,6 +6,7 @@ use std::path::Path;
 use glam::DVec3;
 use lensing::color::tone::DisplayTransform;
 use lensing::encode::png::beauty_srgb8;
+use lensing::sequence::schema::SamplesConfig;
 use lensing::sequence::{Overrides, Sequence};
 use lensing::spacetime::{coordinate_direction, impact_parameter_of};
 use lensing::tracer::table::{RayTable, capture_impact_parameter};
@@ -104,7 +105,7 @@ const DEFAULT_SCENE: &str = include_str!("../../sequences/default.ron");
 fn default_scene_bytes(tracer: TracerMode) -> Vec<u8> {
     let overrides = Overrides {
         resolution: Some((320, 240)),
-        samples: Some(1),
+        samples: Some(SamplesConfig::Grid(1)),
         ..Overrides::default()
     };
     let s = Sequence::from_ron(DEFAULT_SCENE, Path::new("default.ron"), &overrides)

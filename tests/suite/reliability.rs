@@ -7,6 +7,7 @@ use std::process::Command;
 use std::time::{Duration, Instant};
 
 use lensing::render::{Settings, render};
+use lensing::sequence::schema::SamplesConfig;
 use lensing::sequence::{Overrides, Sequence};
 
 use crate::common::harness::{Scratch, lensing};
@@ -197,7 +198,7 @@ fn mangled_sequence_files_never_make_the_loader_or_a_frame_panic() {
             let outcome = std::panic::catch_unwind(|| {
                 let overrides = Overrides {
                     resolution: Some((8, 6)),
-                    samples: Some(1),
+                    samples: Some(SamplesConfig::Grid(1)),
                     ..Overrides::default()
                 };
                 let Ok(sequence) = Sequence::from_ron(&text, &path, &overrides) else {

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
 use lensing::camera::Camera;
-use lensing::render::{Settings, View, render};
+use lensing::render::{Sampling, Settings, View, render};
 use lensing::scene::Scene;
 use lensing::scene::grid::LatLongGrid;
 use lensing::scene::horizon::Horizon;
@@ -49,7 +49,7 @@ fn shadow_chord(r: f64, fov: f64, size: u32, gravity: f64, table: bool) -> f64 {
     let settings = Settings {
         width: size,
         height: size,
-        samples: 2,
+        sampling: Sampling::Grid(2),
         passes: false,
     };
     let (film, _) = render(&view, &tracer, &settings);

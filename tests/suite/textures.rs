@@ -94,8 +94,10 @@ fn disk_image_runs_counter_clockwise_in_azimuth_and_outwards_down_the_image() {
                 DVec3::Z,
             );
             let expected = linear(colours[half][quadrant]);
+            // The pixel's footprint on the disk is filtered, so a trace of the next texel
+            // shows: far less than any two texels differ.
             assert!(
-                (colour - expected).abs().max_element() < 1e-3,
+                (colour - expected).abs().max_element() < 1e-2,
                 "φ {phi}, r {r}: {colour}"
             );
         }

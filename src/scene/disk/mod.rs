@@ -1,13 +1,18 @@
 //! The accretion disk: infinitely thin, in the plane y = 0, between an inner and an outer
 //! radius. It shades the disk-plane crossings of a path that fall on it: as a cartoon
 //! (solid, checker, image) or physically ([`blackbody`]). Every hit also gets the exact
-//! shift factor g of its light, for the `disk.g` pass.
+//! shift factor g of its light, for the `disk.shift` pass.
+//!
+//! Checker and image shadings are filtered over the pixel's footprint on the disk (how its
+//! coordinates change from one sample to the next), so that far and grazing parts of the
+//! disk show their average instead of moiré: the checker is box-filtered analytically, the
+//! image read from its mip levels along the footprint's long axis.
 
 pub mod blackbody;
 
 use std::sync::Arc;
 
-use glam::Vec3;
+use glam::{Vec2, Vec3};
 
 use super::texture::Texture;
 use crate::spacetime::disk_orbit::{CircularOrbit, Shifts, StaticObserver, axial_angular_momentum};
@@ -86,12 +91,44 @@ pub struct DiskPoint {
 /// What the disk shows at a crossing.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiskSample {
-    /// Emitted linear radiance reaching the camera.
-    pub colour: Vec3,
+    /// Its light.
+    pub light: DiskLight,
     /// Opacity.
     pub alpha: f32,
     /// Where, and how shifted.
     pub point: DiskPoint,
+}
+
+/// The light of a disk hit.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum DiskLight {
+    /// Linear radiance reaching the camera, the same whatever the pixel's footprint (solid
+    /// and blackbody shadings).
+    Emitted(Vec3),
+    /// A point of a checker or image shading, whose colour is filtered over the pixel's
+    /// footprint once it is known ([`Disk::textured_colour`]).
+    Textured(DiskCoordinates),
+}
+
+/// A point of the disk's surface, as its textures see it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DiskCoordinates {
+    /// Fractional radius (r - inner)/(outer - inner), in [0, 1].
+    pub v: f32,
+    /// Azimuth φ in [0, 2π), see [`azimuth`].
+    pub azimuth: f32,
+    /// The face seen.
+    pub face: Face,
+}
+
+/// How the disk coordinates (v, φ) change from one sample to the next, across (`dx`) and
+/// down (`dy`) the image.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct DiskFootprint {
+    /// (dv, dφ) per sample to the right.
+    pub dx: Vec2,
+    /// (dv, dφ) per sample downwards.
+    pub dy: Vec2,
 }
 
 impl Disk {
@@ -110,25 +147,62 @@ impl Disk {
             azimuth: phi,
             temperature: 0.0,
         };
-        let colour = match &self.shading {
-            DiskShading::Solid(colour) => *colour,
-            DiskShading::Checker(checker) => checker.colour(v, f64::from(phi), crossing.face),
-            DiskShading::Texture(texture) => {
-                texture.sample(phi / std::f32::consts::TAU, v as f32, 0.0)
+        let light = match &self.shading {
+            DiskShading::Solid(colour) => DiskLight::Emitted(*colour),
+            DiskShading::Checker(_) | DiskShading::Texture(_) => {
+                DiskLight::Textured(DiskCoordinates {
+                    v: v as f32,
+                    azimuth: phi,
+                    face: crossing.face,
+                })
             }
             DiskShading::Blackbody(blackbody) => {
                 let light = EmittedLight::new(crossing, r, observer);
                 let g = light.redshift_factor(blackbody.shifts);
                 let observed = g * blackbody.profile.at(r, self.inner);
                 point.temperature = observed as f32;
-                blackbody.radiance(observed)
+                DiskLight::Emitted(blackbody.radiance(observed))
             }
         };
         Some(DiskSample {
-            colour,
+            light,
             alpha: self.opacity,
             point,
         })
+    }
+
+    /// The mean colour of a checker or image shading on `face`: what its textured hits show
+    /// from far enough away; black for other shadings.
+    pub fn mean_textured_colour(&self, face: Face) -> Vec3 {
+        match &self.shading {
+            DiskShading::Checker(checker) => {
+                let [even, odd] = match face {
+                    Face::Top => checker.top,
+                    Face::Bottom => checker.bottom,
+                };
+                0.5 * (even + odd)
+            }
+            DiskShading::Texture(texture) => texture.mean(),
+            DiskShading::Solid(_) | DiskShading::Blackbody(_) => Vec3::ZERO,
+        }
+    }
+
+    /// The colour of a checker or image shading at `at`, filtered over `footprint`;
+    /// black for other shadings.
+    pub fn textured_colour(&self, at: DiskCoordinates, footprint: &DiskFootprint) -> Vec3 {
+        let tau = std::f32::consts::TAU;
+        match &self.shading {
+            DiskShading::Checker(checker) => checker.filtered(at, footprint),
+            DiskShading::Texture(texture) => {
+                let uv = |d: Vec2| Vec2::new(d.y / tau, d.x);
+                texture.sample_footprint(
+                    Vec2::new(at.azimuth / tau, at.v),
+                    uv(footprint.dx),
+                    uv(footprint.dy),
+                )
+            }
+            DiskShading::Solid(_) | DiskShading::Blackbody(_) => Vec3::ZERO,
+        }
     }
 }
 
@@ -174,17 +248,82 @@ impl EmittedLight {
 }
 
 impl Checker {
-    /// The colour at fractional radius `v` in [0, 1] and azimuth `phi` on `face`.
-    fn colour(&self, v: f64, phi: f64, face: Face) -> Vec3 {
-        // v and phi are non-negative, so truncation is the floor (and cheaper).
-        let ring = ((v * f64::from(self.rings)) as usize).min(self.rings as usize - 1);
-        let sector = (phi / std::f64::consts::TAU * f64::from(self.sectors)) as usize;
-        let parity = (ring + sector) % 2;
-        match face {
-            Face::Top => self.top[parity],
-            Face::Bottom => self.bottom[parity],
-        }
+    /// The mean colour over `footprint` around `at` (the parallelogram spanned by its
+    /// steps, centred on `at`), found analytically. With the square waves s(x) = ±1 for
+    /// even/odd ⌊x⌋ in the ring coordinate x = v·rings and the sector coordinate
+    /// y = φ/2π·sectors, the checker is the first colour where s(x)s(y) = 1 and the second
+    /// where it is -1. Over the parallelogram each coordinate is spread as the sum of two
+    /// uniform steps (a trapezoid), and the mean of s over that spread is exact
+    /// ([`square_wave_mean`]); the mean of s(x)s(y) is taken as the product of the two,
+    /// which is exact wherever only one of them changes sign within the footprint (along
+    /// the checker's edges), and close at its corners.
+    fn filtered(&self, at: DiskCoordinates, footprint: &DiskFootprint) -> Vec3 {
+        let (rings, sectors) = (f64::from(self.rings), f64::from(self.sectors));
+        let per_sector = sectors / std::f64::consts::TAU;
+        let ring = |d: glam::Vec2| f64::from(d.x) * rings;
+        let sector = |d: glam::Vec2| f64::from(d.y) * per_sector;
+        // The last ring includes the outer edge itself.
+        let x = (f64::from(at.v) * rings).min(rings - 0.5);
+        let y = f64::from(at.azimuth) * per_sector;
+        let parity = square_wave_mean(x, ring(footprint.dx), ring(footprint.dy))
+            * square_wave_mean(y, sector(footprint.dx), sector(footprint.dy));
+        let [even, odd] = match at.face {
+            Face::Top => self.top,
+            Face::Bottom => self.bottom,
+        };
+        let parity = parity as f32;
+        even * (0.5 + 0.5 * parity) + odd * (0.5 - 0.5 * parity)
     }
+}
+
+/// Widths below which [`square_wave_mean`] takes a box or a point instead of a difference
+/// (differences of the integrals lose their accuracy there).
+const SMALL: f64 = 1e-4;
+
+/// The mean of the square wave s(x) = 1 for even ⌊x⌋, -1 for odd, over x = `at` + a·p + b·q
+/// with p, q uniform in [-1/2, 1/2]: a trapezoid of widths |a| and |b|. With S₂ the second
+/// integral of s, it is the second difference
+///
+/// [S₂(c + h) - S₂(c + l) - S₂(c - l) + S₂(c - h)] / (|a||b|),  h = (|a| + |b|)/2, l = (|a| - |b|)/2,
+///
+/// which becomes a box mean (first difference of the triangle wave S₁ over |a|) where |b| is
+/// too small, and s(`at`) itself where both are.
+fn square_wave_mean(at: f64, a: f64, b: f64) -> f64 {
+    let (wide, narrow) = if a.abs() >= b.abs() {
+        (a.abs(), b.abs())
+    } else {
+        (b.abs(), a.abs())
+    };
+    if wide < SMALL {
+        return if at.rem_euclid(2.0) < 1.0 { 1.0 } else { -1.0 };
+    }
+    let mean = if narrow < SMALL {
+        (first_integral(at + 0.5 * wide) - first_integral(at - 0.5 * wide)) / wide
+    } else {
+        let (h, l) = (0.5 * (wide + narrow), 0.5 * (wide - narrow));
+        (second_integral(at + h) - second_integral(at + l) - second_integral(at - l)
+            + second_integral(at - h))
+            / (wide * narrow)
+    };
+    mean.clamp(-1.0, 1.0)
+}
+
+/// S₁(x) = ∫₀ˣ s: the triangle wave 1 - |x mod 2 - 1|.
+fn first_integral(x: f64) -> f64 {
+    1.0 - (x.rem_euclid(2.0) - 1.0).abs()
+}
+
+/// S₂(x) = ∫₀ˣ S₁: one per period of 2 (S₁'s mean is 1/2) plus t²/2 over the first half of
+/// the period and 1/2 + 2(t - 1) - (t² - 1)/2 over the second, t = x mod 2.
+fn second_integral(x: f64) -> f64 {
+    let periods = (x / 2.0).floor();
+    let t = x - 2.0 * periods;
+    let within = if t < 1.0 {
+        0.5 * t * t
+    } else {
+        0.5 + 2.0 * (t - 1.0) - 0.5 * (t * t - 1.0)
+    };
+    periods + within
 }
 
 #[cfg(test)]

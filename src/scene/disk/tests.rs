@@ -50,7 +50,10 @@ fn crossings_outside_the_radii_miss_the_disk() {
 #[test]
 fn checker_alternates_and_faces_differ() {
     let disk = checker_disk();
-    let at = |x, z, face| disk.shade(&crossing(x, z, face), FAR).unwrap().colour;
+    let at = |x, z, face| match disk.shade(&crossing(x, z, face), FAR).unwrap().light {
+        DiskLight::Textured(at) => disk.textured_colour(at, &DiskFootprint::default()),
+        DiskLight::Emitted(colour) => panic!("a checker hit emitted {colour}"),
+    };
     // First ring, first sector (φ just above 0: z slightly negative).
     assert_eq!(at(2.5, -0.1, Face::Top), Vec3::ONE);
     assert_eq!(at(4.5, -0.1, Face::Top), Vec3::Z);
@@ -137,5 +140,116 @@ fn blackbody_hits_report_the_observed_temperature() {
     let sample = disk.shade(&crossing(3.0, 0.0, Face::Top), FAR).unwrap();
     let expected = 1e4 / 2.0_f32.sqrt();
     assert!((sample.point.temperature / expected - 1.0).abs() < 1e-6);
-    assert!(sample.colour.max_element() > 0.0);
+    assert!(matches!(sample.light, DiskLight::Emitted(c) if c.max_element() > 0.0));
+}
+
+/// s(x) = ±1 for even/odd ⌊x⌋, by its definition.
+fn square_wave(x: f64) -> f64 {
+    if x.floor().rem_euclid(2.0) == 0.0 {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
+/// The mean of `f` over the parallelogram `at` + a·p + b·q, p, q in [-1/2, 1/2], by the
+/// midpoint rule on an n×n grid.
+fn numeric_mean(f: impl Fn(f64) -> f64, at: f64, a: f64, b: f64) -> f64 {
+    let n = 2000;
+    let mut sum = 0.0;
+    for i in 0..n {
+        for j in 0..n {
+            let (p, q) = (
+                (i as f64 + 0.5) / n as f64 - 0.5,
+                (j as f64 + 0.5) / n as f64 - 0.5,
+            );
+            sum += f(at + a * p + b * q);
+        }
+    }
+    sum / (n * n) as f64
+}
+
+#[test]
+fn the_square_wave_mean_over_a_trapezoid_is_the_integral() {
+    let cases = [
+        (0.3, 0.0, 0.0),
+        (0.3, 0.5, 0.0),
+        (0.9, 0.5, 0.25),
+        (1.7, -0.8, 1.9),
+        (-2.2, 3.5, 0.4),
+        (5.01, 0.02, 0.03),
+        (0.5, 7.0, 6.0),
+    ];
+    for (at, a, b) in cases {
+        let exact = numeric_mean(square_wave, at, a, b);
+        let analytic = square_wave_mean(at, a, b);
+        assert!(
+            (exact - analytic).abs() < 2e-3,
+            "at {at}, a {a}, b {b}: {analytic} vs {exact}"
+        );
+    }
+}
+
+/// The checker's colour at (x, y) in ring and sector units, point-sampled.
+fn checker_at(checker: &Checker, x: f64, y: f64) -> Vec3 {
+    let even = square_wave(x) * square_wave(y) > 0.0;
+    checker.top[usize::from(!even)]
+}
+
+#[test]
+fn the_filtered_checker_is_the_mean_over_its_footprint() {
+    let checker = Checker {
+        rings: 6,
+        sectors: 24,
+        top: [Vec3::ONE, Vec3::new(0.05, 0.15, 0.8)],
+        bottom: [Vec3::ONE, Vec3::ONE],
+    };
+    let per_sector = 24.0 / std::f64::consts::TAU;
+    // (v, φ, footprint): across one ring edge, across one sector edge, far away (many
+    // cells: the mean colour), and at a corner (two edges: approximately).
+    let cases = [
+        (0.49, 1.0, [0.02, 0.01, 0.01, -0.003], 2e-3),
+        (0.4, 0.785, [0.005, 0.02, -0.004, 0.03], 2e-3),
+        (0.4, 2.0, [0.9, 1.3, -0.7, 2.1], 0.02),
+        (
+            0.5,
+            std::f32::consts::FRAC_PI_4,
+            [0.02, 0.03, -0.02, 0.03],
+            0.15,
+        ),
+    ];
+    for (v, phi, [dv_x, dphi_x, dv_y, dphi_y], tolerance) in cases {
+        let footprint = DiskFootprint {
+            dx: glam::Vec2::new(dv_x, dphi_x),
+            dy: glam::Vec2::new(dv_y, dphi_y),
+        };
+        let at = DiskCoordinates {
+            v,
+            azimuth: phi,
+            face: Face::Top,
+        };
+        let filtered = checker.filtered(at, &footprint);
+        let n = 1000;
+        let mut even = 0_u64;
+        for i in 0..n {
+            for j in 0..n {
+                let (p, q) = (
+                    (f64::from(i) + 0.5) / f64::from(n) - 0.5,
+                    (f64::from(j) + 0.5) / f64::from(n) - 0.5,
+                );
+                let x = (f64::from(v) + f64::from(dv_x) * p + f64::from(dv_y) * q) * 6.0;
+                let y =
+                    (f64::from(phi) + f64::from(dphi_x) * p + f64::from(dphi_y) * q) * per_sector;
+                if checker_at(&checker, x, y) == checker.top[0] {
+                    even += 1;
+                }
+            }
+        }
+        let share = (even as f64 / f64::from(n * n)) as f32;
+        let exact = checker.top[0] * share + checker.top[1] * (1.0 - share);
+        assert!(
+            (filtered - exact).abs().max_element() < tolerance,
+            "v {v}, φ {phi}: {filtered} vs {exact}"
+        );
+    }
 }

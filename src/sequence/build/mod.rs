@@ -19,11 +19,11 @@ use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
 
-use super::schema::{Colour, SequenceFile, Vector};
+use super::schema::{AdaptiveConfig, Colour, SamplesConfig, SequenceFile, Vector};
 use crate::encode::{Output, OutputKind};
 use crate::error::{Error, with_causes};
 use crate::render::display::Display;
-use crate::render::{PixelValue, Settings};
+use crate::render::{Adaptive, PixelValue, Sampling, Settings};
 use crate::scene::texture::Texture;
 
 /// Largest image side accepted.
@@ -112,19 +112,51 @@ pub fn settings(ctx: &Context, file: &SequenceFile) -> Result<Settings> {
     Ok(Settings {
         width,
         height,
-        samples: samples(ctx, file.samples, "samples")?,
+        sampling: sampling(ctx, file.samples, "samples")?,
         passes: file.outputs.iter().any(writes_passes),
     })
 }
 
-/// k of k×k samples per pixel, given as `field`: 1 to [`MAX_SAMPLES`].
-pub fn samples(ctx: &Context, samples: u32, field: &str) -> Result<u32> {
-    ctx.require(
-        (1..=MAX_SAMPLES).contains(&samples),
-        field,
-        format!("must be between 1 and {MAX_SAMPLES}, got {samples}"),
-    )?;
-    Ok(samples)
+/// The sampling given as `field`: every k from 1 to [`MAX_SAMPLES`], an adaptive `min` at
+/// most its `max`, a threshold not negative.
+pub fn sampling(ctx: &Context, config: SamplesConfig, field: &str) -> Result<Sampling> {
+    let k = |k: u32, field: &str| {
+        ctx.require(
+            (1..=MAX_SAMPLES).contains(&k),
+            field,
+            format!("must be between 1 and {MAX_SAMPLES}, got {k}"),
+        )
+    };
+    match config {
+        SamplesConfig::Grid(samples) => {
+            k(samples, field)?;
+            Ok(Sampling::Grid(samples))
+        }
+        SamplesConfig::Adaptive(AdaptiveConfig::Adaptive {
+            min,
+            max,
+            threshold,
+        }) => {
+            let sub = |name: &str| format!("{field}.{name}");
+            k(min, &sub("min"))?;
+            k(max, &sub("max"))?;
+            ctx.require(
+                min <= max,
+                &sub("min"),
+                format!("must be at most max ({max}), got {min}"),
+            )?;
+            ctx.require(
+                threshold.is_finite() && threshold >= 0.0,
+                &sub("threshold"),
+                format!("must be a number of at least 0, got {threshold}"),
+            )?;
+            Ok(Sampling::Adaptive(Adaptive {
+                min,
+                max,
+                threshold,
+            }))
+        }
+    }
 }
 
 /// Whether an output writes render passes besides the beauty image.

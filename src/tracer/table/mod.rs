@@ -73,6 +73,12 @@ impl Side {
     fn position(&self, delta: f64) -> f64 {
         (mapped(delta) * self.rows_per_unit).clamp(0.0, (ROWS_PER_SIDE - 1) as f64)
     }
+
+    /// Rows per radian at distance `delta` from the critical angle: the derivative of
+    /// [`Side::position`], dw/dδ = 1/δ + 1/δ₁ scaled.
+    fn density(&self, delta: f64) -> f64 {
+        self.rows_per_unit * (1.0 / delta.max(CRITICAL_GAP) + 1.0 / KNEE)
+    }
 }
 
 /// A precomputed table of rays for one observer radius and gravity strength.
@@ -208,6 +214,8 @@ impl RayTable {
             (&self.captured, psi - self.critical, true)
         };
         let x = side.position(delta);
+        // δ falls as ψ grows on the escaping side and rises on the captured one.
+        let rows_per_psi = if captured { 1.0 } else { -1.0 } * side.density(delta);
         let base = (x as usize).min(ROWS_PER_SIDE - 2); // x ≥ 0: truncation is the floor
         let (first_crossing, towards_crossing) = first_plane_crossing(radial, across);
         RayStart {
@@ -217,6 +225,7 @@ impl RayTable {
             captured,
             base,
             fraction: x - base as f64,
+            rows_per_psi,
         }
     }
 
@@ -258,6 +267,7 @@ impl RayTable {
         let [cos_end, sin_end] = lookup.end_direction;
         let end = (cos_end * radial + sin_end * across).normalize();
         path.dust_after = lookup.end_column - last_column;
+        path.end_stretch = Some(lookup.end_slope * start.rows_per_psi);
         path.ending = if lookup.captured {
             Ending::Horizon { position: end }
         } else {
@@ -273,11 +283,12 @@ impl RayTable {
         } else {
             &self.escaping
         };
-        let weights = catmull_rom(start.fraction);
-        let (rows, weights) = neighbours(&side.rows, start.base, weights);
+        let (rows, weights) = neighbours(&side.rows, start.base, catmull_rom(start.fraction));
+        let (_, slopes) = neighbours(&side.rows, start.base, catmull_rom_slopes(start.fraction));
         let blend = |f: fn(&Row) -> f64| -> f64 { (0..4).map(|k| weights[k] * f(rows[k])).sum() };
         Lookup {
             end_angle: blend(|r| r.end_angle),
+            end_slope: (0..4).map(|k| slopes[k] * rows[k].end_angle).sum(),
             end_direction: [blend(|r| r.end_direction[0]), blend(|r| r.end_direction[1])],
             end_column: blend(|r| r.end_column),
             captured: start.captured,
@@ -305,11 +316,15 @@ struct RayStart {
     /// The row before the ray's angle on its side, and its fractional distance beyond it.
     base: usize,
     fraction: f64,
+    /// d(row position)/dψ at the ray.
+    rows_per_psi: f64,
 }
 
 /// Four neighbouring rows and their Catmull-Rom weights.
 struct Lookup<'a> {
     end_angle: f64,
+    /// d(end angle)/d(row position).
+    end_slope: f64,
     /// (cos, sin) of the end angle, blended (not of unit length).
     end_direction: [f64; 2],
     end_column: f64,
@@ -376,6 +391,17 @@ fn catmull_rom(f: f64) -> [f64; 4] {
         0.5 * (3.0 * f3 - 5.0 * f2 + 2.0),
         0.5 * (-3.0 * f3 + 4.0 * f2 + f),
         0.5 * (f3 - f2),
+    ]
+}
+
+/// The derivatives of the [`catmull_rom`] weights with respect to `f`.
+fn catmull_rom_slopes(f: f64) -> [f64; 4] {
+    let f2 = f * f;
+    [
+        0.5 * (-3.0 * f2 + 4.0 * f - 1.0),
+        0.5 * (9.0 * f2 - 10.0 * f),
+        0.5 * (-9.0 * f2 + 8.0 * f + 1.0),
+        0.5 * (3.0 * f2 - 2.0 * f),
     ]
 }
 

@@ -1,0 +1,177 @@
+//! A pixel from its samples: each sample's textured disk hits shaded over their footprint on
+//! the disk and its end over its footprint on the sky (or horizon), and the samples
+//! averaged. Footprints the samples do not carry are estimated from their neighbours in the
+//! grid: the same image of the disk (order and face) or the same kind of end.
+
+use glam::{Vec2, Vec3};
+
+use super::film::PixelValue;
+use super::samples::{Sample, SampleGrid};
+use crate::scene::disk::DiskFootprint;
+use crate::scene::footprint::Footprint;
+use crate::scene::{End, Scene, TexturedHit};
+
+/// How to shade the samples of one grid.
+#[derive(Clone, Copy)]
+pub(super) struct Shading<'a> {
+    pub scene: &'a Scene,
+    /// Samples per pixel along each axis of the grid.
+    pub per_pixel: u32,
+    /// The angle of one pixel, for ends whose neighbours say nothing of their footprint.
+    pub pixel_angle: f32,
+}
+
+impl Shading<'_> {
+    /// The mean of the `side`×`side` samples of `grid` from (`column`, `row`) on: the
+    /// beauty and the emission passes (the data passes are left empty).
+    pub fn pixel(
+        &self,
+        grid: &impl SampleGrid,
+        (column, row): (i64, i64),
+        side: u32,
+    ) -> PixelValue {
+        let mut sum = PixelValue::default();
+        for j in 0..i64::from(side) {
+            for i in 0..i64::from(side) {
+                let at = (column + i, row + j);
+                let sample = grid
+                    .at(at.0, at.1)
+                    .expect("the grid holds the pixel's samples");
+                self.add_sample(&mut sum, grid, sample, at);
+            }
+        }
+        let weight = 1.0 / (side * side) as f32;
+        sum.beauty.rgb *= weight;
+        sum.beauty.alpha *= weight;
+        let passes = &mut sum.passes;
+        passes.sky *= weight;
+        passes.disk *= weight;
+        passes.dust *= weight;
+        passes.horizon *= weight;
+        passes.horizon_mask *= weight;
+        sum
+    }
+
+    /// Adds the sample at grid position `at` to `sum`.
+    fn add_sample(
+        &self,
+        sum: &mut PixelValue,
+        grid: &impl SampleGrid,
+        sample: &Sample,
+        at: (i64, i64),
+    ) {
+        let scene = self.scene;
+        let front = &sample.front;
+        let mut disk = front.disk;
+        if let Some(surface) = &scene.disk {
+            for hit in front.textured_hits() {
+                let footprint = disk_footprint(grid, hit, at);
+                disk += surface.textured_colour(hit.at, &footprint) * hit.weight;
+            }
+        }
+        let end_light = if front.transmittance > 0.0 && scene.end_shows_light(front.end) {
+            let footprint = sample
+                .end_footprint
+                .unwrap_or_else(|| self.estimated_footprint(grid, front.end, at));
+            scene.shade_end(front.end, &footprint) * front.transmittance
+        } else {
+            Vec3::ZERO
+        };
+        let passes = &mut sum.passes;
+        match front.end {
+            End::Sky(_) => passes.sky += end_light,
+            End::Horizon(_) => {
+                passes.horizon += end_light;
+                passes.horizon_mask += 1.0;
+            }
+            End::Fault => {}
+        }
+        passes.disk += disk;
+        passes.dust += front.dust;
+        sum.beauty.rgb += disk + front.dust + end_light;
+        sum.beauty.alpha += if scene.end_is_opaque(front.end) {
+            1.0
+        } else {
+            1.0 - front.transmittance
+        };
+    }
+
+    /// The change of the end direction per pixel across and down the image, from the
+    /// neighbouring samples that end on the same kind of thing (forward differences, else
+    /// backward); where only one direction is known the other is taken perpendicular to it,
+    /// and where neither is, the camera's own pixel size.
+    fn estimated_footprint(&self, grid: &impl SampleGrid, end: End, at: (i64, i64)) -> Footprint {
+        let Some(here) = end_point(end) else {
+            return Footprint::isotropic(Vec3::Y, 0.0);
+        };
+        let same_kind = |c: i64, r: i64| {
+            grid.at(c, r)
+                .filter(|s| std::mem::discriminant(&s.front.end) == std::mem::discriminant(&end))
+                .and_then(|s| end_point(s.front.end))
+        };
+        let per_pixel = self.per_pixel as f32;
+        let dx = difference(at, (1, 0), same_kind).map(|(next, sign)| (next - here) * sign);
+        let dy = difference(at, (0, 1), same_kind).map(|(next, sign)| (next - here) * sign);
+        match (dx, dy) {
+            (Some(dx), Some(dy)) => Footprint {
+                dx: dx * per_pixel,
+                dy: dy * per_pixel,
+            },
+            (Some(dx), None) => Footprint {
+                dx: dx * per_pixel,
+                dy: here.cross(dx) * per_pixel,
+            },
+            (None, Some(dy)) => Footprint {
+                dx: dy.cross(here) * per_pixel,
+                dy: dy * per_pixel,
+            },
+            (None, None) => Footprint::isotropic(here, self.pixel_angle),
+        }
+    }
+}
+
+/// The value of `of` at the neighbour one `step` ahead of `at`, with sign 1, else at the
+/// neighbour one step behind, with sign -1: what a forward (else backward) difference needs.
+fn difference<T>(
+    at: (i64, i64),
+    step: (i64, i64),
+    of: impl Fn(i64, i64) -> Option<T>,
+) -> Option<(T, f32)> {
+    of(at.0 + step.0, at.1 + step.1)
+        .map(|next| (next, 1.0))
+        .or_else(|| of(at.0 - step.0, at.1 - step.1).map(|previous| (previous, -1.0)))
+}
+
+/// How the disk coordinates of `hit` change from sample to sample around `at`, from the
+/// neighbours that see the same image of the disk (the same order and face). Where only one
+/// direction is known it stands for both; where neither is, the hit is point-sampled.
+fn disk_footprint(grid: &impl SampleGrid, hit: &TexturedHit, at: (i64, i64)) -> DiskFootprint {
+    let coordinates = |h: &TexturedHit| Vec2::new(h.at.v, h.at.azimuth);
+    let here = coordinates(hit);
+    let same_image = |c: i64, r: i64| {
+        grid.at(c, r)
+            .and_then(|s| s.front.textured_hit(hit.order))
+            .filter(|h| h.at.face == hit.at.face)
+            .map(coordinates)
+    };
+    let step = |(next, sign): (Vec2, f32)| {
+        let d = next - here;
+        // Azimuths wrap at 2π.
+        let tau = std::f32::consts::TAU;
+        Vec2::new(d.x, d.y - tau * (d.y / tau).round()) * sign
+    };
+    let dx = difference(at, (1, 0), same_image).map(step);
+    let dy = difference(at, (0, 1), same_image).map(step);
+    match (dx, dy) {
+        (Some(dx), Some(dy)) => DiskFootprint { dx, dy },
+        (Some(d), None) | (None, Some(d)) => DiskFootprint { dx: d, dy: d },
+        (None, None) => DiskFootprint::default(),
+    }
+}
+
+fn end_point(end: End) -> Option<Vec3> {
+    match end {
+        End::Sky(d) | End::Horizon(d) => Some(d),
+        End::Fault => None,
+    }
+}

@@ -1,9 +1,11 @@
 //! The errors a user can meet, each naming the file, the place and the rule broken.
 //!
-//! One convention for causes, here and in every error type of the crate: a message says what
-//! went wrong, and an underlying error (an operating system's or a decoder's) is its
+//! One convention for causes in the crate's error types: a message says what went wrong, and
+//! an underlying error (an operating system's or a decoder's) is its
 //! [`std::error::Error::source`], not repeated in the message. [`with_causes`] writes the
-//! whole chain, as the command line prints it.
+//! whole chain, as the command line prints it, and is also how a rule of
+//! [`Error::Invalid`], which is a sentence for the user, says why (a texture that cannot be
+//! read, a folder that cannot be written).
 
 use std::path::PathBuf;
 
@@ -87,14 +89,14 @@ impl Error {
 }
 
 /// `error`'s message followed by those of its causes, each after ": ". A cause whose text
-/// the message already holds is not repeated (some libraries' errors, such as the image
-/// decoder's, show their source in their own message too).
+/// the message already ends with is not repeated (some libraries' errors, such as the image
+/// decoder's, end their own message with their source's).
 pub fn with_causes(error: &dyn std::error::Error) -> String {
     let mut message = error.to_string();
     let mut cause = error.source();
     while let Some(error) = cause {
         let text = error.to_string();
-        if !message.contains(&text) {
+        if !message.ends_with(&text) {
             message.push_str(": ");
             message.push_str(&text);
         }

@@ -21,6 +21,8 @@ pub mod error;
 pub mod render;
 pub mod run;
 pub mod scene;
+#[cfg(test)]
+mod scratch;
 pub mod sequence;
 pub mod spacetime;
 pub mod tracer;

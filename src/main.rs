@@ -23,7 +23,7 @@ macro_rules! say {
 use lensing::render::display::Display;
 use lensing::run::{Progress, RunOptions, Summary, run};
 use lensing::sequence::schema::{AdaptiveConfig, SamplesConfig};
-use lensing::sequence::{Overrides, Sequence, Views};
+use lensing::sequence::{Overrides, Sequence, ViewSet};
 
 /// Renders a Schwarzschild black hole by tracing light backwards along null geodesics.
 #[derive(Parser)]
@@ -398,9 +398,9 @@ fn print_camera_path(sequence: &Sequence) {
     for index in 0..sequence.frames() {
         let frame = sequence.frame(index);
         let main = &frame.views[0];
-        let eyes = match sequence.views() {
-            Views::Stereo(_) => &frame.views[..],
-            Views::One | Views::Comparison(_) => &frame.views[..1],
+        let eyes = match sequence.view_set() {
+            ViewSet::Stereo(_) => &frame.views[..],
+            ViewSet::One | ViewSet::Comparison(_) => &frame.views[..1],
         };
         for eye in eyes {
             r_min = r_min.min(eye.camera.position.length());
@@ -419,10 +419,10 @@ fn print_camera_path(sequence: &Sequence) {
         end.position
     );
     say!("  field of view: {fov_min:.2} to {fov_max:.2} degrees");
-    match sequence.views() {
-        Views::Stereo(rig) => say!("  stereo: baseline {} r_s", rig.baseline),
-        Views::Comparison(_) => say!("  comparison: a second scene beside the first"),
-        Views::One => {}
+    match sequence.view_set() {
+        ViewSet::Stereo(rig) => say!("  stereo: baseline {} r_s", rig.baseline),
+        ViewSet::Comparison(_) => say!("  comparison: a second scene beside the first"),
+        ViewSet::One => {}
     }
     say!("  gravity: {g_min} to {g_max}");
 }

@@ -41,7 +41,7 @@ pub struct Summary {
 }
 
 /// The GIF frames gathered for one image of an output's layout.
-struct GifView {
+struct GifImage {
     width: u32,
     height: u32,
     /// 8-bit sRGB frames.
@@ -51,7 +51,7 @@ struct GifView {
 /// The GIF frames gathered for one output.
 struct GifFrames {
     output: usize,
-    views: Vec<GifView>,
+    images: Vec<GifImage>,
 }
 
 /// How a run goes about its frames.
@@ -129,6 +129,11 @@ pub fn run(
                 &raw
             };
             let images = images_for(output, shown);
+            debug_assert_eq!(
+                images.len(),
+                output.files(index).len(),
+                "the layout and the output's file names agree on the images of a frame"
+            );
             match output.kind() {
                 OutputKind::Gif(_) if options.resume && written_already(output) => {}
                 OutputKind::Gif(_) => gather_gif(&mut gifs, number, &images, &transform),
@@ -154,7 +159,8 @@ pub fn run(
     Ok(summary)
 }
 
-/// The images an output writes for one frame: the single film, or the eyes arranged.
+/// The images an output writes for one frame: the single film, or the two arranged by the
+/// output's layout.
 fn images_for<'a>(output: &Output, films: &'a [Cow<'a, Film>]) -> Vec<Cow<'a, Film>> {
     match films {
         [left, right] => arrange(left, right, output.layout()),
@@ -169,22 +175,25 @@ fn gather_gif(
     transform: &DisplayTransform,
 ) {
     if !gifs.iter().any(|g| g.output == output) {
-        let views = images
+        let gathered = images
             .iter()
-            .map(|film| GifView {
+            .map(|film| GifImage {
                 width: film.width,
                 height: film.height,
                 frames: Vec::new(),
             })
             .collect();
-        gifs.push(GifFrames { output, views });
+        gifs.push(GifFrames {
+            output,
+            images: gathered,
+        });
     }
     let gathered = gifs
         .iter_mut()
         .find(|g| g.output == output)
         .expect("just added");
-    for (view, film) in gathered.views.iter_mut().zip(images) {
-        view.frames.push(beauty_srgb8(film, transform));
+    for (image, film) in gathered.images.iter_mut().zip(images) {
+        image.frames.push(beauty_srgb8(film, transform));
     }
 }
 
@@ -192,8 +201,8 @@ fn write_gif(output: &Output, gathered: GifFrames, summary: &mut Summary) -> Res
     let OutputKind::Gif(settings) = output.kind() else {
         return Ok(());
     };
-    for (view, path) in gathered.views.into_iter().zip(output.files(0)) {
-        gif::write_gif(&view.frames, view.width, view.height, settings, &path).map_err(
+    for (image, path) in gathered.images.into_iter().zip(output.files(0)) {
+        gif::write_gif(&image.frames, image.width, image.height, settings, &path).map_err(
             |source| Error::Write {
                 path: path.clone(),
                 source,

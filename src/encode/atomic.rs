@@ -44,28 +44,21 @@ fn temporary_path(path: &Path) -> PathBuf {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scratch::Scratch;
     use std::io::Write;
-
-    fn scratch(name: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("lensing-atomic-{}-{name}", std::process::id()));
-        let _ = fs::remove_dir_all(&dir);
-        dir
-    }
 
     #[test]
     fn writes_into_new_folders_and_leaves_no_temporary_file() {
-        let dir = scratch("ok");
+        let dir = Scratch::new("ok");
         let path = dir.join("a/b/out.txt");
         write_atomically(&path, |w| w.write_all(b"hello")).unwrap();
         assert_eq!(fs::read(&path).unwrap(), b"hello");
         assert_eq!(fs::read_dir(path.parent().unwrap()).unwrap().count(), 1);
-        fs::remove_dir_all(dir).unwrap();
     }
 
     #[test]
     fn a_failed_write_keeps_the_old_file_and_removes_the_temporary() {
-        let dir = scratch("fail");
+        let dir = Scratch::new("fail");
         let path = dir.join("out.txt");
         write_atomically(&path, |w| w.write_all(b"old")).unwrap();
         let err = write_atomically(&path, |w| {
@@ -74,7 +67,6 @@ mod tests {
         });
         assert!(err.is_err());
         assert_eq!(fs::read(&path).unwrap(), b"old");
-        assert_eq!(fs::read_dir(&dir).unwrap().count(), 1);
-        fs::remove_dir_all(dir).unwrap();
+        assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 }

@@ -51,7 +51,7 @@ impl Output {
     /// The output of `kind` at `path` (a run of `#` marks the frame number) for a sequence
     /// of `frames` frames with `views` images each (1, or 2 arranged by `layout`), numbering
     /// frame 0 as `start_number`.
-    pub fn new(
+    pub(crate) fn new(
         kind: OutputKind,
         path: &str,
         frames: u32,

@@ -1,6 +1,7 @@
 //! File names of outputs: a run of `#` in a path is the zero-padded frame number
-//! (`shot.####.exr` → `shot.0001.exr`), as compositing tools expect; stereo outputs written
-//! as separate files put the eye's name before the number (`shot.left.0001.exr`).
+//! (`shot.####.exr` → `shot.0001.exr`), as compositing tools expect; the two images of a
+//! frame written as separate files (the `Separate` layout) put their name before the number
+//! (`shot.left.0001.exr`).
 
 use std::path::PathBuf;
 
@@ -46,7 +47,8 @@ impl FileNames {
         }
     }
 
-    /// The file for frame number `number`, of eye `view` if the eyes go to separate files.
+    /// The file for frame number `number`, of image `view` (`left`, `right`) where the two
+    /// images of a frame go to separate files.
     pub fn file(&self, number: u32, view: Option<&str>) -> PathBuf {
         let (prefix, suffix, width) = (&self.prefix, &self.suffix, self.padding);
         PathBuf::from(match (view, width) {

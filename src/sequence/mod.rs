@@ -47,7 +47,7 @@ pub struct Overrides {
 
 /// What each frame shows: one view, or two that the outputs arrange by their layouts.
 #[derive(Clone, Debug)]
-pub enum Views {
+pub enum ViewSet {
     /// One camera seeing the scene.
     One,
     /// The two eyes of a stereo camera, seeing the scene.
@@ -56,12 +56,12 @@ pub enum Views {
     Comparison(Box<Comparison>),
 }
 
-impl Views {
+impl ViewSet {
     /// How many images each frame has: 1 or 2.
     pub fn count(&self) -> usize {
         match self {
-            Views::One => 1,
-            Views::Stereo(_) | Views::Comparison(_) => 2,
+            ViewSet::One => 1,
+            ViewSet::Stereo(_) | ViewSet::Comparison(_) => 2,
         }
     }
 }
@@ -86,7 +86,7 @@ pub struct Sequence {
     fps: f64,
     settings: Settings,
     camera: CameraPath,
-    views: Views,
+    view_set: ViewSet,
     scene: Scene,
     animation: SceneTracks,
     tracer: TracerMode,
@@ -98,7 +98,7 @@ pub struct Sequence {
 /// Everything one frame needs.
 #[derive(Clone, Debug)]
 pub struct FrameSpec {
-    /// Its views, as many as [`Views::count`]: the eyes of a stereo camera, or the scene and
+    /// Its views, as many as [`ViewSet::count`]: the eyes of a stereo camera, or the scene and
     /// its comparison.
     pub views: Vec<View>,
     /// Exposure of 8-bit outputs in stops.
@@ -126,10 +126,10 @@ impl Sequence {
         let scene = build::scene(&ctx, &config.scene)?;
         let comparison = comparison(&ctx, &config, frames, fps, stereo.is_some())?;
         let display = build::display(&ctx, &config.display, &scene, comparison.as_ref())?;
-        let views = match (stereo, comparison) {
-            (Some(rig), _) => Views::Stereo(rig),
-            (None, Some(comparison)) => Views::Comparison(Box::new(comparison)),
-            (None, None) => Views::One,
+        let view_set = match (stereo, comparison) {
+            (Some(rig), _) => ViewSet::Stereo(rig),
+            (None, Some(comparison)) => ViewSet::Comparison(Box::new(comparison)),
+            (None, None) => ViewSet::One,
         };
         let sequence = Sequence {
             file: file.to_path_buf(),
@@ -142,16 +142,26 @@ impl Sequence {
             tracer: config.tracer,
             integrator: build::integrator(&ctx, &config.integrator)?,
             display,
-            outputs: build::outputs(&ctx, &config.outputs, frames, fps, &views)?,
-            views,
+            outputs: build::outputs(&ctx, &config.outputs, frames, fps, &view_set)?,
+            view_set,
         };
         sequence.checked()
     }
 
-    /// This sequence, traced by the back-end `tracer` (checked against every frame).
+    /// This sequence, traced by the back-end `tracer` (with `Table`, checked to serve every
+    /// view of every frame).
     pub fn with_tracer(mut self, tracer: TracerMode) -> Result<Sequence, Error> {
         self.tracer = tracer;
-        self.checked()
+        if tracer == TracerMode::Table {
+            let ctx = self.context();
+            for index in 0..self.frames {
+                let place = format!("at frame {index}");
+                for (i, view) in self.frame(index).views.iter().enumerate() {
+                    build::check_table_serves(&ctx, view, &self.place_of_view(&place, i))?;
+                }
+            }
+        }
+        Ok(self)
     }
 
     /// This sequence, integrating with `integrator` (checked).
@@ -163,7 +173,7 @@ impl Sequence {
     /// This sequence with the sampling `samples` (checked).
     pub fn with_samples(mut self, samples: SamplesConfig) -> Result<Sequence, Error> {
         self.settings.sampling = build::sampling(&self.context(), samples, "samples")?;
-        self.checked()
+        Ok(self)
     }
 
     /// The RON file it came from.
@@ -192,8 +202,8 @@ impl Sequence {
     }
 
     /// What each frame shows: one view or two.
-    pub fn views(&self) -> &Views {
-        &self.views
+    pub fn view_set(&self) -> &ViewSet {
+        &self.view_set
     }
 
     /// Which tracer back-end renders the rays.
@@ -246,7 +256,7 @@ impl Sequence {
             &ctx,
             &self.settings,
             self.frames,
-            self.views.count() as u32,
+            self.view_set.count() as u32,
             &self.outputs,
             &self.display,
         )?;
@@ -265,14 +275,13 @@ impl Sequence {
             .map_err(|e| ctx.invalid("camera", format!("{place}: {e}")))?;
         build::check_outside_horizon(ctx, &cameras, &place)?;
         let frame = self.frame_with(cameras, index);
-        let comparison = matches!(self.views, Views::Comparison(_));
+        let comparison = matches!(self.view_set, ViewSet::Comparison(_));
         for (i, view) in frame.views.iter().enumerate() {
-            let place = if comparison && i == 1 {
-                format!("{place}, in the comparison scene")
-            } else {
-                place.clone()
-            };
-            build::check_scene_at_frame(ctx, &view.scene, &place)?;
+            let place = self.place_of_view(&place, i);
+            // Stereo eyes see the same scene: checking it once is enough.
+            if i == 0 || comparison {
+                build::check_scene_at_frame(ctx, &view.scene, &place)?;
+            }
             if self.tracer == TracerMode::Table {
                 build::check_table_serves(ctx, view, &place)?;
             }
@@ -280,16 +289,24 @@ impl Sequence {
         Ok(())
     }
 
+    /// `place` (a frame) in messages about view `view` of it.
+    fn place_of_view(&self, place: &str, view: usize) -> String {
+        match self.view_set {
+            ViewSet::Comparison(_) if view == 1 => format!("{place}, in the comparison scene"),
+            _ => place.to_string(),
+        }
+    }
+
     /// The camera, or the stereo eyes, of frame `index`.
     fn cameras(&self, index: u32) -> Result<Vec<Camera>, CameraError> {
         let pose: CameraPose = self.camera.at(f64::from(index));
         let camera = Camera::look_at(pose.position, pose.look_at, pose.up, pose.fov)?;
-        Ok(match &self.views {
-            Views::Stereo(rig) => {
+        Ok(match &self.view_set {
+            ViewSet::Stereo(rig) => {
                 let convergence = rig.convergence.unwrap_or_else(|| pose.position.length());
                 camera.stereo_eyes(rig.baseline, convergence).to_vec()
             }
-            Views::One | Views::Comparison(_) => vec![camera],
+            ViewSet::One | ViewSet::Comparison(_) => vec![camera],
         })
     }
 
@@ -302,12 +319,12 @@ impl Sequence {
             scene: scene_at(base, params),
             gravity: params.gravity,
         };
-        let views = match &self.views {
-            Views::One | Views::Stereo(_) => cameras
+        let views = match &self.view_set {
+            ViewSet::One | ViewSet::Stereo(_) => cameras
                 .into_iter()
                 .map(|camera| view(camera, &self.scene, &params))
                 .collect(),
-            Views::Comparison(comparison) => vec![
+            ViewSet::Comparison(comparison) => vec![
                 view(cameras[0], &self.scene, &params),
                 view(cameras[0], &comparison.scene, &comparison.animation.at(at)),
             ],

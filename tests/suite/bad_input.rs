@@ -60,6 +60,7 @@ fn bad_flags_are_usage_errors() {
         &["render", "sequences/default.ron", "--threads", "0"],
         &["paint"],
     ] {
-        lensing(args).refused(2, "");
+        // clap's usage errors, and ours, start with "error:".
+        lensing(args).refused(2, "error:");
     }
 }

@@ -95,19 +95,34 @@ impl Format {
 
     fn read_file(&mut self, source: &str) {
         let lines: Vec<&str> = source.lines().collect();
-        for (i, line) in lines.iter().enumerate() {
-            if !(line.starts_with("#[derive(") && line.contains("Deserialize")) {
+        let mut i = 0;
+        while i < lines.len() {
+            if !lines[i].starts_with("#[derive(") {
+                i += 1;
                 continue;
             }
-            let mut j = i + 1;
-            let mut untagged = false;
-            while !lines[j].starts_with("pub ") {
-                untagged |= lines[j].contains("untagged");
-                j += 1;
+            // The derive list, however rustfmt wraps it.
+            let mut derive = String::new();
+            while !derive.contains(")]") {
+                derive.push_str(lines[i]);
+                i += 1;
             }
-            let item: Vec<&str> = lines[j].split_whitespace().collect();
+            if !derive.contains("Deserialize") {
+                continue;
+            }
+            let mut untagged = false;
+            while lines[i].starts_with("#[") || lines[i].starts_with("    ") || lines[i] == ")]" {
+                untagged |= lines[i].contains("untagged");
+                i += 1;
+            }
+            let item: Vec<&str> = lines[i].split_whitespace().collect();
+            assert!(
+                item.len() >= 3 && item[0] == "pub",
+                "a Deserialize item the scan cannot read: {}",
+                lines[i]
+            );
             let (kind, name) = (item[1], item[2]);
-            let body: Vec<&str> = lines[j + 1..]
+            let body: Vec<&str> = lines[i + 1..]
                 .iter()
                 .take_while(|l| **l != "}")
                 .copied()
@@ -119,8 +134,9 @@ impl Format {
                 }
                 "enum" if untagged => {}
                 "enum" => self.read_variants(&body),
-                _ => panic!("unexpected item {}", lines[j]),
+                _ => panic!("unexpected item {}", lines[i]),
             }
+            i += 1;
         }
     }
 
@@ -153,26 +169,20 @@ impl Format {
         }
     }
 
-    /// The fields of a variant named `name` (of any enum) that has all of `params`.
-    fn variant_has(&self, name: &str, params: &[&str]) -> bool {
-        self.variants.iter().any(|(n, variant)| {
-            let fields = match variant {
-                Variant::Fields(fields) => fields,
-                Variant::Wraps(type_name) => match self.structs.get(type_name) {
-                    Some(fields) => fields,
-                    None => return false,
-                },
-            };
-            n == name && params.iter().all(|p| fields.iter().any(|f| f == p))
-        })
+    /// The fields of a variant: its own, or those of the struct it wraps.
+    fn fields_of<'a>(&'a self, variant: &'a Variant) -> &'a [String] {
+        match variant {
+            Variant::Fields(fields) => fields,
+            Variant::Wraps(type_name) => self.structs.get(type_name).map_or(&[], Vec::as_slice),
+        }
     }
 
     fn field_names(&self) -> BTreeSet<&str> {
         let struct_fields = self.structs.values().flatten();
-        let variant_fields = self.variants.iter().flat_map(|(_, v)| match v {
-            Variant::Fields(fields) => fields.as_slice(),
-            Variant::Wraps(_) => &[],
-        });
+        let variant_fields = self
+            .variants
+            .iter()
+            .flat_map(|(_, v)| self.fields_of(v).iter());
         struct_fields
             .chain(variant_fields)
             .map(String::as_str)
@@ -224,6 +234,77 @@ fn identifiers(text: &str) -> impl Iterator<Item = &str> {
         .filter(|w| !w.is_empty())
 }
 
+/// The signatures in `code`: `Name(a, b: …, c)` gives ("Name", [a, b, c]) where every
+/// item at the top level of the parentheses is a field name, bare or before a colon.
+fn signatures(code: &str) -> Vec<(&str, Vec<&str>)> {
+    let mut found = Vec::new();
+    for (open, _) in code.match_indices('(') {
+        let name = identifiers(&code[..open]).last().unwrap_or_default();
+        if !code[..open].ends_with(name) || !name.starts_with(|c: char| c.is_ascii_uppercase()) {
+            continue;
+        }
+        let (mut depth, mut items, mut start) = (0, Vec::new(), open + 1);
+        for (i, c) in code[open..].char_indices().map(|(i, c)| (open + i, c)) {
+            match c {
+                '(' | '[' => depth += 1,
+                ')' | ']' if depth == 1 => {
+                    items.push(&code[start..i]);
+                    break;
+                }
+                ')' | ']' => depth -= 1,
+                ',' if depth == 1 => {
+                    items.push(&code[start..i]);
+                    start = i + 1;
+                }
+                _ => {}
+            }
+        }
+        let fields: Option<Vec<&str>> = items
+            .iter()
+            .map(|item| {
+                let item = item.trim();
+                let name = item.split_once(':').map_or(item, |(name, _)| name.trim());
+                is_snake_case(name).then_some(name)
+            })
+            .collect();
+        if let Some(fields) = fields.filter(|f| !f.is_empty()) {
+            found.push((name, fields));
+        }
+    }
+    found
+}
+
+/// The struct whose fields each field table of FORMAT.md documents, by the heading it is
+/// under.
+const TABLES: [(&str, &str); 6] = [
+    ("## Top level", "SequenceFile"),
+    ("## `camera`", "CameraConfig"),
+    ("## `scene`", "SceneConfig"),
+    ("### `disk`", "DiskConfig"),
+    ("### `dust`", "DustConfig"),
+    ("## `animate`", "SceneKey"),
+];
+
+/// The first-column names of each field table, by the heading above it.
+fn field_tables(doc: &str) -> BTreeMap<String, Vec<String>> {
+    let mut tables: BTreeMap<String, Vec<String>> = BTreeMap::new();
+    let (mut heading, mut in_table) = (String::new(), false);
+    for line in doc.lines() {
+        if line.starts_with('#') {
+            heading = line.trim().to_string();
+        }
+        match line.split('|').nth(1).map(str::trim) {
+            Some("field" | "key field") => in_table = true,
+            Some(cell) if in_table => {
+                let names = cell.split('`').skip(1).step_by(2).map(str::to_string);
+                tables.entry(heading.clone()).or_default().extend(names);
+            }
+            _ => in_table = false,
+        }
+    }
+    tables
+}
+
 #[test]
 fn every_field_and_variant_of_the_format_is_documented() {
     let format = format_names();
@@ -232,13 +313,35 @@ fn every_field_and_variant_of_the_format_is_documented() {
     let documented: BTreeSet<&str> = code.iter().flat_map(|c| identifiers(c)).collect();
     let fields = format.field_names();
     let variants = format.variants.iter().map(|(name, _)| name.as_str());
-    let missing: Vec<&str> = fields
+    let mut missing: Vec<String> = fields
         .iter()
         .copied()
         .chain(variants)
         .filter(|name| !documented.contains(name))
+        .map(str::to_string)
         .collect();
-    assert!(missing.is_empty(), "FORMAT.md never names {missing:?}");
+    // Each table documents every field of its struct.
+    let tables = field_tables(&doc);
+    for (heading, name) in TABLES {
+        let rows = tables.get(heading).map_or(&[][..], Vec::as_slice);
+        for field in &format.structs[name] {
+            if !rows.contains(field) {
+                missing.push(format!("{field} in the table under {heading}"));
+            }
+        }
+    }
+    // Each variant with settings is written out with all of them somewhere.
+    let written: Vec<(&str, Vec<&str>)> = code.iter().flat_map(|c| signatures(c)).collect();
+    for (name, variant) in &format.variants {
+        let fields = format.fields_of(variant);
+        let complete = |(n, items): &(&str, Vec<&str>)| {
+            n == name && fields.iter().all(|f| items.contains(&f.as_str()))
+        };
+        if !fields.is_empty() && !written.iter().any(complete) {
+            missing.push(format!("{name}({})", fields.join(", ")));
+        }
+    }
+    assert!(missing.is_empty(), "FORMAT.md never names {missing:#?}");
 }
 
 #[test]
@@ -248,21 +351,18 @@ fn every_field_the_format_docs_document_exists() {
     let doc = format_doc();
     let mut unknown = Vec::new();
     let mut checked = 0;
-    // The first column of the field tables.
-    let mut in_field_table = false;
-    for line in doc.lines() {
-        let first = line.split('|').nth(1).map(str::trim);
-        match first {
-            Some("field" | "key field") => in_field_table = true,
-            Some(cell) if in_field_table => {
-                for name in cell.split('`').skip(1).step_by(2) {
-                    checked += 1;
-                    if !fields.contains(name) {
-                        unknown.push(format!("table row {name}"));
-                    }
-                }
+    // Each table's rows are fields of its struct, and no other table documents fields.
+    let tables = field_tables(&doc);
+    for (heading, rows) in &tables {
+        let Some((_, name)) = TABLES.iter().find(|(h, _)| h == heading) else {
+            unknown.push(format!("a field table under {heading}"));
+            continue;
+        };
+        for row in rows {
+            checked += 1;
+            if !format.structs[*name].contains(row) {
+                unknown.push(format!("{row} in the table under {heading}"));
             }
-            _ => in_field_table = false,
         }
     }
     for code in code_of(&doc) {
@@ -276,18 +376,28 @@ fn every_field_the_format_docs_document_exists() {
                 }
             }
         }
-        // Signatures such as `Png(path, compression, …)`.
-        if let Some((name, rest)) = code.split_once('(')
-            && let Some(params) = rest.strip_suffix(')')
-            && name.chars().all(|c| c.is_ascii_alphanumeric())
-            && !params.is_empty()
-            && params.split(", ").all(is_snake_case)
-            && format.variants.iter().any(|(n, _)| n == name)
-        {
+        // Signatures such as `Png(path, compression, …)`: the settings of a variant of
+        // that name.
+        for (name, items) in signatures(&code) {
+            let variants: Vec<&Variant> = format
+                .variants
+                .iter()
+                .filter(|(n, _)| n == name)
+                .map(|(_, v)| v)
+                .collect();
+            if variants.is_empty() {
+                continue;
+            }
             checked += 1;
-            let params: Vec<&str> = params.split(", ").collect();
-            if !format.variant_has(name, &params) {
-                unknown.push(format!("signature `{code}`"));
+            let fits = |v: &&Variant| {
+                let fields = format.fields_of(v);
+                items.iter().all(|i| fields.iter().any(|f| f == i))
+            };
+            if !variants.iter().any(fits) {
+                unknown.push(format!(
+                    "signature {name}({}) in `{code}`",
+                    items.join(", ")
+                ));
             }
         }
     }

@@ -123,9 +123,8 @@ fn stereo_eyes_are_a_baseline_apart_along_the_right_axis() {
 #[test]
 fn stereo_layouts_have_the_right_dimensions_on_disk() {
     let dir = Scratch::new("layouts");
-    let file = dir.join("pair.ron");
-    std::fs::write(
-        &file,
+    let file = dir.write(
+        "pair.ron",
         format!(
             "(resolution: (40, 30), camera: (position: (0.0, 1.0, -16.0), stereo: (baseline: 0.5)),
               scene: (disk: (inner: 3.0, outer: 9.0)),
@@ -137,8 +136,7 @@ fn stereo_layouts_have_the_right_dimensions_on_disk() {
             dir.join("ana.png"),
             dir.join("sep.png")
         ),
-    )
-    .unwrap();
+    );
     lensing(["render"]).arg(&file).ok();
     let size = |name: &str| {
         let image = image::open(dir.join(name)).unwrap();
@@ -154,18 +152,16 @@ fn stereo_layouts_have_the_right_dimensions_on_disk() {
 #[test]
 fn gif_reads_back_in_pillow_with_its_frames_delay_and_loop() {
     let dir = Scratch::new("gif");
-    let file = dir.join("spin.ron");
     let gif = dir.join("spin.gif");
-    std::fs::write(
-        &file,
+    let file = dir.write(
+        "spin.ron",
         format!(
             "(frames: 5, fps: 20.0, resolution: (36, 24),
               camera: (orbit: (radius: 12.0, inclination: 10.0)),
               scene: (disk: (inner: 3.0, outer: 9.0)),
               outputs: [Gif(path: {gif:?}, dither: Ordered)])"
         ),
-    )
-    .unwrap();
+    );
     lensing(["render"]).arg(&file).ok();
     let args = [gif.to_str().unwrap(), "36", "24", "5", "50", "0"];
     if let Some(out) = run_oracle("check_gif.py", &["PIL"], &args) {
@@ -274,9 +270,8 @@ fn a_frame_range_past_the_end_is_refused() {
 #[test]
 fn one_and_two_threads_render_the_same_bytes() {
     let dir = Scratch::new("threads");
-    let file = dir.join("t.ron");
-    std::fs::write(
-        &file,
+    let file = dir.write(
+        "t.ron",
         format!(
             "(frames: 2, resolution: (40, 30), samples: 2,
               camera: (orbit: (radius: 12.0, inclination: 12.0)),
@@ -285,8 +280,7 @@ fn one_and_two_threads_render_the_same_bytes() {
             dir.join("t.####.png"),
             dir.join("t.####.exr")
         ),
-    )
-    .unwrap();
+    );
     let mut runs = Vec::new();
     for threads in ["1", "2"] {
         lensing(["render"])
@@ -310,13 +304,11 @@ fn one_and_two_threads_render_the_same_bytes() {
 #[test]
 fn check_lists_the_files_a_stereo_sequence_writes() {
     let dir = Scratch::new("check");
-    let file = dir.join("c.ron");
-    std::fs::write(
-        &file,
+    let file = dir.write(
+        "c.ron",
         "(frames: 3, camera: (stereo: (baseline: 0.3)),
           outputs: [Png(path: \"out/s.png\", layout: Separate), Gif(path: \"out/a.gif\", layout: Separate)])",
-    )
-    .unwrap();
+    );
     let result = lensing(["check"]).arg(&file).ok();
     let stdout = String::from_utf8_lossy(&result.stdout);
     for expected in [
@@ -360,4 +352,40 @@ fn exr_passes_mean_what_the_format_docs_say() {
             assert!((0.0..std::f32::consts::TAU).contains(&p.data.disk_azimuth));
         }
     }
+}
+
+#[test]
+fn what_the_benchmarks_change_is_checked_like_the_file() {
+    use lensing::sequence::schema::{AdaptiveConfig, SamplesConfig};
+    use lensing::tracer::{Integrator, Scheme, TracerMode};
+    let inside = load(
+        "(camera: (position: (0.0, 0.0, -1.3), look_at: (1.0, 0.0, 0.0)),
+          outputs: [Png(path: \"x.png\")])",
+    );
+    let error = inside.clone().with_tracer(TracerMode::Table).unwrap_err();
+    let error = error.to_string();
+    assert!(
+        error.contains("tracer") && error.contains("photon sphere"),
+        "{error}"
+    );
+    let loose = Integrator {
+        scheme: Scheme::DormandPrince { tolerance: 1.0 },
+        ..Integrator::default()
+    };
+    let error = inside
+        .clone()
+        .with_integrator(loose)
+        .unwrap_err()
+        .to_string();
+    assert!(error.contains("integrator.scheme.tolerance"), "{error}");
+    let upside_down = SamplesConfig::Adaptive(AdaptiveConfig::Adaptive {
+        min: 4,
+        max: 2,
+        threshold: 0.01,
+    });
+    let error = inside.clone().with_samples(upside_down).unwrap_err();
+    assert!(error.to_string().contains("samples.min"), "{error}");
+    // What is valid is taken.
+    let four = inside.with_samples(SamplesConfig::Grid(4)).unwrap();
+    assert_eq!(four.settings().sampling, lensing::render::Sampling::Grid(4));
 }

@@ -2,21 +2,14 @@
 
 use super::*;
 use crate::render::PixelValue;
+use crate::scratch::Scratch;
 use exr::image::{AnyChannels, FlatSamples, Image, Layer};
 use exr::meta::MetaData;
 use exr::prelude::{ReadChannels, ReadLayers, read};
 use glam::{Vec2 as V2, Vec3};
 use std::fs;
-use std::path::PathBuf;
 
 type FlatImage = Image<Layer<AnyChannels<FlatSamples>>>;
-
-/// A fresh folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lensing-exr-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    dir
-}
 
 /// A film whose every field differs per pixel, with unclipped highlights (37.5, 1000)
 /// and tiny values (1e-4). 37 × 41 spans partial ZIP (16) and PIZ/DWAA (32) blocks.
@@ -137,13 +130,12 @@ fn check_channels(image: &FlatImage, film: &Film, settings: &ExrSettings, tolera
 }
 
 fn round_trip(precision: ExrPrecision, compression: ExrCompression, tolerance: f32) {
-    let dir = scratch(&format!("{precision:?}-{compression:?}"));
+    let dir = Scratch::new(&format!("{precision:?}-{compression:?}"));
     let path = dir.join("frame.exr");
     let film = film(37, 41);
     let settings = settings(precision, compression);
     write_exr(&film, &settings, &path).unwrap();
     check_channels(&read_back(&path), &film, &settings, tolerance);
-    fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
@@ -195,7 +187,7 @@ fn dwaa_decodes_with_small_colour_error_and_exact_data() {
 
 #[test]
 fn unclipped_values_survive_in_float() {
-    let dir = scratch("unclipped");
+    let dir = Scratch::new("unclipped");
     let path = dir.join("frame.exr");
     let mut film = film(3, 2);
     film.beauty[4].rgb = Vec3::new(37.5, 1e-4, 70000.0);
@@ -216,12 +208,11 @@ fn unclipped_values_survive_in_float() {
             _ => panic!("{name} is not f32"),
         };
     assert_eq!([value("R"), value("G"), value("B")], [37.5, 1e-4, 70000.0]);
-    fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
 fn header_describes_the_film() {
-    let dir = scratch("header");
+    let dir = Scratch::new("header");
     let path = dir.join("frame.exr");
     let film = film(37, 41);
     let settings = settings(ExrPrecision::Half, ExrCompression::Piz);
@@ -247,12 +238,11 @@ fn header_describes_the_film() {
     assert_eq!(header.data_window().position, Vec2(0, 0));
     assert_eq!(header.layer_size, Vec2(37, 41));
     assert_eq!(header.own_attributes.layer_name, None);
-    fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
 fn the_same_film_gives_the_same_bytes() {
-    let dir = scratch("deterministic");
+    let dir = Scratch::new("deterministic");
     let film = film(37, 41);
     for compression in [
         ExrCompression::Zip,
@@ -269,13 +259,14 @@ fn the_same_film_gives_the_same_bytes() {
             "{compression:?}"
         );
     }
-    fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
 fn invalid_input_errors_and_leaves_no_file() {
-    let dir = scratch("invalid");
-    let path = dir.join("frame.exr");
+    let dir = Scratch::new("invalid");
+    // Not even the folder of the file is made.
+    let folder = dir.join("out");
+    let path = folder.join("frame.exr");
     let no_passes = ExrSettings {
         passes: Vec::new(),
         ..ExrSettings::default()
@@ -291,6 +282,6 @@ fn invalid_input_errors_and_leaves_no_file() {
     for (film, settings) in cases {
         let error = write_exr(&film, &settings, &path).unwrap_err();
         assert_eq!(error.kind(), io::ErrorKind::InvalidInput);
-        assert!(!dir.exists());
+        assert!(!folder.exists());
     }
 }

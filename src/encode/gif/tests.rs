@@ -2,16 +2,8 @@
 
 use super::nearest::{NearestColor, distance2};
 use super::*;
+use crate::scratch::Scratch;
 use std::fs;
-use std::path::PathBuf;
-
-/// A fresh, empty scratch folder for one test.
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("lensing-gif-{}-{name}", std::process::id()));
-    let _ = fs::remove_dir_all(&dir);
-    fs::create_dir_all(&dir).unwrap();
-    dir
-}
 
 /// 12.5 fps (8 cs per frame), looping forever.
 fn settings(dither: GifDither, palette: GifPalette) -> GifSettings {
@@ -106,7 +98,7 @@ fn solid_frames() -> Vec<Vec<u8>> {
 
 #[test]
 fn solid_colours_decode_exactly_with_every_dither() {
-    let dir = scratch("solid");
+    let dir = Scratch::new("solid");
     let frames = solid_frames();
     for dither in [
         GifDither::None,
@@ -132,7 +124,6 @@ fn solid_colours_decode_exactly_with_every_dither() {
             assert_eq!(frame.rgb, pixels(source), "{dither:?}");
         }
     }
-    fs::remove_dir_all(dir).unwrap();
 }
 
 /// A star's pixel and colour.
@@ -159,7 +150,7 @@ fn dark_gradient_with_stars() -> (Vec<u8>, Vec<Star>) {
 
 #[test]
 fn dark_gradient_keeps_bright_stars_and_pure_black() {
-    let dir = scratch("gradient");
+    let dir = Scratch::new("gradient");
     let path = dir.join("g.gif");
     let (frame, stars) = dark_gradient_with_stars();
     let frames = vec![frame.clone(), frame.clone()];
@@ -188,7 +179,6 @@ fn dark_gradient_keeps_bright_stars_and_pure_black() {
             }
         }
     }
-    fs::remove_dir_all(dir).unwrap();
 }
 
 /// 96×64 of a smooth colourful field (far more than 256 colours) over black, with stars.
@@ -210,7 +200,7 @@ fn busy_frame(star: Option<(u32, u32)>) -> Vec<u8> {
 
 #[test]
 fn ordered_dither_is_fixed_in_screen_space() {
-    let dir = scratch("ordered");
+    let dir = Scratch::new("ordered");
     let path = dir.join("o.gif");
     let frames = vec![
         busy_frame(None),
@@ -238,7 +228,6 @@ fn ordered_dither_is_fixed_in_screen_space() {
         [30 * 96 + 50],
         "one new star moved other pixels' dither"
     );
-    fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
@@ -285,7 +274,7 @@ fn dark_gradient_over_colour() -> Vec<u8> {
 
 #[test]
 fn dithering_keeps_local_means_of_a_dark_gradient_better_than_nearest_colour() {
-    let dir = scratch("dither-mean");
+    let dir = Scratch::new("dither-mean");
     let frame = dark_gradient_over_colour();
     let source = pixels(&frame);
     // Mean error of the 8×8 blocks' mean colours over the dark half.
@@ -323,12 +312,11 @@ fn dithering_keeps_local_means_of_a_dark_gradient_better_than_nearest_colour() {
         diffused < 0.8 * nearest,
         "diffused {diffused} against nearest {nearest}"
     );
-    fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
 fn per_frame_palettes_are_local_colour_tables() {
-    let dir = scratch("local");
+    let dir = Scratch::new("local");
     let path = dir.join("l.gif");
     let frames = solid_frames();
     for dither in [
@@ -351,12 +339,11 @@ fn per_frame_palettes_are_local_colour_tables() {
             assert_eq!(frame.rgb, pixels(source));
         }
     }
-    fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
 fn bad_input_is_rejected_and_writes_nothing() {
-    let dir = scratch("bad");
+    let dir = Scratch::new("bad");
     let path = dir.join("bad.gif");
     let good = settings(GifDither::Ordered, GifPalette::Global);
     let frame = vec![0u8; 4 * 3 * 3];
@@ -377,13 +364,12 @@ fn bad_input_is_rejected_and_writes_nothing() {
         let err = write_gif(frames, width, height, settings, &path).unwrap_err();
         assert_eq!(err.kind(), io::ErrorKind::InvalidInput, "{err}");
     }
-    assert_eq!(fs::read_dir(&dir).unwrap().count(), 0);
-    fs::remove_dir_all(dir).unwrap();
+    assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 0);
 }
 
 #[test]
 fn delay_and_loop_count_follow_the_settings() {
-    let dir = scratch("timing");
+    let dir = Scratch::new("timing");
     let path = dir.join("t.gif");
     let frames = solid_frames();
     for (fps, loop_count, delay, repeat) in [
@@ -401,12 +387,11 @@ fn delay_and_loop_count_follow_the_settings() {
         assert_eq!(got_repeat, repeat);
         assert!(decoded.iter().all(|f| f.delay == delay), "{fps} fps");
     }
-    fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]
 fn the_same_frames_give_the_same_bytes() {
-    let dir = scratch("determinism");
+    let dir = Scratch::new("determinism");
     let frames: Vec<Vec<u8>> = (0..4).map(|i| busy_frame(Some((20 + i, 10)))).collect();
     for palette in [GifPalette::Global, GifPalette::PerFrame] {
         for dither in [
@@ -422,7 +407,6 @@ fn the_same_frames_give_the_same_bytes() {
             assert_eq!(bytes("a.gif"), bytes("b.gif"), "{palette:?} {dither:?}");
         }
     }
-    fs::remove_dir_all(dir).unwrap();
 }
 
 #[test]

@@ -1,33 +1,11 @@
 //! Unit tests of `scene::texture`.
 
 use super::*;
+use crate::scratch::Scratch;
 use image::codecs::hdr::HdrEncoder;
 use image::codecs::png::PngEncoder;
 use image::{ExtendedColorType, ImageBuffer, ImageEncoder, Rgb, RgbImage};
 use std::fs;
-
-/// A fresh, empty folder for one test's files, removed when dropped.
-struct ScratchDir(PathBuf);
-
-impl ScratchDir {
-    fn new(test: &str) -> ScratchDir {
-        let name = format!("lensing-texture-{}-{test}", std::process::id());
-        let dir = std::env::temp_dir().join(name);
-        let _ = fs::remove_dir_all(&dir);
-        fs::create_dir_all(&dir).unwrap();
-        ScratchDir(dir)
-    }
-
-    fn file(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-}
-
-impl Drop for ScratchDir {
-    fn drop(&mut self) {
-        let _ = fs::remove_dir_all(&self.0);
-    }
-}
 
 fn assert_close(actual: Vec3, expected: Vec3, tolerance: f32) {
     assert!(
@@ -269,8 +247,8 @@ fn equirect_uv_of_the_axes() {
 
 #[test]
 fn loads_an_8_bit_png_as_linear_light() {
-    let dir = ScratchDir::new("png8");
-    let path = dir.file("grey.png");
+    let dir = Scratch::new("png8");
+    let path = dir.join("grey.png");
     let rgb = [188, 188, 188, 0, 255, 10];
     RgbImage::from_raw(2, 1, rgb.to_vec())
         .unwrap()
@@ -290,8 +268,8 @@ fn loads_an_8_bit_png_as_linear_light() {
 
 #[test]
 fn loads_a_16_bit_png_and_drops_alpha() {
-    let dir = ScratchDir::new("png16");
-    let path = dir.file("grey16.png");
+    let dir = Scratch::new("png16");
+    let path = dir.join("grey16.png");
     let rgba: Vec<u16> = vec![32_768, 65_535, 0, 1_000];
     ImageBuffer::<image::Rgba<u16>, _>::from_raw(1, 1, rgba)
         .unwrap()
@@ -304,8 +282,8 @@ fn loads_a_16_bit_png_and_drops_alpha() {
 
 #[test]
 fn loads_a_radiance_hdr_without_conversion() {
-    let dir = ScratchDir::new("hdr");
-    let path = dir.file("sky.hdr");
+    let dir = Scratch::new("hdr");
+    let path = dir.join("sky.hdr");
     let pixels = [
         Rgb([3.5, 0.25, 1.0]),
         Rgb([0.125, 0.5, 0.0]),
@@ -325,8 +303,8 @@ fn loads_a_radiance_hdr_without_conversion() {
 
 #[test]
 fn missing_file_is_an_io_error_naming_the_path() {
-    let dir = ScratchDir::new("missing");
-    let path = dir.file("nowhere.png");
+    let dir = Scratch::new("missing");
+    let path = dir.join("nowhere.png");
     let error = Texture::load(&path).unwrap_err();
     match &error {
         TextureError::Io {
@@ -343,8 +321,8 @@ fn missing_file_is_an_io_error_naming_the_path() {
 
 #[test]
 fn truncated_png_is_a_decode_error_naming_the_path() {
-    let dir = ScratchDir::new("truncated");
-    let path = dir.file("cut.png");
+    let dir = Scratch::new("truncated");
+    let path = dir.join("cut.png");
     let rgb: Vec<u8> = (0..32 * 32 * 3).map(|i| (i * 7 % 251) as u8).collect();
     let bytes = png_bytes(32, 32, &rgb);
     fs::write(&path, &bytes[..bytes.len() / 2]).unwrap();
@@ -358,8 +336,8 @@ fn truncated_png_is_a_decode_error_naming_the_path() {
 
 #[test]
 fn text_file_named_png_is_a_decode_error_naming_the_path() {
-    let dir = ScratchDir::new("text");
-    let path = dir.file("notes.png");
+    let dir = Scratch::new("text");
+    let path = dir.join("notes.png");
     fs::write(&path, "these are not the pixels you are looking for\n").unwrap();
     let error = Texture::load(&path).unwrap_err();
     assert!(
@@ -371,8 +349,8 @@ fn text_file_named_png_is_a_decode_error_naming_the_path() {
 
 #[test]
 fn oversized_png_is_rejected_with_its_dimensions() {
-    let dir = ScratchDir::new("huge");
-    let path = dir.file("huge.png");
+    let dir = Scratch::new("huge");
+    let path = dir.join("huge.png");
     fs::write(&path, png_claiming(40_000, 40_000)).unwrap();
     let error = Texture::load(&path).unwrap_err();
     match &error {
@@ -395,8 +373,8 @@ fn oversized_png_is_rejected_with_its_dimensions() {
 #[test]
 fn png_over_the_allocation_limit_is_rejected_before_decoding() {
     // 20000×20000 RGB8 is 1.2 GB: within the dimension limit, over 1 GiB.
-    let dir = ScratchDir::new("heavy");
-    let path = dir.file("heavy.png");
+    let dir = Scratch::new("heavy");
+    let path = dir.join("heavy.png");
     fs::write(&path, png_claiming(20_000, 20_000)).unwrap();
     let error = Texture::load(&path).unwrap_err();
     assert!(
@@ -413,8 +391,8 @@ fn png_over_the_allocation_limit_is_rejected_before_decoding() {
 
 #[test]
 fn image_without_pixels_is_an_empty_error() {
-    let dir = ScratchDir::new("empty");
-    let path = dir.file("nothing.hdr");
+    let dir = Scratch::new("empty");
+    let path = dir.join("nothing.hdr");
     fs::write(&path, "#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 0 +X 4\n").unwrap();
     let error = Texture::load(&path).unwrap_err();
     assert!(
@@ -425,8 +403,8 @@ fn image_without_pixels_is_an_empty_error() {
 
 #[test]
 fn loads_a_jpeg_as_linear_light() {
-    let dir = ScratchDir::new("jpeg");
-    let path = dir.file("grey.jpg");
+    let dir = Scratch::new("jpeg");
+    let path = dir.join("grey.jpg");
     RgbImage::from_pixel(16, 16, Rgb([188, 188, 188]))
         .save(&path)
         .unwrap();

@@ -1,4 +1,4 @@
-//! The outputs: their kinds, file names and stereo layouts.
+//! The outputs: their kinds, file names and the layouts of frames with two images.
 
 use std::path::Path;
 
@@ -7,7 +7,7 @@ use crate::encode::exr::ExrSettings;
 use crate::encode::gif::GifSettings;
 use crate::encode::layout::Layout;
 use crate::encode::{Output, OutputKind};
-use crate::sequence::Views;
+use crate::sequence::ViewSet;
 use crate::sequence::schema::OutputConfig;
 
 /// The outputs: at least one, each with a path of the right extension, no two writing the
@@ -17,7 +17,7 @@ pub fn outputs(
     configs: &[OutputConfig],
     frames: u32,
     fps: f64,
-    views: &Views,
+    views: &ViewSet,
 ) -> Result<Vec<Output>> {
     ctx.require(
         !configs.is_empty(),
@@ -83,7 +83,7 @@ fn output(
     config: &OutputConfig,
     field: &str,
     (frames, fps): (u32, f64),
-    views: &Views,
+    views: &ViewSet,
 ) -> Result<Output> {
     let (path, extension, layout, start_number) = match config {
         OutputConfig::Png {
@@ -114,7 +114,7 @@ fn output(
         "a layout needs two views: a stereo camera (camera.stereo) or a comparison (compare)",
     )?;
     ctx.require(
-        !matches!(views, Views::Comparison(_)) || *layout != Some(Layout::Anaglyph),
+        !matches!(views, ViewSet::Comparison(_)) || *layout != Some(Layout::Anaglyph),
         &format!("{field}.layout"),
         "an anaglyph needs a stereo camera; a comparison is shown SideBySide, OverUnder, \
          CrossEye (swapped) or Separate",

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::atomic::{AtomicU32, Ordering};
 
+use lensing::error::with_causes;
 use lensing::render::{Film, render};
 use lensing::sequence::{Overrides, Sequence};
 
@@ -152,7 +153,7 @@ pub fn ron_files(folder: &str) -> Vec<PathBuf> {
 /// The sequence of RON `text`, as if read from `test.ron`; it must be valid.
 pub fn load(text: &str) -> Sequence {
     Sequence::from_ron(text, Path::new("test.ron"), &Overrides::default())
-        .unwrap_or_else(|e| panic!("{e}"))
+        .unwrap_or_else(|e| panic!("{}", with_causes(&e)))
 }
 
 /// View `view` of frame 0 of `sequence`, rendered.

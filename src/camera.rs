@@ -116,23 +116,6 @@ impl Camera {
         (self.forward + horizontal * self.right + vertical * self.up).normalize()
     }
 
-    /// How [`Camera::local_direction`] changes per pixel to the right and per pixel down at
-    /// (`x`, `y`): with w = forward + h·right + v·up unnormalised and n = w/|w|,
-    /// ∂n/∂x = (scale/|w|)(right - n (n·right)) and ∂n/∂y = -(scale/|w|)(up - n (n·up)).
-    pub fn direction_derivatives(&self, x: f64, y: f64, width: u32, height: u32) -> (DVec3, DVec3) {
-        let scale = 2.0 * self.tan_half_fov / f64::from(height);
-        let horizontal = (x - 0.5 * f64::from(width)) * scale + self.shift.x;
-        let vertical = (0.5 * f64::from(height) - y) * scale + self.shift.y;
-        let w = self.forward + horizontal * self.right + vertical * self.up;
-        let length = w.length();
-        let n = w / length;
-        let per = scale / length;
-        (
-            (self.right - n * n.dot(self.right)) * per,
-            (self.up - n * n.dot(self.up)) * -per,
-        )
-    }
-
     /// The angle subtended by one pixel at the image centre, in radians.
     pub fn pixel_angle(&self, height: u32) -> f64 {
         2.0 * self.tan_half_fov / f64::from(height)

@@ -351,6 +351,14 @@ fn run_check(file: &Path) -> Result<(), Error> {
         s.height,
         s.sampling
     );
+    if let Some(blur) = sequence.motion_blur() {
+        say!(
+            "  motion blur: {} sub-frames over {} of each frame interval (a {}° shutter)",
+            blur.samples,
+            blur.shutter,
+            blur.shutter * 360.0
+        );
+    }
     print_camera_path(&sequence);
     print_display(sequence.display());
     for output in sequence.outputs() {

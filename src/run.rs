@@ -13,8 +13,9 @@ use crate::encode::layout::arrange;
 use crate::encode::png::beauty_srgb8;
 use crate::encode::{Output, OutputKind, gif};
 use crate::error::Error;
-use crate::render::{Film, Stats, render_unless_stopped};
-use crate::sequence::Sequence;
+use crate::render::{Film, Sampling, Settings, Stats, View, render_unless_stopped};
+use crate::sequence::{FrameSpec, Sequence};
+use crate::tracer::TracerCache;
 
 /// How far a run has got, reported after every frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -98,29 +99,19 @@ pub fn run(
             summary.skipped += 1;
             continue;
         }
-        let spec = sequence.frame(index);
-        let mut films = Vec::with_capacity(spec.views.len());
-        for view in &spec.views {
-            let rendered = render_unless_stopped(
-                view,
-                &view.tracer(&cache),
-                sequence.settings(),
-                &options.stop,
-            );
-            let Some((film, stats)) = rendered else {
-                return Err(Error::Interrupted {
-                    frames: summary.frames,
-                });
-            };
-            summary.stats.add(&stats);
-            films.push(film);
-        }
+        let Some(frame) = render_frame(sequence, index, &cache, &options.stop) else {
+            return Err(Error::Interrupted {
+                frames: summary.frames,
+            });
+        };
+        summary.stats.add(&frame.stats);
+        let films = frame.films;
         let raw: Vec<Cow<Film>> = films.iter().map(Cow::Borrowed).collect();
         // Bloom and metering only for outputs that show them.
         let (display, transform) = if outputs.iter().any(Output::is_display_referred) {
-            sequence.display().prepare(&films, spec.exposure)
+            sequence.display().prepare(&films, frame.exposure)
         } else {
-            (raw.clone(), DisplayTransform::exposure(spec.exposure))
+            (raw.clone(), DisplayTransform::exposure(frame.exposure))
         };
         for (number, output) in outputs.iter().enumerate() {
             let shown = if output.is_display_referred() {
@@ -157,6 +148,73 @@ pub fn run(
     }
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)
+}
+
+/// One frame rendered: a film per view, and what showing them needs.
+#[derive(Clone, Debug)]
+pub struct RenderedFrame {
+    /// A film per view (one, or the two of a stereo camera or a comparison).
+    pub films: Vec<Film>,
+    /// Exposure of 8-bit outputs in stops, at the frame's own time.
+    pub exposure: f32,
+    /// Counts over its renders.
+    pub stats: Stats,
+}
+
+/// Renders frame `index` of `sequence` with the back-ends of `cache`, or gives up once
+/// `stop` is set. Without motion blur each view is rendered at the frame's time; with it,
+/// each view is the mean of its renders at the sub-frame times
+/// ([`Sequence::exposure_times`]), and its data passes (disk coordinates, sky directions)
+/// come from a ray through each pixel's centre at the frame's own time.
+pub fn render_frame(
+    sequence: &Sequence,
+    index: u32,
+    cache: &TracerCache,
+    stop: &AtomicBool,
+) -> Option<RenderedFrame> {
+    let settings = sequence.settings();
+    let own = sequence.frame(index);
+    let mut stats = Stats::default();
+    let mut render = |view: &View, settings: &Settings| {
+        let (film, counts) = render_unless_stopped(view, &view.tracer(cache), settings, stop)?;
+        stats.add(&counts);
+        Some(film)
+    };
+    let films = if sequence.motion_blur().is_none() {
+        own.views
+            .iter()
+            .map(|view| render(view, settings))
+            .collect::<Option<Vec<Film>>>()?
+    } else {
+        let sub_frames: Vec<FrameSpec> = sequence
+            .exposure_times(index)
+            .into_iter()
+            .map(|time| sequence.frame_at(time))
+            .collect();
+        let centre = Settings {
+            sampling: Sampling::Grid(1),
+            ..*settings
+        };
+        (0..own.views.len())
+            .map(|v| {
+                let films = sub_frames
+                    .iter()
+                    .map(|frame| render(&frame.views[v], settings))
+                    .collect::<Option<Vec<Film>>>()?;
+                let data = if settings.passes {
+                    Some(render(&own.views[v], &centre)?)
+                } else {
+                    None
+                };
+                Some(Film::mean(&films, data.as_ref()))
+            })
+            .collect::<Option<Vec<Film>>>()?
+    };
+    Some(RenderedFrame {
+        films,
+        exposure: own.exposure,
+        stats,
+    })
 }
 
 /// The images an output writes for one frame: the single film, or the two arranged by the

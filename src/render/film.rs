@@ -76,6 +76,39 @@ pub struct Film {
 }
 
 impl Film {
+    /// The mean of `films` (of one size, at least one): the beauty and the emission passes
+    /// averaged pixel by pixel, the data passes those of `data` (of the same size), or empty
+    /// where `data` is `None`. Motion blur's sub-frames become one frame this way.
+    pub fn mean(films: &[Film], data: Option<&Film>) -> Film {
+        let weight = 1.0 / films.len() as f32;
+        let first = &films[0];
+        let mut mean = Film {
+            width: first.width,
+            height: first.height,
+            beauty: vec![Beauty::default(); first.beauty.len()],
+            passes: vec![Passes::default(); first.passes.len()],
+        };
+        for film in films {
+            for (sum, b) in mean.beauty.iter_mut().zip(&film.beauty) {
+                sum.rgb += b.rgb * weight;
+                sum.alpha += b.alpha * weight;
+            }
+            for (sum, p) in mean.passes.iter_mut().zip(&film.passes) {
+                sum.sky += p.sky * weight;
+                sum.disk += p.disk * weight;
+                sum.dust += p.dust * weight;
+                sum.horizon += p.horizon * weight;
+                sum.horizon_mask += p.horizon_mask * weight;
+            }
+        }
+        if let Some(data) = data {
+            for (p, d) in mean.passes.iter_mut().zip(&data.passes) {
+                p.data = d.data;
+            }
+        }
+        mean
+    }
+
     /// Whether the film holds render passes.
     pub fn has_passes(&self) -> bool {
         !self.passes.is_empty()

@@ -30,8 +30,8 @@ use crate::scene::texture::equirect_uv;
 use crate::scene::{End, FrontShading, Scene};
 use crate::tracer::{Ending, Path, Tracer, TracerCache};
 use pixel::Shading;
-use refine::{needs_refinement, refine as refine_pixels};
-use samples::{Sample, SampleGrid, Tracing};
+use refine::{Refinement, refine as refine_pixels};
+use samples::{LensMap, Sample, SampleGrid, Tracing};
 
 /// Sample rows per chunk (about; chunks hold whole pixel rows).
 const CHUNK_SAMPLE_ROWS: u32 = 64;
@@ -225,6 +225,7 @@ struct SampleWindow<'a> {
     settings: &'a Settings,
     tracing: Tracing<'a>,
     shading: Shading<'a>,
+    refinement: Option<Refinement>,
     /// The sample row of `rows[0]`.
     first_row: u32,
     /// Traced sample rows, each `width·k` samples.
@@ -243,20 +244,30 @@ impl SampleGrid for SampleWindow<'_> {
         }
         self.rows.get(index as usize)?.get(column as usize)
     }
+
+    fn point(&self, column: i64, row: i64) -> DVec2 {
+        (DVec2::new(column as f64, row as f64) + 0.5) / f64::from(self.k())
+    }
 }
 
 impl<'a> SampleWindow<'a> {
     fn new(view: &'a View, tracer: &'a Tracer, settings: &'a Settings) -> SampleWindow<'a> {
         let (width, height) = (settings.width, settings.height);
+        let pixel_angle = view.camera.pixel_angle(height);
         SampleWindow {
             view,
             settings,
-            tracing: Tracing::new(view, tracer, width, height, settings.passes),
+            tracing: Tracing::new(view, tracer, settings),
             shading: Shading {
                 scene: &view.scene,
+                lens: LensMap::new(&view.camera, width, height),
                 per_pixel: settings.sampling.first_pass(),
-                pixel_angle: view.camera.pixel_angle(height) as f32,
+                pixel_angle: pixel_angle as f32,
             },
+            refinement: settings.sampling.refinement().map(|adaptive| {
+                let radius = view.camera.position.length();
+                Refinement::new(adaptive, radius, view.gravity, pixel_angle)
+            }),
             first_row: 0,
             rows: Vec::new(),
             spare: Vec::new(),
@@ -348,19 +359,27 @@ impl<'a> SampleWindow<'a> {
                     ..pixel.passes
                 };
             }
-            if let Some(adaptive) = self.settings.sampling.refinement()
-                && needs_refinement(self, at, k, self.shading.pixel_angle, adaptive.threshold)
+            if self
+                .refinement
+                .as_ref()
+                .is_some_and(|r| r.needs(self, at, k))
             {
                 refine.push(x);
             }
         }
-        let Some(adaptive) = self.settings.sampling.refinement() else {
+        let Some(refinement) = &self.refinement else {
             return Stats::default();
         };
         if refine.is_empty() {
             return Stats::default();
         }
-        let (values, stats) = refine_pixels(&self.tracing, &self.shading, &refine, y, &adaptive);
+        let (values, stats) = refine_pixels(
+            &self.tracing,
+            &self.shading,
+            &refine,
+            y,
+            &refinement.adaptive,
+        );
         for (&x, pixel) in refine.iter().zip(values) {
             beauty[x as usize] = pixel.beauty;
             if let Some(passes) = passes.as_deref_mut() {

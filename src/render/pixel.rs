@@ -6,7 +6,7 @@
 use glam::{Vec2, Vec3};
 
 use super::film::PixelValue;
-use super::samples::{Sample, SampleGrid};
+use super::samples::{LensMap, Sample, SampleGrid};
 use crate::scene::disk::DiskFootprint;
 use crate::scene::footprint::Footprint;
 use crate::scene::{End, Scene, TexturedHit};
@@ -15,6 +15,8 @@ use crate::scene::{End, Scene, TexturedHit};
 #[derive(Clone, Copy)]
 pub(super) struct Shading<'a> {
     pub scene: &'a Scene,
+    /// The exact footprints of the ends, where the samples carry them.
+    pub lens: LensMap,
     /// Samples per pixel along each axis of the grid.
     pub per_pixel: u32,
     /// The angle of one pixel, for ends whose neighbours say nothing of their footprint.
@@ -66,12 +68,13 @@ impl Shading<'_> {
         if let Some(surface) = &scene.disk {
             for hit in front.textured_hits() {
                 let footprint = disk_footprint(grid, hit, at);
-                disk += surface.textured_colour(hit.at, &footprint) * hit.weight;
+                disk += surface.textured_colour(hit.at(), &footprint) * hit.weight;
             }
         }
         let end_light = if front.transmittance > 0.0 && scene.end_shows_light(front.end) {
-            let footprint = sample
-                .end_footprint
+            let footprint = self
+                .lens
+                .footprint(grid.point(at.0, at.1), sample)
                 .unwrap_or_else(|| self.estimated_footprint(grid, front.end, at));
             scene.shade_end(front.end, &footprint) * front.transmittance
         } else {
@@ -116,14 +119,17 @@ impl Shading<'_> {
             (Some(dx), Some(dy)) => Footprint {
                 dx: dx * per_pixel,
                 dy: dy * per_pixel,
+                lens: None,
             },
             (Some(dx), None) => Footprint {
                 dx: dx * per_pixel,
                 dy: here.cross(dx) * per_pixel,
+                lens: None,
             },
             (None, Some(dy)) => Footprint {
                 dx: dy.cross(here) * per_pixel,
                 dy: dy * per_pixel,
+                lens: None,
             },
             (None, None) => Footprint::isotropic(here, self.pixel_angle),
         }
@@ -146,12 +152,12 @@ fn difference<T>(
 /// neighbours that see the same image of the disk (the same order and face). Where only one
 /// direction is known it stands for both; where neither is, the hit is point-sampled.
 fn disk_footprint(grid: &impl SampleGrid, hit: &TexturedHit, at: (i64, i64)) -> DiskFootprint {
-    let coordinates = |h: &TexturedHit| Vec2::new(h.at.v, h.at.azimuth);
+    let coordinates = |h: &TexturedHit| Vec2::new(h.v, h.azimuth);
     let here = coordinates(hit);
     let same_image = |c: i64, r: i64| {
         grid.at(c, r)
             .and_then(|s| s.front.textured_hit(hit.order))
-            .filter(|h| h.at.face == hit.at.face)
+            .filter(|h| h.face == hit.face)
             .map(coordinates)
     };
     let step = |(next, sign): (Vec2, f32)| {

@@ -13,46 +13,71 @@ use glam::DVec2;
 
 use super::film::PixelValue;
 use super::pixel::Shading;
-use super::samples::{Block, Sample, SampleGrid, Tracing, signature};
+use super::samples::{Block, Sample, SampleGrid, Tracing, shadow_edge, signature};
 use super::{Adaptive, Stats};
 
 /// Pixels either side of the shadow's edge that are refined.
-const EDGE_BAND: f32 = 3.0;
+const EDGE_BAND: f64 = 3.0;
 
 /// Linear luminance added to the local level before comparing changes with the threshold,
 /// so that changes among near-black samples, which the display cannot show, refine nothing.
 const DARK: f32 = 2e-3;
 
-/// Whether the pixel whose first-pass samples are the `k`×`k` block of `grid` from
-/// (`column`, `row`) needs refining, `pixel_angle` being the angle of one pixel.
-pub(super) fn needs_refinement(
-    grid: &impl SampleGrid,
-    (column, row): (i64, i64),
-    k: u32,
-    pixel_angle: f32,
-    threshold: f32,
-) -> bool {
-    let k = i64::from(k);
-    let first = grid
-        .at(column, row)
-        .expect("the grid holds the pixel's samples");
-    let kind = signature(first);
-    let near_edge = EDGE_BAND * pixel_angle;
-    let level = |sample: &Sample| sample.smooth.max(0.0);
-    for j in -1..=k {
-        for i in -1..=k {
-            let Some(sample) = grid.at(column + i, row + j) else {
-                continue;
-            };
-            let own = (0..k).contains(&i) && (0..k).contains(&j);
-            let (here, there) = (level(first), level(sample));
-            let varies = (here - there).abs() > threshold * (0.5 * (here + there) + DARK);
-            if signature(sample) != kind || varies || (own && sample.edge_distance < near_edge) {
-                return true;
-            }
+/// Which pixels of one view's first pass are refined.
+pub(super) struct Refinement {
+    pub adaptive: Adaptive,
+    /// The range of cos ψ (ψ the launch angle from the outward radial direction) within
+    /// [`EDGE_BAND`] pixels of the shadow's edge, if the view has one.
+    edge_cosines: Option<(f32, f32)>,
+}
+
+impl Refinement {
+    /// The refinement `adaptive` asks for, for an observer at `radius` in gravity
+    /// `strength` whose pixels subtend `pixel_angle`.
+    pub fn new(adaptive: Adaptive, radius: f64, strength: f64, pixel_angle: f64) -> Refinement {
+        let band = EDGE_BAND * pixel_angle;
+        let edge_cosines = shadow_edge(radius, strength).map(|edge| {
+            let pi = std::f64::consts::PI;
+            (
+                (edge + band).min(pi).cos() as f32,
+                (edge - band).max(0.0).cos() as f32,
+            )
+        });
+        Refinement {
+            adaptive,
+            edge_cosines,
         }
     }
-    false
+
+    /// Whether the pixel whose first-pass samples are the `k`×`k` block of `grid` from
+    /// (`column`, `row`) needs refining.
+    pub fn needs(&self, grid: &impl SampleGrid, (column, row): (i64, i64), k: u32) -> bool {
+        let k = i64::from(k);
+        let first = grid
+            .at(column, row)
+            .expect("the grid holds the pixel's samples");
+        let kind = signature(first);
+        let threshold = self.adaptive.threshold;
+        let near_edge = |sample: &Sample| {
+            self.edge_cosines
+                .is_some_and(|(low, high)| (low..=high).contains(&sample.radial_cosine))
+        };
+        let level = |sample: &Sample| sample.smooth.max(0.0);
+        for j in -1..=k {
+            for i in -1..=k {
+                let Some(sample) = grid.at(column + i, row + j) else {
+                    continue;
+                };
+                let own = (0..k).contains(&i) && (0..k).contains(&j);
+                let (here, there) = (level(first), level(sample));
+                let varies = (here - there).abs() > threshold * (0.5 * (here + there) + DARK);
+                if signature(sample) != kind || varies || (own && near_edge(sample)) {
+                    return true;
+                }
+            }
+        }
+        false
+    }
 }
 
 /// The pixels `columns` of pixel row `y`, each from `adaptive.max`² sub-samples traced
@@ -86,10 +111,12 @@ pub(super) fn refine(
     let side = m as usize;
     let values = samples
         .chunks(side * side)
-        .map(|block| {
+        .zip(columns)
+        .map(|(block, &x)| {
             let block = Block {
                 samples: block,
                 side,
+                corner: DVec2::new(f64::from(x), f64::from(y)),
             };
             shading.pixel(&block, (0, 0), m)
         })

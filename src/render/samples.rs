@@ -2,29 +2,30 @@
 //! on its own (everything in front of the path's end, the end's exact footprint where the
 //! tracer knows the lens map there), and the grids that hold them.
 
-use glam::{DVec2, DVec3};
+use glam::{DVec2, DVec3, Vec2, Vec3};
 
-use super::{Stats, View};
-use crate::scene::footprint::Footprint;
+use super::{Settings, Stats, View};
+use crate::camera::Camera;
+use crate::scene::footprint::{Footprint, LensFrame};
 use crate::scene::{End, FrontShading};
 use crate::spacetime::disk_orbit::StaticObserver;
 use crate::spacetime::exact::{PHOTON_SPHERE_RADIUS, shadow_angular_radius_for_strength};
-use crate::tracer::{Ending, Path, Tracer};
+use crate::tracer::Tracer;
 
 /// One traced sample.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Sample {
     /// Everything in front of the path's end, composited.
     pub front: FrontShading,
-    /// The footprint of a pixel on the sphere the path ends on, from the exact lens map at
-    /// this ray; `None` where the tracer does not know it (the integrator), and the
-    /// neighbouring samples give an estimate instead.
-    pub end_footprint: Option<Footprint>,
-    /// Angle between the ray and the shadow's edge (the critical angle), in radians;
-    /// infinite where there is no photon sphere to wind round.
-    pub edge_distance: f32,
+    /// dΘ/dψ of the path's end ([`crate::tracer::Path::end_stretch`]), from which the shading finds the
+    /// exact footprint of the end where it is seen; NaN where the tracer does not know it
+    /// (the integrator), and the neighbouring samples give an estimate instead.
+    pub end_stretch: f32,
+    /// cos ψ: the cosine of the ray's angle to the outward radial direction, which says how
+    /// near the shadow's edge it is.
+    pub radial_cosine: f32,
     /// The luminance of what lies in front of the end, textures at their mean
-    /// ([`FrontShading::smooth_luminance`]).
+    /// ([`FrontShading::smooth_luminance`]); only found for adaptive sampling.
     pub smooth: f32,
 }
 
@@ -32,12 +33,17 @@ pub(super) struct Sample {
 pub(super) trait SampleGrid {
     /// The sample at (`column`, `row`), if the grid holds it.
     fn at(&self, column: i64, row: i64) -> Option<&Sample>;
+
+    /// The image-plane point (pixels from the top-left corner) of sample (`column`, `row`).
+    fn point(&self, column: i64, row: i64) -> DVec2;
 }
 
-/// A square block of samples, row by row: the sub-samples of one refined pixel.
+/// A square block of samples, row by row: the `side`×`side` sub-samples of one refined
+/// pixel whose top-left corner is `corner`.
 pub(super) struct Block<'a> {
     pub samples: &'a [Sample],
     pub side: usize,
+    pub corner: DVec2,
 }
 
 impl SampleGrid for Block<'_> {
@@ -48,6 +54,11 @@ impl SampleGrid for Block<'_> {
         }
         self.samples.get((row * side + column) as usize)
     }
+
+    fn point(&self, column: i64, row: i64) -> DVec2 {
+        let spacing = 1.0 / self.side as f64;
+        self.corner + (DVec2::new(column as f64, row as f64) + 0.5) * spacing
+    }
 }
 
 /// What tracing the samples of one view needs.
@@ -57,28 +68,24 @@ pub(super) struct Tracing<'a> {
     width: u32,
     height: u32,
     passes: bool,
+    adaptive: bool,
     observer: StaticObserver,
-    /// The launch angle ψ of the shadow's edge, from the outward radial direction.
-    edge: Option<f64>,
 }
 
 impl<'a> Tracing<'a> {
-    pub fn new(view: &'a View, tracer: &'a Tracer, width: u32, height: u32, passes: bool) -> Self {
+    pub fn new(view: &'a View, tracer: &'a Tracer, settings: &Settings) -> Self {
         let radius = view.camera.position.length();
-        let strength = view.gravity;
-        // Rays wind round the photon sphere only where it lies outside the opaque sphere.
-        let winds = strength * PHOTON_SPHERE_RADIUS > 1.0;
-        let edge = shadow_angular_radius_for_strength(radius, strength)
-            .filter(|_| winds)
-            .map(|alpha| std::f64::consts::PI - alpha);
         Tracing {
             view,
             tracer,
-            width,
-            height,
-            passes,
-            observer: StaticObserver { radius, strength },
-            edge,
+            width: settings.width,
+            height: settings.height,
+            passes: settings.passes,
+            adaptive: settings.sampling.refinement().is_some(),
+            observer: StaticObserver {
+                radius,
+                strength: view.gravity,
+            },
         }
     }
 
@@ -98,73 +105,145 @@ impl<'a> Tracing<'a> {
         self.tracer
             .trace_each(position, &locals, self.view.gravity, |path| {
                 stats.count(path);
-                let (point, local) = (points[index], locals[index]);
+                let local = locals[index];
                 index += 1;
-                let end_footprint = path.end_stretch.and_then(|stretch| {
-                    let (dx, dy) = camera.direction_derivatives(point.x, point.y, width, height);
-                    end_point(path).map(|end| lens_footprint(radial, local, end, stretch, dx, dy))
-                });
-                let edge_distance = self.edge.map_or(f32::INFINITY, |edge| {
-                    (radial.dot(local).clamp(-1.0, 1.0).acos() - edge).abs() as f32
-                });
                 let front = scene.shade_front(path, self.observer, self.passes);
                 out.push(Sample {
-                    smooth: front.smooth_luminance(scene.disk.as_ref()),
+                    smooth: if self.adaptive {
+                        front.smooth_luminance(scene.disk.as_ref())
+                    } else {
+                        0.0
+                    },
                     front,
-                    end_footprint,
-                    edge_distance,
+                    end_stretch: path.end_stretch.map_or(f32::NAN, |s| s as f32),
+                    radial_cosine: radial.dot(local) as f32,
                 });
             });
     }
 }
 
-/// The unit direction of a path's end (escape direction or horizon point), if it ended.
-fn end_point(path: &Path) -> Option<DVec3> {
-    match path.ending {
-        Ending::Escaped { direction } => Some(direction),
-        Ending::Horizon { position } => Some(position.normalize()),
-        Ending::StepLimit | Ending::NonFinite => None,
-    }
+/// Where the shadow's edge lies for an observer at `radius` in gravity `strength`: the
+/// launch angle ψ_c of the critical rays from the outward radial direction, where rays wind
+/// round the photon sphere (only where it lies outside the opaque sphere r = 1).
+pub(super) fn shadow_edge(radius: f64, strength: f64) -> Option<f64> {
+    let winds = strength * PHOTON_SPHERE_RADIUS > 1.0;
+    shadow_angular_radius_for_strength(radius, strength)
+        .filter(|_| winds)
+        .map(|alpha| std::f64::consts::PI - alpha)
 }
 
-/// The footprint of a pixel at the end of a ray, through the exact lens map there. The ray
-/// leaves in the unit local direction `local` at the angle ψ from the outward `radial`
-/// direction and ends along `end`, at the angle Θ in the same plane; `dx`, `dy` are the
-/// changes of the launch direction per pixel. A spherically symmetric lens only turns the
-/// plane about the radial axis, so a change δ of the launch direction becomes
+/// |sin Θ| below which a sample's footprint also carries its [`LensFrame`]: within the fold
+/// zone of an Einstein ring (Θ a multiple of π), where the lens map's tangential stretch
+/// sin Θ / sin ψ changes so fast across a pixel that a linear footprint misplaces and
+/// mis-weighs a star's images. (Elsewhere both agree to a fraction of a percent.)
+const FOLD_ZONE: f32 = 0.1;
+
+/// The exact lens map at the samples of one view, which gives the footprint of a pixel at
+/// the end of a sample's ray. The ray leaves the camera in the local direction n̂, at the
+/// angle ψ from the outward radial direction r̂, and ends along ê at the angle Θ in the same
+/// plane. A spherically symmetric lens only turns the plane about the radial axis, so a
+/// change δ of the launch direction becomes
 ///
-/// Θ'(ψ) (e_ψ·δ) e_Θ + (sin Θ / sin ψ) (n·δ) n,
+/// Θ'(ψ) (e_ψ·δ) e_Θ + (sin Θ / sin ψ) (m̂·δ) m̂,
 ///
-/// with n the plane's normal and e_ψ, e_Θ the in-plane directions of increasing angle at
-/// the two ends (Θ' = `stretch`). The sign of sin Θ carries the image's parity.
-fn lens_footprint(
-    radial: DVec3,
-    local: DVec3,
-    end: DVec3,
-    stretch: f64,
-    dx: DVec3,
-    dy: DVec3,
-) -> Footprint {
-    let tangential = local - local.dot(radial) * radial;
-    let sin_psi = tangential.length();
-    let across = if sin_psi > 1e-9 {
-        tangential / sin_psi
-    } else {
-        radial.any_orthonormal_vector()
-    };
-    let normal = radial.cross(across);
-    let sideways = if sin_psi > 1e-9 {
-        end.dot(across) / sin_psi
-    } else {
-        stretch
-    };
-    let (along_launch, along_end) = (normal.cross(local), normal.cross(end));
-    let map = |d: DVec3| {
-        (stretch * along_launch.dot(d) * along_end + sideways * normal.dot(d) * normal).as_vec3()
-    };
-    Footprint {
-        dx: map(dx),
-        dy: map(dy),
+/// with m̂ = r̂ × n̂ / sin ψ the plane's normal and e_ψ = m̂ × n̂, e_Θ = m̂ × ê the in-plane
+/// directions of growing angle at the two ends; δ ⊥ n̂ gives e_ψ·δ = -(r̂·δ)/sin ψ. The
+/// sign of sin Θ carries the image's parity. Θ' is the sample's `end_stretch`; δ per pixel
+/// is the derivative of [`Camera::local_direction`]: with w = forward + h·right + v·up and
+/// n̂ = w/|w|, ∂n̂/∂x = (scale/|w|)(right - n̂ (n̂·right)) and ∂n̂/∂y = -(scale/|w|)(up -
+/// n̂ (n̂·up)), in single precision, which is plenty for a footprint.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct LensMap {
+    forward: Vec3,
+    right: Vec3,
+    up: Vec3,
+    /// Image-plane units per pixel.
+    scale: f32,
+    /// Where pixel (0, 0)'s corner lies on the image plane.
+    origin: Vec2,
+    radial: Vec3,
+}
+
+impl LensMap {
+    /// The map of `camera`'s samples in an image of `width`×`height` pixels.
+    pub fn new(camera: &Camera, width: u32, height: u32) -> LensMap {
+        let scale = 2.0 * camera.tan_half_fov / f64::from(height);
+        let origin = DVec2::new(
+            -0.5 * f64::from(width) * scale + camera.shift.x,
+            0.5 * f64::from(height) * scale + camera.shift.y,
+        );
+        LensMap {
+            forward: camera.forward.as_vec3(),
+            right: camera.right.as_vec3(),
+            up: camera.up.as_vec3(),
+            scale: scale as f32,
+            origin: origin.as_vec2(),
+            radial: camera.position.normalize().as_vec3(),
+        }
+    }
+
+    /// The footprint of a pixel at the end of the ray of `sample`, traced through the
+    /// image-plane `point`; `None` where the sample does not carry the map.
+    pub fn footprint(&self, point: DVec2, sample: &Sample) -> Option<Footprint> {
+        if sample.end_stretch.is_nan() {
+            return None;
+        }
+        let end = match sample.front.end {
+            End::Sky(d) | End::Horizon(d) => d,
+            End::Fault => return None,
+        };
+        let point = point.as_vec2();
+        let (h, v) = (
+            self.origin.x + point.x * self.scale,
+            self.origin.y - point.y * self.scale,
+        );
+        let w = self.forward + h * self.right + v * self.up;
+        let per_length = 1.0 / w.length();
+        let local = w * per_length;
+        let per = self.scale * per_length;
+        let dx = (self.right - local * local.dot(self.right)) * per;
+        let dy = (self.up - local * local.dot(self.up)) * -per;
+        let radial = self.radial;
+        let cos_psi = radial.dot(local);
+        let sin_psi = (1.0 - cos_psi * cos_psi).max(0.0).sqrt();
+        let stretch = sample.end_stretch;
+        if sin_psi < 1e-6 {
+            // Along the radial axis the map is a uniform stretch.
+            return Some(Footprint {
+                dx: dx * stretch,
+                dy: dy * stretch,
+                lens: None,
+            });
+        }
+        let per_sin = 1.0 / sin_psi;
+        let across = (local - cos_psi * radial) * per_sin;
+        let normal = radial.cross(across);
+        let sin_theta = end.dot(across);
+        let along_end = normal.cross(end);
+        let (radial_scale, sideways) = (-stretch * per_sin, sin_theta * per_sin);
+        let map = |d: Vec3| {
+            along_end * (radial_scale * radial.dot(d)) + normal * (sideways * normal.dot(d))
+        };
+        let lens = (sin_theta.abs() < FOLD_ZONE).then(|| {
+            // The camera's pixel steps as turns (δψ, sin ψ δχ) of the launch direction:
+            // δψ = e_ψ·δ = -(r̂·δ)/sin ψ, sin ψ δχ = m̂·δ.
+            let turn = |d: Vec3| [-radial.dot(d) * per_sin, normal.dot(d)];
+            let ([a, c], [b, e]) = (turn(dx), turn(dy));
+            let per_det = 1.0 / (a * e - b * c);
+            LensFrame {
+                radial,
+                across,
+                end_angle: sin_theta.atan2(end.dot(radial)),
+                launch_angle: sin_psi.atan2(cos_psi),
+                stretch,
+                pixels_per_radian: [[e * per_det, -b * per_det], [-c * per_det, a * per_det]],
+            }
+        });
+        Some(Footprint {
+            dx: map(dx),
+            dy: map(dy),
+            lens,
+        })
     }
 }
 

@@ -78,12 +78,27 @@ pub struct DiskHit {
 /// A textured disk hit of a path, to be shaded over its footprint.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TexturedHit {
-    /// Where on the disk.
-    pub at: DiskCoordinates,
-    /// Image order of the crossing, which identifies the image the hit belongs to.
-    pub order: u8,
+    /// Fractional radius on the disk, see [`DiskCoordinates`].
+    pub v: f32,
+    /// Azimuth on the disk, see [`DiskCoordinates`].
+    pub azimuth: f32,
     /// Its share of the sample's light: opacity × the transmittance in front of it.
     pub weight: f32,
+    /// Image order of the crossing, which identifies the image the hit belongs to.
+    pub order: u8,
+    /// The face seen.
+    pub face: Face,
+}
+
+impl TexturedHit {
+    /// Where on the disk.
+    pub fn at(&self) -> DiskCoordinates {
+        DiskCoordinates {
+            v: self.v,
+            azimuth: self.azimuth,
+            face: self.face,
+        }
+    }
 }
 
 /// The composited light in front of a path's end.
@@ -106,13 +121,11 @@ pub struct FrontShading {
 }
 
 const NO_TEXTURED_HIT: TexturedHit = TexturedHit {
-    at: DiskCoordinates {
-        v: 0.0,
-        azimuth: 0.0,
-        face: Face::Top,
-    },
-    order: 0,
+    v: 0.0,
+    azimuth: 0.0,
     weight: 0.0,
+    order: 0,
+    face: Face::Top,
 };
 
 impl FrontShading {
@@ -128,7 +141,7 @@ impl FrontShading {
         let textured: Vec3 = disk.map_or(Vec3::ZERO, |disk| {
             self.textured_hits()
                 .iter()
-                .map(|hit| disk.mean_textured_colour(hit.at.face) * hit.weight)
+                .map(|hit| disk.mean_textured_colour(hit.face) * hit.weight)
                 .sum()
         });
         crate::color::srgb::luminance(self.disk + self.dust + textured)
@@ -177,9 +190,11 @@ impl Scene {
                 DiskLight::Emitted(colour) => out.disk += colour * weight,
                 DiskLight::Textured(at) => {
                     out.textured[usize::from(out.textured_count)] = TexturedHit {
-                        at,
-                        order: crossing.order,
+                        v: at.v,
+                        azimuth: at.azimuth,
                         weight,
+                        order: crossing.order,
+                        face: at.face,
                     };
                     out.textured_count += 1;
                 }

@@ -76,6 +76,27 @@ pub struct Comparison {
     pub animation: SceneTracks,
 }
 
+/// Motion blur: each frame is the mean of `samples` sub-frames at stratified times across
+/// the `shutter` fraction of the frame interval, centred on the frame's own time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MotionBlur {
+    /// Fraction of the frame interval the shutter is open, in (0, 1].
+    pub shutter: f64,
+    /// Sub-frames per frame.
+    pub samples: u32,
+}
+
+impl MotionBlur {
+    /// The sub-frame times of frame `index`, in frames: the middles of `samples` equal
+    /// strata of the open shutter, index + shutter·((i + ½)/samples − ½).
+    pub fn times(&self, index: u32) -> Vec<f64> {
+        let n = f64::from(self.samples);
+        (0..self.samples)
+            .map(|i| f64::from(index) + self.shutter * ((f64::from(i) + 0.5) / n - 0.5))
+            .collect()
+    }
+}
+
 /// A validated sequence, ready to render. Built only by [`Sequence::load`] and
 /// [`Sequence::from_ron`], changed only through the `with_*` methods, so every value in it
 /// has been checked.
@@ -85,6 +106,7 @@ pub struct Sequence {
     frames: u32,
     fps: f64,
     settings: Settings,
+    motion_blur: Option<MotionBlur>,
     camera: CameraPath,
     view_set: ViewSet,
     scene: Scene,
@@ -136,6 +158,7 @@ impl Sequence {
             frames,
             fps,
             settings: build::settings(&ctx, &config)?,
+            motion_blur: build::motion_blur(&ctx, &config, frames)?,
             camera: build::camera_path(&ctx, &config.camera, frames, fps)?,
             scene,
             animation: build::scene_tracks(&ctx, &config.animate, &config.scene, frames, fps)?,
@@ -155,9 +178,10 @@ impl Sequence {
         if tracer == TracerMode::Table {
             let ctx = self.context();
             for index in 0..self.frames {
-                let place = format!("at frame {index}");
-                for (i, view) in self.frame(index).views.iter().enumerate() {
-                    build::check_table_serves(&ctx, view, &self.place_of_view(&place, i))?;
+                for (time, place) in self.checked_times(index) {
+                    for (i, view) in self.frame_at(time).views.iter().enumerate() {
+                        build::check_table_serves(&ctx, view, &self.place_of_view(&place, i))?;
+                    }
                 }
             }
         }
@@ -194,6 +218,20 @@ impl Sequence {
     /// Image size and sampling (of each view).
     pub fn settings(&self) -> &Settings {
         &self.settings
+    }
+
+    /// The motion blur, for a sequence that has it (never for a still).
+    pub fn motion_blur(&self) -> Option<&MotionBlur> {
+        self.motion_blur.as_ref()
+    }
+
+    /// The times (in frames) whose pictures make up frame `index`: its sub-frames with motion
+    /// blur, else its own time.
+    pub fn exposure_times(&self, index: u32) -> Vec<f64> {
+        match &self.motion_blur {
+            Some(blur) => blur.times(index),
+            None => vec![f64::from(index)],
+        }
     }
 
     /// The camera's motion (of the rig's centre, for a stereo camera).
@@ -236,12 +274,18 @@ impl Sequence {
         TracerCache::new(self.tracer, self.integrator)
     }
 
-    /// Frame `index`, which must be below [`Sequence::frames`].
+    /// Frame `index`, which must be below [`Sequence::frames`], at its own time.
     pub fn frame(&self, index: u32) -> FrameSpec {
+        self.frame_at(f64::from(index))
+    }
+
+    /// The frame at `time` (in frames), which must be a frame's own time or one of
+    /// [`Sequence::exposure_times`]: the times checked when the sequence was built.
+    pub fn frame_at(&self, time: f64) -> FrameSpec {
         let cameras = self
-            .cameras(index)
+            .cameras(time)
             .expect("every frame's camera was checked when the sequence was built");
-        self.frame_with(cameras, index)
+        self.frame_with(cameras, time)
     }
 
     fn context(&self) -> Context<'_> {
@@ -261,23 +305,38 @@ impl Sequence {
             &self.display,
         )?;
         for index in 0..self.frames {
-            self.check_frame(&ctx, index)?;
+            for (time, place) in self.checked_times(index) {
+                self.check_frame(&ctx, time, &place)?;
+            }
         }
         Ok(self)
     }
 
-    /// Checks frame `index`: its cameras can be built and are outside the horizon, its
-    /// animated parameters are consistent, and the table serves it if it must.
-    fn check_frame(&self, ctx: &Context, index: u32) -> Result<(), Error> {
-        let place = format!("at frame {index}");
+    /// The times frame `index` is seen at, each with its name in messages: its own time, and
+    /// with motion blur every sub-frame's.
+    fn checked_times(&self, index: u32) -> Vec<(f64, String)> {
+        let mut times = vec![(f64::from(index), format!("at frame {index}"))];
+        if self.motion_blur.is_some() {
+            times.extend(self.exposure_times(index).into_iter().map(|time| {
+                let place = format!("at frame {index} (its sub-frame at {time:.4})");
+                (time, place)
+            }));
+        }
+        times
+    }
+
+    /// Checks the frame at `time`, named `place` in messages: its cameras can be built and
+    /// are outside the horizon, its animated parameters are consistent, and the table
+    /// serves it if it must.
+    fn check_frame(&self, ctx: &Context, time: f64, place: &str) -> Result<(), Error> {
         let cameras = self
-            .cameras(index)
+            .cameras(time)
             .map_err(|e| ctx.invalid("camera", format!("{place}: {e}")))?;
-        build::check_outside_horizon(ctx, &cameras, &place)?;
-        let frame = self.frame_with(cameras, index);
+        build::check_outside_horizon(ctx, &cameras, place)?;
+        let frame = self.frame_with(cameras, time);
         let comparison = matches!(self.view_set, ViewSet::Comparison(_));
         for (i, view) in frame.views.iter().enumerate() {
-            let place = self.place_of_view(&place, i);
+            let place = self.place_of_view(place, i);
             // Stereo eyes see the same scene: checking it once is enough.
             if i == 0 || comparison {
                 build::check_scene_at_frame(ctx, &view.scene, &place)?;
@@ -297,9 +356,9 @@ impl Sequence {
         }
     }
 
-    /// The camera, or the stereo eyes, of frame `index`.
-    fn cameras(&self, index: u32) -> Result<Vec<Camera>, CameraError> {
-        let pose: CameraPose = self.camera.at(f64::from(index));
+    /// The camera, or the stereo eyes, at `time`.
+    fn cameras(&self, time: f64) -> Result<Vec<Camera>, CameraError> {
+        let pose: CameraPose = self.camera.at(time);
         let camera = Camera::look_at(pose.position, pose.look_at, pose.up, pose.fov)?;
         Ok(match &self.view_set {
             ViewSet::Stereo(rig) => {
@@ -310,9 +369,9 @@ impl Sequence {
         })
     }
 
-    /// Frame `index` seen by `cameras`.
-    fn frame_with(&self, cameras: Vec<Camera>, index: u32) -> FrameSpec {
-        let at = f64::from(index);
+    /// The frame at `time` seen by `cameras`.
+    fn frame_with(&self, cameras: Vec<Camera>, time: f64) -> FrameSpec {
+        let at = time;
         let params = self.animation.at(at);
         let view = |camera: Camera, base: &Scene, params: &SceneParams| View {
             camera,

@@ -59,8 +59,33 @@ pub struct SequenceFile {
     /// How 8-bit outputs show the linear film.
     #[serde(default)]
     pub display: DisplayConfig,
+    /// Motion blur of the frames of a sequence (stills ignore it).
+    #[serde(default)]
+    pub motion_blur: Option<MotionBlurConfig>,
     /// The files to write.
     pub outputs: Vec<OutputConfig>,
+}
+
+/// Motion blur: each frame the mean of sub-frames at stratified times while the shutter is
+/// open.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct MotionBlurConfig {
+    /// Fraction of the frame interval the shutter is open, in (0, 1] (0.5: a 180° shutter),
+    /// centred on the frame's time.
+    #[serde(default = "default_shutter")]
+    pub shutter: f64,
+    /// Sub-frames per frame.
+    #[serde(default = "default_blur_samples")]
+    pub samples: u32,
+}
+
+fn default_shutter() -> f64 {
+    0.5
+}
+
+fn default_blur_samples() -> u32 {
+    8
 }
 
 fn default_fps() -> f64 {

@@ -14,4 +14,5 @@ mod geodesics;
 mod reliability;
 mod sequences;
 mod shadow;
+mod stars;
 mod textures;

@@ -69,6 +69,7 @@ impl Sky {
         let local = Footprint {
             dx: to_sky * footprint.dx,
             dy: to_sky * footprint.dy,
+            lens: footprint.lens.map(|lens| lens.rotated(to_sky)),
         };
         match &self.kind {
             SkyKind::Black => Vec3::ZERO,

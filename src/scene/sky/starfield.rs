@@ -9,13 +9,21 @@
 //! K is the separable quadratic B-spline, whose integer shifts sum to one: a star's summed
 //! flux in the image does not depend on where it falls between pixel centres, so moving
 //! stars do not twinkle.
+//!
+//! Near a fold of the lens map (an Einstein ring) J changes too fast across the kernel for
+//! that: its tangential part passes through zero. There the footprint carries the lens map
+//! itself ([`LensFrame`]), and each of the star's images on either sheet of the fold is put
+//! where the lens map puts it (exactly in azimuth about the lens axis, to first order in the
+//! end angle Θ) with the magnification of the image itself, μ = sin ψ / (|sin θ★| Θ'), θ★ the
+//! star's angle from the axis: F·μ·K(q)/Ω_pixel, which stays finite across the fold and
+//! sums to F·μ over the image.
 
 use std::sync::Arc;
 
 use glam::{Vec2, Vec3};
 
 use super::cube_map::CubeMap;
-use crate::scene::footprint::Footprint;
+use crate::scene::footprint::{Footprint, LensFrame};
 use crate::scene::stars::StarIndex;
 
 /// Half-width of the reconstruction kernel's square support, in pixels.
@@ -68,7 +76,51 @@ impl Starfield {
         } else {
             Vec3::ZERO
         };
-        glow + self.stars(icrs, to_icrs(footprint.dx), to_icrs(footprint.dy))
+        let stars = match &footprint.lens {
+            Some(lens) => self.stars_through(icrs, footprint, lens),
+            None => self.stars(icrs, to_icrs(footprint.dx), to_icrs(footprint.dy)),
+        };
+        glow + stars
+    }
+
+    /// The images of the stars near `d` (ICRS) that fall on the sample's pixel, each placed
+    /// and weighted by the lens map `lens` (in the sky frame).
+    fn stars_through(&self, d: Vec3, footprint: &Footprint, lens: &LensFrame) -> Vec3 {
+        let radial = to_icrs(lens.radial);
+        let across = to_icrs(lens.across);
+        let normal = radial.cross(across);
+        let reach = std::f32::consts::SQRT_2 * KERNEL_RADIUS * footprint.extent();
+        let [[p00, p01], [p10, p11]] = lens.pixels_per_radian;
+        let per_pixel_area = (p00 * p11 - p01 * p10).abs();
+        let tau = std::f32::consts::TAU;
+        let wrap = |angle: f32| angle - tau * (angle / tau).round();
+        let mut sum = Vec3::ZERO;
+        self.index.query(d, reach.min(MAX_SEARCH_RADIUS), |star| {
+            let s = star.direction;
+            let (along, sideways) = (s.dot(across), s.dot(normal));
+            let polar = (along * along + sideways * sideways)
+                .sqrt()
+                .atan2(s.dot(radial));
+            let azimuth = sideways.atan2(along);
+            // In the sample's plane the star is at Θ = θ★ on the launch side, or 2π − θ★
+            // on the far side with the plane turned half a turn further.
+            for (theta, turn) in [
+                (polar, azimuth),
+                (tau - polar, wrap(azimuth - std::f32::consts::PI)),
+            ] {
+                let launch = wrap(theta - lens.end_angle) / lens.stretch;
+                let sin_psi = (lens.launch_angle + launch).sin();
+                let out = lens.launch_angle.sin() * turn;
+                let q = Vec2::new(p00 * launch + p01 * out, p10 * launch + p11 * out);
+                let weight = kernel(q);
+                if weight > 0.0 {
+                    let magnification =
+                        sin_psi.abs() / (polar.sin().max(1e-6) * lens.stretch.abs());
+                    sum += star.colour * (star.flux * weight * magnification);
+                }
+            }
+        });
+        sum * (self.brightness * MAGNITUDE_ZERO_FLUX * per_pixel_area)
     }
 
     /// The point-source sum over stars near `d` (ICRS), with `dx`, `dy` the footprint.

@@ -73,6 +73,11 @@ impl Catalogue {
         })
     }
 
+    /// A catalogue of the given stars (for skies of one's own, such as a single star).
+    pub fn from_stars(stars: Vec<CatalogueStar>) -> Catalogue {
+        Catalogue { stars }
+    }
+
     /// Parses a catalogue in the `LSTR` version 1 format.
     pub fn parse(bytes: &[u8]) -> Result<Catalogue, CatalogueError> {
         let stars = records(bytes)?

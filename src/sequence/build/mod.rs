@@ -25,6 +25,7 @@ use crate::error::{Error, with_causes};
 use crate::render::display::Display;
 use crate::render::{Adaptive, PixelValue, Sampling, Settings};
 use crate::scene::texture::Texture;
+use crate::sequence::MotionBlur;
 
 /// Largest image side accepted.
 pub const MAX_SIDE: u32 = 16_384;
@@ -164,6 +165,36 @@ fn writes_passes(output: &super::schema::OutputConfig) -> bool {
     use super::schema::OutputConfig;
     use crate::encode::exr::ExrPass;
     matches!(output, OutputConfig::Exr { passes, .. } if passes.iter().any(|p| *p != ExrPass::Beauty))
+}
+
+/// Most sub-frames of motion blur accepted.
+pub const MAX_BLUR_SAMPLES: u32 = 64;
+
+/// The motion blur, for a sequence of `frames` frames: `None` for a still or without it.
+pub fn motion_blur(ctx: &Context, file: &SequenceFile, frames: u32) -> Result<Option<MotionBlur>> {
+    let Some(blur) = file.motion_blur else {
+        return Ok(None);
+    };
+    ctx.require(
+        blur.shutter.is_finite() && blur.shutter > 0.0 && blur.shutter <= 1.0,
+        "motion_blur.shutter",
+        format!(
+            "must be more than 0 and at most 1 (the fraction of the frame interval the shutter is open), got {}",
+            blur.shutter
+        ),
+    )?;
+    ctx.require(
+        (1..=MAX_BLUR_SAMPLES).contains(&blur.samples),
+        "motion_blur.samples",
+        format!(
+            "must be between 1 and {MAX_BLUR_SAMPLES}, got {}",
+            blur.samples
+        ),
+    )?;
+    Ok((frames > 1).then_some(MotionBlur {
+        shutter: blur.shutter,
+        samples: blur.samples,
+    }))
 }
 
 /// Frame count and rate.

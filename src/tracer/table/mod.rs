@@ -283,8 +283,10 @@ impl RayTable {
         } else {
             &self.escaping
         };
-        let (rows, weights) = neighbours(&side.rows, start.base, catmull_rom(start.fraction));
-        let (_, slopes) = neighbours(&side.rows, start.base, catmull_rom_slopes(start.fraction));
+        let (base, count) = (start.base, side.rows.len());
+        let rows = neighbours(&side.rows, base);
+        let weights = extended(base, count, catmull_rom(start.fraction));
+        let slopes = extended(base, count, catmull_rom_slopes(start.fraction));
         let blend = |f: fn(&Row) -> f64| -> f64 { (0..4).map(|k| weights[k] * f(rows[k])).sum() };
         Lookup {
             end_angle: blend(|r| r.end_angle),
@@ -356,11 +358,18 @@ impl Lookup<'_> {
     }
 }
 
-/// The four rows around `base`, `base + 1` with their weights; past either end of the side
-/// the missing row is extrapolated linearly (2·first - second), so that linear functions
-/// are still reproduced exactly there.
-fn neighbours(rows: &[Row], base: usize, mut weights: [f64; 4]) -> ([&Row; 4], [f64; 4]) {
+/// The four rows around `base`, `base + 1` (the first and last repeated past the ends of
+/// the side; see [`extended`]).
+fn neighbours(rows: &[Row], base: usize) -> [&Row; 4] {
     let last = rows.len() - 1;
+    let row = |k: usize| &rows[(base + k).saturating_sub(1).min(last)];
+    [row(0), row(1), row(2), row(3)]
+}
+
+/// The weights of the [`neighbours`] of `base` among `count` rows: past either end of the
+/// side the missing row is extrapolated linearly (2·first - second), so that linear
+/// functions are still reproduced exactly there.
+fn extended(base: usize, count: usize, mut weights: [f64; 4]) -> [f64; 4] {
     if base == 0 {
         // row(-1) = 2·row(0) - row(1)
         weights = [
@@ -370,7 +379,7 @@ fn neighbours(rows: &[Row], base: usize, mut weights: [f64; 4]) -> ([&Row; 4], [
             weights[3],
         ];
     }
-    if base + 1 == last {
+    if base + 2 == count {
         // row(last + 1) = 2·row(last) - row(last - 1)
         weights = [
             weights[0],
@@ -379,8 +388,7 @@ fn neighbours(rows: &[Row], base: usize, mut weights: [f64; 4]) -> ([&Row; 4], [
             0.0,
         ];
     }
-    let row = |k: usize| &rows[(base + k).saturating_sub(1).min(last)];
-    ([row(0), row(1), row(2), row(3)], weights)
+    weights
 }
 
 /// Catmull-Rom weights of the four points around fraction `f` between the middle two.

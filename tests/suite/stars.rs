@@ -1,0 +1,126 @@
+//! Stars through the lens: the total flux of each image of an isolated star, rendered at one
+//! sample per pixel, against the catalogue flux times the exact magnification of a point
+//! source from the lens equation (the orbit equation integrated on its own), for stars
+//! around the Einstein ring, where the lens map folds.
+
+use std::sync::Arc;
+
+use glam::{DVec3, Vec3};
+use lensing::camera::Camera;
+use lensing::render::{Sampling, Settings, View, render};
+use lensing::scene::Scene;
+use lensing::scene::horizon::Horizon;
+use lensing::scene::sky::cube_map::CubeMap;
+use lensing::scene::sky::{Sky, SkyKind, Starfield};
+use lensing::scene::stars::{Catalogue, CatalogueStar, StarIndex};
+use lensing::spacetime::exact::shadow_angular_radius;
+use lensing::tracer::{Integrator, TracerCache, TracerMode};
+
+use crate::common::orbit::{escape_angle, launch_angle_for, magnification};
+
+/// Radiance × steradian of a magnitude-0 star at brightness 1 (FORMAT.md: 10⁻⁵).
+const MAGNITUDE_ZERO_FLUX: f64 = 1e-5;
+
+/// A black sky with one white magnitude-0 star towards the scene direction `s`.
+fn one_star(s: DVec3) -> Scene {
+    // The sky frame is the ICRS frame with (x, y, z) = (x_eq, z_eq, -y_eq).
+    let icrs = DVec3::new(s.x, -s.z, s.y);
+    let star = CatalogueStar {
+        right_ascension: icrs.y.atan2(icrs.x),
+        declination: icrs.z.asin(),
+        magnitude: 0.0,
+        b_v: 0.6,
+    };
+    let index = StarIndex::build(&Catalogue::from_stars(vec![star]), 10.0, |_| Vec3::ONE);
+    Scene {
+        sky: Sky::new(SkyKind::Stars(Starfield {
+            index: Arc::new(index),
+            brightness: 1.0,
+            milky_way: 0.0,
+            glow: Arc::new(CubeMap::from_fn(|_| Vec3::ZERO)),
+        })),
+        horizon: Some(Horizon::Black),
+        disk: None,
+        dust: None,
+    }
+}
+
+/// The solid angle of pixel (x, y) of a pinhole camera: scale² / (1 + h² + v²)^(3/2), with
+/// (h, v) its centre on the image plane at distance 1 and `scale` a pixel's side there.
+fn pixel_solid_angle(camera: &Camera, x: u32, y: u32, size: u32) -> f64 {
+    let scale = 2.0 * camera.tan_half_fov / f64::from(size);
+    let h = (f64::from(x) + 0.5 - 0.5 * f64::from(size)) * scale;
+    let v = (0.5 * f64::from(size) - f64::from(y) - 0.5) * scale;
+    scale * scale / (1.0 + h * h + v * v).powf(1.5)
+}
+
+#[test]
+fn each_image_of_a_star_carries_its_exact_magnification_across_the_einstein_ring() {
+    let r0 = 20.0;
+    let position = DVec3::new(0.0, 0.0, -r0);
+    let size = 240;
+    let camera = Camera::look_at(position, DVec3::ZERO, DVec3::Y, 56.0).unwrap();
+    let radial = position.normalize();
+    let critical = std::f64::consts::PI - shadow_angular_radius(r0).unwrap();
+    let cache = TracerCache::new(TracerMode::Table, Integrator::default());
+    let settings = Settings {
+        width: size,
+        height: size,
+        sampling: Sampling::Grid(1),
+        passes: false,
+    };
+    let (mut checked, mut good, mut report) = (0, 0, Vec::new());
+    // Stars behind the hole at angles β from the axis, from near the caustic (tiny β,
+    // images hugging the Einstein ring) outwards, at several position angles.
+    for (k, beta_degrees) in [0.15, 0.25, 0.4, 0.7, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0, 8.0, 9.5]
+        .iter()
+        .enumerate()
+    {
+        let (beta, chi) = (f64::to_radians(*beta_degrees), 0.7 + 1.3 * k as f64);
+        let across = DVec3::new(chi.cos(), chi.sin(), 0.0);
+        let source = (-radial * beta.cos() + across * beta.sin()).normalize();
+        let view = View {
+            camera,
+            scene: one_star(source),
+            gravity: 1.0,
+        };
+        let (film, _) = render(&view, &view.tracer(&cache), &settings);
+        // The primary image lies on the source's side of the hole, the secondary opposite.
+        let mut flux = [0.0_f64; 2];
+        for y in 0..size {
+            for x in 0..size {
+                let local =
+                    camera.local_direction(f64::from(x) + 0.5, f64::from(y) + 0.5, size, size);
+                let side = usize::from(local.dot(across) < 0.0);
+                let radiance = f64::from(film.pixel(x, y).beauty.rgb.y);
+                flux[side] += radiance * pixel_solid_angle(&camera, x, y, size);
+            }
+        }
+        // The source's polar angle from the outward radial direction, reached going round
+        // either way.
+        let theta_source = radial.dot(source).acos();
+        for (image, target) in [theta_source, std::f64::consts::TAU - theta_source]
+            .into_iter()
+            .enumerate()
+        {
+            let psi = launch_angle_for(r0, target, critical - 1e-9);
+            assert!((escape_angle(r0, psi).unwrap() - target).abs() < 1e-7);
+            let expected = MAGNITUDE_ZERO_FLUX * magnification(r0, psi);
+            let ratio = flux[image] / expected;
+            checked += 1;
+            if (ratio - 1.0).abs() <= 0.02 {
+                good += 1;
+            }
+            report.push(format!(
+                "β {beta_degrees}° image {image}: flux ratio {ratio:.4} (μ {:.3})",
+                expected / MAGNITUDE_ZERO_FLUX
+            ));
+        }
+    }
+    assert_eq!(checked, 24);
+    assert!(
+        good * 10 >= checked * 9,
+        "{good} of {checked} images within 2%:\n{}",
+        report.join("\n")
+    );
+}

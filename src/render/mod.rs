@@ -263,6 +263,7 @@ impl<'a> SampleWindow<'a> {
                 lens: LensMap::new(&view.camera, width, height),
                 per_pixel: settings.sampling.first_pass(),
                 pixel_angle: pixel_angle as f32,
+                stars_once: false,
             },
             refinement: settings.sampling.refinement().map(|adaptive| {
                 let radius = view.camera.position.length();
@@ -359,28 +360,15 @@ impl<'a> SampleWindow<'a> {
                     ..pixel.passes
                 };
             }
-            if self
-                .refinement
-                .as_ref()
-                .is_some_and(|r| r.needs(self, at, k))
-            {
-                refine.push(x);
+            if let Some(level) = self.refinement.as_ref().and_then(|r| r.level(self, at, k)) {
+                refine.push((x, level));
             }
         }
-        let Some(refinement) = &self.refinement else {
-            return Stats::default();
-        };
         if refine.is_empty() {
             return Stats::default();
         }
-        let (values, stats) = refine_pixels(
-            &self.tracing,
-            &self.shading,
-            &refine,
-            y,
-            &refinement.adaptive,
-        );
-        for (&x, pixel) in refine.iter().zip(values) {
+        let (values, stats) = refine_pixels(&self.tracing, &self.shading, &refine, y);
+        for (&(x, _), pixel) in refine.iter().zip(values) {
             beauty[x as usize] = pixel.beauty;
             if let Some(passes) = passes.as_deref_mut() {
                 let data = passes[x as usize].data;

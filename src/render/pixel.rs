@@ -21,6 +21,11 @@ pub(super) struct Shading<'a> {
     pub per_pixel: u32,
     /// The angle of one pixel, for ends whose neighbours say nothing of their footprint.
     pub pixel_angle: f32,
+    /// Whether the sky's point stars are shaded once for the whole pixel, at the sample
+    /// nearest its centre that sees the sky, and weighted by the share of the pixel that
+    /// sees it (refined pixels: the same reconstruction of a star as in every other pixel,
+    /// and one star search instead of one per sub-sample), rather than at every sample.
+    pub stars_once: bool,
 }
 
 impl Shading<'_> {
@@ -43,6 +48,11 @@ impl Shading<'_> {
             }
         }
         let weight = 1.0 / (side * side) as f32;
+        if self.stars_once {
+            let stars = self.pixel_stars(grid, (column, row), side);
+            sum.beauty.rgb += stars;
+            sum.passes.sky += stars;
+        }
         sum.beauty.rgb *= weight;
         sum.beauty.alpha *= weight;
         let passes = &mut sum.passes;
@@ -72,11 +82,14 @@ impl Shading<'_> {
             }
         }
         let end_light = if front.transmittance > 0.0 && scene.end_shows_light(front.end) {
-            let footprint = self
-                .lens
-                .footprint(grid.point(at.0, at.1), sample)
-                .unwrap_or_else(|| self.estimated_footprint(grid, front.end, at));
-            scene.shade_end(front.end, &footprint) * front.transmittance
+            let light = if !self.stars_once {
+                scene.shade_end(front.end, &self.footprint(grid, sample, at))
+            } else if scene.background_needs_footprint(front.end) {
+                scene.shade_end_background(front.end, &self.footprint(grid, sample, at))
+            } else {
+                scene.shade_end_background(front.end, &Footprint::isotropic(Vec3::Y, 0.0))
+            };
+            light * front.transmittance
         } else {
             Vec3::ZERO
         };
@@ -97,6 +110,48 @@ impl Shading<'_> {
         } else {
             1.0 - front.transmittance
         };
+    }
+
+    /// The footprint of the end of `sample` at grid position `at`: exact from the lens map
+    /// where the sample carries it, else estimated from its neighbours.
+    fn footprint(&self, grid: &impl SampleGrid, sample: &Sample, at: (i64, i64)) -> Footprint {
+        self.lens
+            .footprint(grid.point(at.0, at.1), sample)
+            .unwrap_or_else(|| self.estimated_footprint(grid, sample.front.end, at))
+    }
+
+    /// The point stars of the `side`×`side` samples from (`column`, `row`), summed as if
+    /// each sample had them: the stars at the sample nearest the block's centre that sees
+    /// the sky, times the sum of the transmittances to the sky of all the samples.
+    fn pixel_stars(&self, grid: &impl SampleGrid, (column, row): (i64, i64), side: u32) -> Vec3 {
+        let side = i64::from(side);
+        let mut seen = 0.0;
+        let mut nearest: Option<(i64, (i64, i64))> = None;
+        for j in 0..side {
+            for i in 0..side {
+                let at = (column + i, row + j);
+                let Some(sample) = grid.at(at.0, at.1) else {
+                    continue;
+                };
+                if !matches!(sample.front.end, End::Sky(_)) || sample.front.transmittance == 0.0 {
+                    continue;
+                }
+                seen += sample.front.transmittance;
+                let distance = (2 * i + 1 - side).pow(2) + (2 * j + 1 - side).pow(2);
+                if nearest.is_none_or(|(d, _)| distance < d) {
+                    nearest = Some((distance, at));
+                }
+            }
+        }
+        let Some((_, at)) = nearest else {
+            return Vec3::ZERO;
+        };
+        let sample = grid.at(at.0, at.1).expect("found above");
+        let End::Sky(direction) = sample.front.end else {
+            return Vec3::ZERO;
+        };
+        let footprint = self.footprint(grid, sample, at);
+        self.scene.sky.point_stars(direction, &footprint) * seen
     }
 
     /// The change of the end direction per pixel across and down the image, from the

@@ -2,18 +2,21 @@
 //!
 //! A pixel is refined where the picture is discontinuous or holds what a first pass can
 //! miss: where its samples or the samples around it (its 3×3 neighbourhood at one sample
-//! per pixel) differ in what they show (sky, horizon, the disk's image order or face), and
-//! where it lies within [`EDGE_BAND`] pixels of the shadow's edge, where the photon ring and
+//! per pixel) differ in what they show (sky, horizon, the disk's image order or face), where
+//! the smooth part of the shading (disk, dust, textures at their mean) bends by more than
+//! the threshold from sample to sample, and where it lies within [`EDGE_BAND`] pixels of the
+//! shadow's edge, where the photon ring and
 //! the thin images of order two and more lie, which the tracer knows from each ray's angle
 //! to the critical one. Stars never trigger it: they are filtered over each footprint.
-//! A refined pixel is traced again on a regular grid of `max`×`max` sub-samples, all the
-//! pixels of a row together, so that the table back-end traces them in blocks.
+//! A refined pixel is traced again on a regular grid of `max`×`max` sub-samples (half as
+//! many along each axis where only the shading bends), all the pixels of a row together, so
+//! that the table back-end traces them in blocks.
 
 use glam::DVec2;
 
 use super::film::PixelValue;
 use super::pixel::Shading;
-use super::samples::{Block, Sample, SampleGrid, Tracing, shadow_edge, signature};
+use super::samples::{Block, Sample, SampleGrid, Tracing, shadow_edge};
 use super::{Adaptive, Stats};
 
 /// Pixels either side of the shadow's edge that are refined.
@@ -49,50 +52,113 @@ impl Refinement {
         }
     }
 
-    /// Whether the pixel whose first-pass samples are the `k`×`k` block of `grid` from
-    /// (`column`, `row`) needs refining.
-    pub fn needs(&self, grid: &impl SampleGrid, (column, row): (i64, i64), k: u32) -> bool {
+    /// How finely the pixel whose first-pass samples are the `k`×`k` block of `grid` from
+    /// (`column`, `row`) is refined, if at all: k of its k×k sub-samples. Silhouettes and
+    /// the shadow's edge get `max`; a bend of the smooth shading half as many along each
+    /// axis (it has no edge to resolve). Samples are compared with the pixel's own and with
+    /// those across its edges, not its corners.
+    pub fn level(&self, grid: &impl SampleGrid, (column, row): (i64, i64), k: u32) -> Option<u32> {
         let k = i64::from(k);
         let first = grid
             .at(column, row)
             .expect("the grid holds the pixel's samples");
-        let kind = signature(first);
-        let threshold = self.adaptive.threshold;
+        let kind = first.kind;
         let near_edge = |sample: &Sample| {
             self.edge_cosines
                 .is_some_and(|(low, high)| (low..=high).contains(&sample.radial_cosine))
         };
-        let level = |sample: &Sample| sample.smooth.max(0.0);
+        if k == 1 {
+            return self.level_of_one(grid, (column, row), first, near_edge(first));
+        }
+        let inside = |i: i64| (0..k).contains(&i);
+        let mut bends = false;
         for j in -1..=k {
             for i in -1..=k {
+                if !inside(i) && !inside(j) {
+                    continue;
+                }
                 let Some(sample) = grid.at(column + i, row + j) else {
                     continue;
                 };
-                let own = (0..k).contains(&i) && (0..k).contains(&j);
-                let (here, there) = (level(first), level(sample));
-                let varies = (here - there).abs() > threshold * (0.5 * (here + there) + DARK);
-                if signature(sample) != kind || varies || (own && near_edge(sample)) {
-                    return true;
+                let own = inside(i) && inside(j);
+                if sample.kind != kind || (own && near_edge(sample)) {
+                    return Some(self.adaptive.max);
                 }
+                bends |= own && self.curves(grid, column + i, row + j);
             }
         }
-        false
+        let coarser = (self.adaptive.max / 2).max(self.adaptive.min + 1);
+        bends.then_some(coarser.min(self.adaptive.max))
+    }
+
+    /// [`Refinement::level`] of a pixel with the one first-pass sample `here` at
+    /// (`column`, `row`), `near_edge` of the shadow or not: the same rules, with each
+    /// neighbour looked up once.
+    fn level_of_one(
+        &self,
+        grid: &impl SampleGrid,
+        (column, row): (i64, i64),
+        here: &Sample,
+        near_edge: bool,
+    ) -> Option<u32> {
+        let [left, right, up, down] = [(-1, 0), (1, 0), (0, -1), (0, 1)]
+            .map(|(i, j)| grid.at(column + i, row + j));
+        let differs = [left, right, up, down]
+            .iter()
+            .flatten()
+            .any(|s| s.kind != here.kind);
+        if differs || near_edge {
+            return Some(self.adaptive.max);
+        }
+        let bends = |before: Option<&Sample>, after: Option<&Sample>| match (before, after) {
+            (Some(before), Some(after)) => self.bend(before.smooth, here.smooth, after.smooth),
+            _ => false,
+        };
+        let coarser = (self.adaptive.max / 2).max(self.adaptive.min + 1);
+        (bends(left, right) || bends(up, down)).then_some(coarser.min(self.adaptive.max))
+    }
+
+    /// Whether the smooth luminances `before`, `here`, `after` of three samples in a row
+    /// bend by more than the threshold allows: half their second difference against the
+    /// threshold times their mean level.
+    fn bend(&self, before: f32, here: f32, after: f32) -> bool {
+        let (before, here, after) = (before.max(0.0), here.max(0.0), after.max(0.0));
+        let bend = 0.5 * (before + after - 2.0 * here).abs();
+        let local = (before + here + after) / 3.0;
+        bend > self.adaptive.threshold * (local + DARK)
+    }
+
+    /// Whether the smooth shading bends at sample (`column`, `row`) by more than the
+    /// threshold allows, along either axis: half the second difference of the luminance
+    /// with its neighbours, |L₋ + L₊ − 2L|/2, against the threshold times the local level.
+    /// A sample at a pixel's centre is exact for shading that changes linearly across the
+    /// pixel; what it misses grows with the bend.
+    fn curves(&self, grid: &impl SampleGrid, column: i64, row: i64) -> bool {
+        let level = |c: i64, r: i64| grid.at(c, r).map(|s| s.smooth);
+        let Some(here) = level(column, row) else {
+            return false;
+        };
+        [(1, 0), (0, 1)].into_iter().any(|(dx, dy)| {
+            match (level(column - dx, row - dy), level(column + dx, row + dy)) {
+                (Some(before), Some(after)) => self.bend(before, here, after),
+                _ => false,
+            }
+        })
     }
 }
 
-/// The pixels `columns` of pixel row `y`, each from `adaptive.max`² sub-samples traced
-/// together; their values (data passes empty) and the tracing counts.
+/// The pixels of pixel row `y` listed with their levels in `pixels` (column, k), each from
+/// its k² sub-samples, all traced together; their values (data passes empty) and the
+/// tracing counts.
 pub(super) fn refine(
     tracing: &Tracing,
     shading: &Shading,
-    columns: &[u32],
+    pixels: &[(u32, u32)],
     y: u32,
-    adaptive: &Adaptive,
 ) -> (Vec<PixelValue>, Stats) {
-    let m = adaptive.max;
-    let points: Vec<DVec2> = columns
+    let points: Vec<DVec2> = pixels
         .iter()
-        .flat_map(|&x| {
+        .flat_map(|&(x, m)| {
             (0..m * m).map(move |n| {
                 let (i, j) = (n % m, n / m);
                 let offset = |k: u32| (f64::from(k) + 0.5) / f64::from(m);
@@ -103,20 +169,23 @@ pub(super) fn refine(
     let mut stats = Stats::default();
     let mut samples = Vec::with_capacity(points.len());
     tracing.trace(&points, &mut samples, &mut stats);
-    stats.refined += columns.len() as u64;
-    let shading = Shading {
-        per_pixel: m,
-        ..*shading
-    };
-    let side = m as usize;
-    let values = samples
-        .chunks(side * side)
-        .zip(columns)
-        .map(|(block, &x)| {
+    stats.refined += pixels.len() as u64;
+    let mut rest = samples.as_slice();
+    let values = pixels
+        .iter()
+        .map(|&(x, m)| {
+            let side = m as usize;
+            let (block, later) = rest.split_at(side * side);
+            rest = later;
             let block = Block {
                 samples: block,
                 side,
                 corner: DVec2::new(f64::from(x), f64::from(y)),
+            };
+            let shading = Shading {
+                per_pixel: m,
+                stars_once: true,
+                ..*shading
             };
             shading.pixel(&block, (0, 0), m)
         })

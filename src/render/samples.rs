@@ -27,6 +27,9 @@ pub(super) struct Sample {
     /// The luminance of what lies in front of the end, textures at their mean
     /// ([`FrontShading::smooth_luminance`]); only found for adaptive sampling.
     pub smooth: f32,
+    /// What kind of thing the sample shows (see [`kind_of`]): samples that differ in it
+    /// lie on either side of a silhouette.
+    pub kind: u8,
 }
 
 /// A grid of samples, addressed by sample column and row.
@@ -109,6 +112,7 @@ impl<'a> Tracing<'a> {
                 index += 1;
                 let front = scene.shade_front(path, self.observer, self.passes);
                 out.push(Sample {
+                    kind: kind_of(&front),
                     smooth: if self.adaptive {
                         front.smooth_luminance(scene.disk.as_ref())
                     } else {
@@ -247,18 +251,18 @@ impl LensMap {
     }
 }
 
-/// The kind of what a sample shows, for finding where the picture is discontinuous: how its
-/// path ends (unless what lies in front hides it), and the image order and face of its first
-/// visible disk hit.
-pub(super) fn signature(sample: &Sample) -> (u8, u8, bool) {
-    let end = match sample.front.end {
-        _ if sample.front.transmittance == 0.0 => 3,
+/// The kind of what a sample shows, for finding where the picture is discontinuous, in
+/// one byte: how its path ends (unless what lies in front hides it), and the image order and
+/// face of its first visible disk hit.
+fn kind_of(front: &FrontShading) -> u8 {
+    let end = match front.end {
+        _ if front.transmittance == 0.0 => 3,
         End::Sky(_) => 0,
         End::Horizon(_) => 1,
         End::Fault => 2,
     };
-    match sample.front.first_disk_hit {
-        Some(hit) => (end, hit.order, hit.face == crate::tracer::Face::Top),
-        None => (end, 0, false),
-    }
+    let disk = front.first_disk_hit.map_or(0, |hit| {
+        (hit.order.min(15) << 1) | u8::from(hit.face == crate::tracer::Face::Top)
+    });
+    (disk << 2) | end
 }

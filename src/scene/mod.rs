@@ -243,6 +243,24 @@ impl Scene {
         }
     }
 
+    /// [`Scene::shade_end`] without the sky's point stars.
+    #[inline]
+    pub fn shade_end_background(&self, end: End, footprint: &Footprint) -> Vec3 {
+        match end {
+            End::Sky(direction) => self.sky.background(direction, footprint),
+            _ => self.shade_end(end, footprint),
+        }
+    }
+
+    /// Whether [`Scene::shade_end_background`] looks at its footprint (a star sky's
+    /// background, the Milky Way, does not).
+    pub fn background_needs_footprint(&self, end: End) -> bool {
+        !matches!(
+            (end, &self.sky.kind),
+            (End::Sky(_), sky::SkyKind::Stars(_) | sky::SkyKind::Black)
+        )
+    }
+
     /// Whether the end can send light (a black sky or horizon cannot), so that shading it
     /// is worth its footprint.
     pub fn end_shows_light(&self, end: End) -> bool {

@@ -61,6 +61,23 @@ impl Sky {
     /// Linear radiance seen towards the unit scene-frame `direction` over `footprint`.
     #[inline]
     pub fn radiance(&self, direction: Vec3, footprint: &Footprint) -> Vec3 {
+        self.light(direction, footprint, SkyLight::All)
+    }
+
+    /// [`Sky::radiance`] without the point stars (the Milky Way, panoramas and grids).
+    #[inline]
+    pub fn background(&self, direction: Vec3, footprint: &Footprint) -> Vec3 {
+        self.light(direction, footprint, SkyLight::Background)
+    }
+
+    /// Only the point stars of [`Sky::radiance`] (nothing but for a star sky).
+    #[inline]
+    pub fn point_stars(&self, direction: Vec3, footprint: &Footprint) -> Vec3 {
+        self.light(direction, footprint, SkyLight::PointStars)
+    }
+
+    #[inline]
+    fn light(&self, direction: Vec3, footprint: &Footprint, part: SkyLight) -> Vec3 {
         if let SkyKind::Black = self.kind {
             return Vec3::ZERO;
         }
@@ -71,18 +88,32 @@ impl Sky {
             dy: to_sky * footprint.dy,
             lens: footprint.lens.map(|lens| lens.rotated(to_sky)),
         };
-        match &self.kind {
-            SkyKind::Black => Vec3::ZERO,
-            SkyKind::Stars(stars) => stars.radiance(d, &local),
-            SkyKind::Panorama {
-                texture,
-                brightness,
-            } => {
+        match (&self.kind, part) {
+            (SkyKind::Black, _) => Vec3::ZERO,
+            (SkyKind::Stars(stars), SkyLight::All) => stars.radiance(d, &local),
+            (SkyKind::Stars(stars), SkyLight::Background) => stars.background(d),
+            (SkyKind::Stars(stars), SkyLight::PointStars) => stars.point_stars(d, &local),
+            (_, SkyLight::PointStars) => Vec3::ZERO,
+            (
+                SkyKind::Panorama {
+                    texture,
+                    brightness,
+                },
+                _,
+            ) => {
                 let (u, v) = equirect_uv(d);
                 let width = local.dx.length().max(local.dy.length());
                 texture.sample(u, v, width / std::f32::consts::TAU) * *brightness
             }
-            SkyKind::Grid(grid) => grid.colour(d, &local),
+            (SkyKind::Grid(grid), _) => grid.colour(d, &local),
         }
     }
+}
+
+/// Which part of the sky's light.
+#[derive(Clone, Copy)]
+enum SkyLight {
+    All,
+    Background,
+    PointStars,
 }

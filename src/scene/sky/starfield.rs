@@ -70,17 +70,26 @@ fn kernel(q: Vec2) -> f32 {
 impl Starfield {
     /// Radiance towards the sky-frame direction `d` over the pixel footprint.
     pub fn radiance(&self, d: Vec3, footprint: &Footprint) -> Vec3 {
-        let icrs = to_icrs(d);
-        let glow = if self.milky_way > 0.0 {
-            self.glow.sample(icrs) * self.milky_way
+        self.background(d) + self.point_stars(d, footprint)
+    }
+
+    /// The Milky Way glow towards the sky-frame direction `d`.
+    pub fn background(&self, d: Vec3) -> Vec3 {
+        if self.milky_way > 0.0 {
+            self.glow.sample(to_icrs(d)) * self.milky_way
         } else {
             Vec3::ZERO
-        };
-        let stars = match &footprint.lens {
+        }
+    }
+
+    /// The light of the point stars towards the sky-frame direction `d` over the pixel
+    /// footprint.
+    pub fn point_stars(&self, d: Vec3, footprint: &Footprint) -> Vec3 {
+        let icrs = to_icrs(d);
+        match &footprint.lens {
             Some(lens) => self.stars_through(icrs, footprint, lens),
             None => self.stars(icrs, to_icrs(footprint.dx), to_icrs(footprint.dy)),
-        };
-        glow + stars
+        }
     }
 
     /// The images of the stars near `d` (ICRS) that fall on the sample's pixel, each placed

@@ -4,6 +4,7 @@
 use std::path::Path;
 use std::time::Instant;
 
+use crate::color::tone::DisplayTransform;
 use crate::encode::png::beauty_srgb8;
 use crate::render::{Stats, render};
 use crate::sequence::schema::SamplesConfig;
@@ -71,6 +72,65 @@ pub fn time_display(sequence: &Sequence) -> f64 {
     let (display, transform) = sequence.display().prepare(&films, spec.exposure);
     std::hint::black_box(beauty_srgb8(&display[0], &transform));
     started.elapsed().as_secs_f64()
+}
+
+/// How a sampling of the default scene compares with a 16×16 reference.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Quality {
+    /// Median seconds to render the frame.
+    pub seconds: f64,
+    /// Mean absolute difference from the reference, in 8-bit sRGB levels over all channels.
+    pub mean_error: f64,
+    /// The 99th percentile of the absolute differences, in 8-bit levels.
+    pub p99_error: u8,
+    /// Pixels refined, for adaptive sampling.
+    pub refined: u64,
+}
+
+/// The default scene at `width`×`height` with each of `samplings`, against the same
+/// scene rendered with 16×16 samples per pixel, compared in 8-bit sRGB (exposure 0, clip,
+/// as its PNG): the median of `runs` render times, and the errors.
+pub fn quality(width: u32, height: u32, samplings: &[SamplesConfig], runs: usize) -> Vec<Quality> {
+    let scene = |samples| {
+        let overrides = Overrides {
+            resolution: Some((width, height)),
+            samples: Some(samples),
+            ..Overrides::default()
+        };
+        Sequence::from_ron(
+            DEFAULT_SCENE,
+            Path::new("sequences/default.ron"),
+            &overrides,
+        )
+        .expect("the default scene is valid")
+    };
+    let image = |sequence: &Sequence| {
+        let view = &sequence.frame(0).views[0];
+        let tracer = view.tracer(&sequence.tracer_cache());
+        let (film, stats) = render(view, &tracer, sequence.settings());
+        (beauty_srgb8(&film, &DisplayTransform::exposure(0.0)), stats)
+    };
+    let (reference, _) = image(&scene(SamplesConfig::Grid(16)));
+    samplings
+        .iter()
+        .map(|&samples| {
+            let sequence = scene(samples);
+            let (picture, stats) = image(&sequence);
+            let mut differences: Vec<u8> = picture
+                .iter()
+                .zip(&reference)
+                .map(|(a, b)| a.abs_diff(*b))
+                .collect();
+            let total: u64 = differences.iter().map(|&d| u64::from(d)).sum();
+            differences.sort_unstable();
+            Quality {
+                seconds: median(runs, || time_frame(&sequence).0),
+                mean_error: total as f64 / differences.len() as f64,
+                p99_error: differences[differences.len() * 99 / 100],
+                refined: stats.refined,
+            }
+        })
+        .collect()
 }
 
 /// Seconds to build the ray table of an observer at `radius` in full gravity.

@@ -51,6 +51,9 @@ enum Command {
         /// Worker threads (default: one per core).
         #[arg(long, value_name = "N", value_parser = clap::value_parser!(u16).range(1..))]
         threads: Option<u16>,
+        /// Image size of the quality rows (1x1, adaptive and 4x4 samples against 16x16).
+        #[arg(long, value_name = "WIDTHxHEIGHT", default_value = "320x240", value_parser = parse_resolution)]
+        quality: (u32, u32),
     },
 }
 
@@ -128,9 +131,13 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => run_render(args),
         Command::Check { file } => run_check(&file),
-        Command::Bench { runs, threads } => {
+        Command::Bench {
+            runs,
+            threads,
+            quality,
+        } => {
             set_threads(threads);
-            run_bench(usize::from(runs));
+            run_bench(usize::from(runs), quality);
             Ok(())
         }
     };
@@ -194,9 +201,9 @@ fn set_threads(threads: Option<u16>) {
 }
 
 /// `lensing bench`: the standard scenes with each back-end.
-fn run_bench(runs: usize) {
+fn run_bench(runs: usize, (width, height): (u32, u32)) {
     use lensing::benchmark::{
-        blackbody_scene, default_scene, median, time_display, time_frame, time_table_build,
+        blackbody_scene, default_scene, median, quality, time_display, time_frame, time_table_build,
     };
     use lensing::tracer::{Integrator, Scheme, TracerMode};
     type Scene = fn(u32, u32, TracerMode) -> lensing::sequence::Sequence;
@@ -282,6 +289,27 @@ fn run_bench(runs: usize) {
     say!("  {name:46} {display:8.3} s");
     let build = median(runs, || time_table_build(20.0));
     say!("  {:46} {build:8.3} s", "ray table build (r = 20)");
+    let samplings = [
+        SamplesConfig::Grid(1),
+        SamplesConfig::Adaptive(AdaptiveConfig::default()),
+        SamplesConfig::Grid(4),
+    ];
+    let names = ["1x1", "adaptive (defaults)", "4x4"];
+    let pixels = f64::from(width) * f64::from(height);
+    say!("  quality of the default scene at {width}x{height} against 16x16 (8-bit levels):");
+    for (name, q) in names.iter().zip(quality(width, height, &samplings, runs)) {
+        let refined = if q.refined > 0 {
+            format!("  {:.2}% refined", 100.0 * q.refined as f64 / pixels)
+        } else {
+            String::new()
+        };
+        say!(
+            "    {name:44} {:8.3} s  mean {:.3}  p99 {}{refined}",
+            q.seconds,
+            q.mean_error,
+            q.p99_error
+        );
+    }
 }
 
 /// A progress bar on standard error, hidden when that is not a terminal.
@@ -317,12 +345,12 @@ fn report(sequence: &Sequence, summary: &Summary) {
         summary.stats.rays as f64 / summary.seconds / 1e6
     );
     let stats = &summary.stats;
-    if s.sampling.refinement().is_some() && summary.frames > 0 {
-        let pixels = u64::from(s.width) * u64::from(s.height) * u64::from(summary.frames);
+    if s.sampling.refinement().is_some() && stats.pixels > 0 {
         eprintln!(
-            "adaptive sampling refined {} of {pixels} pixels ({:.2}%)",
+            "adaptive sampling refined {} of {} pixels rendered ({:.2}%)",
             stats.refined,
-            100.0 * stats.refined as f64 / pixels as f64
+            stats.pixels,
+            100.0 * stats.refined as f64 / stats.pixels as f64
         );
     }
     if stats.faults() > 0 {

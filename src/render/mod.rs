@@ -146,7 +146,9 @@ pub struct Stats {
     pub step_limit: u64,
     /// Rays whose state became NaN or infinite (shaded black).
     pub non_finite: u64,
-    /// Pixels refined by adaptive sampling.
+    /// Pixels rendered (of every view, and every sub-frame of motion blur).
+    pub pixels: u64,
+    /// Of those, pixels refined by adaptive sampling.
     pub refined: u64,
 }
 
@@ -168,6 +170,7 @@ impl Stats {
         self.steps += other.steps;
         self.step_limit += other.step_limit;
         self.non_finite += other.non_finite;
+        self.pixels += other.pixels;
         self.refined += other.refined;
     }
 
@@ -216,6 +219,7 @@ pub fn render_unless_stopped(
         beauty,
         passes,
     };
+    window.stats.pixels += count as u64;
     Some((film, window.stats))
 }
 

@@ -20,7 +20,7 @@ use super::samples::{Block, Sample, SampleGrid, Tracing, shadow_edge};
 use super::{Adaptive, Stats};
 
 /// Pixels either side of the shadow's edge that are refined.
-const EDGE_BAND: f64 = 3.0;
+const EDGE_BAND: f64 = 2.0;
 
 /// Linear luminance added to the local level before comparing changes with the threshold,
 /// so that changes among near-black samples, which the display cannot show, refine nothing.
@@ -101,8 +101,8 @@ impl Refinement {
         here: &Sample,
         near_edge: bool,
     ) -> Option<u32> {
-        let [left, right, up, down] = [(-1, 0), (1, 0), (0, -1), (0, 1)]
-            .map(|(i, j)| grid.at(column + i, row + j));
+        let [left, right, up, down] =
+            [(-1, 0), (1, 0), (0, -1), (0, 1)].map(|(i, j)| grid.at(column + i, row + j));
         let differs = [left, right, up, down]
             .iter()
             .flatten()

@@ -101,16 +101,37 @@ fn default_samples() -> SamplesConfig {
 }
 
 /// Samples per pixel: `k` (k×k in every pixel) or `Adaptive(min: …, max: …, threshold: …)`.
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
-#[serde(
-    untagged,
-    expecting = "expected samples: a whole number k (k×k per pixel) or Adaptive(min: …, max: …, threshold: …)"
-)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SamplesConfig {
     /// k×k samples in every pixel.
     Grid(u32),
     /// A first pass of min×min, refined to max×max where the picture needs it.
     Adaptive(AdaptiveConfig),
+}
+
+impl<'de> Deserialize<'de> for SamplesConfig {
+    /// A whole number, or an [`AdaptiveConfig`] by its name. (Read from the RON text of the
+    /// value: serde's untagged enums lose the names of variants and take `Adaptive()` for an
+    /// empty list.)
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let raw = Box::<ron::value::RawValue>::deserialize(deserializer)?;
+        if let Ok(k) = raw.get_ron().trim().parse::<u32>() {
+            return Ok(SamplesConfig::Grid(k));
+        }
+        raw.into_rust::<AdaptiveConfig>()
+            .map(SamplesConfig::Adaptive)
+            .map_err(|error| {
+                let within = if raw.get_ron().trim().starts_with("Adaptive") {
+                    format!(" ({})", error.code)
+                } else {
+                    String::new()
+                };
+                serde::de::Error::custom(format!(
+                    "expected samples: a whole number k (k×k per pixel) or \
+                     Adaptive(min: …, max: …, threshold: …){within}"
+                ))
+            })
+    }
 }
 
 /// Adaptive sampling, every field optional.

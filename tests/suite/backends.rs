@@ -205,3 +205,31 @@ fn in_weak_gravity_rays_grazing_the_horizon_ball_meet_it_where_a_straight_line_w
         }
     }
 }
+
+/// The table's dΘ/dψ of each path, which the exact footprints of stars rest on, against the
+/// derivative of the swept angle from the orbit equation integrated on its own.
+#[test]
+fn the_tables_end_stretch_is_the_derivative_of_the_escape_angle() {
+    use crate::common::orbit::escape_angle;
+    let r0 = 20.0;
+    let table = RayTable::build(r0, 1.0);
+    let position = DVec3::new(0.0, 0.0, -r0);
+    let radial = position.normalize();
+    let critical =
+        std::f64::consts::PI - lensing::spacetime::exact::shadow_angular_radius(r0).unwrap();
+    let mut checked = 0;
+    for psi in [0.2, 0.8, 1.5, 2.3, 2.8, critical - 0.02, critical - 0.003] {
+        let local = (radial * psi.cos() + DVec3::X * psi.sin()).normalize();
+        let path = table.trace(position, local);
+        let stretch = path.end_stretch.expect("the table knows the stretch");
+        let h = 1e-5;
+        let exact =
+            (escape_angle(r0, psi + h).unwrap() - escape_angle(r0, psi - h).unwrap()) / (2.0 * h);
+        assert!(
+            (stretch - exact).abs() < 2e-3 * exact.abs(),
+            "ψ {psi}: {stretch} vs {exact}"
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, 7);
+}

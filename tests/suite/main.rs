@@ -11,6 +11,7 @@ mod cli;
 mod disk;
 mod format_doc;
 mod geodesics;
+mod quality;
 mod reliability;
 mod sequences;
 mod shadow;

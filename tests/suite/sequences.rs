@@ -273,7 +273,8 @@ fn one_and_two_threads_render_the_same_bytes() {
     let file = dir.write(
         "t.ron",
         format!(
-            "(frames: 2, resolution: (40, 30), samples: 2,
+            "(frames: 2, resolution: (40, 30), samples: Adaptive(min: 2, max: 6),
+              motion_blur: (samples: 2),
               camera: (orbit: (radius: 12.0, inclination: 12.0)),
               scene: (disk: (inner: 3.0, outer: 9.0), dust: (strength: 0.05)),
               outputs: [Png(path: {:?}), Exr(path: {:?})])",

@@ -280,27 +280,39 @@ impl Checker {
 /// (differences of the integrals lose their accuracy there).
 const SMALL: f64 = 1e-4;
 
+/// An even number added to coordinates before truncating them, so that truncation is the
+/// floor (coordinates here are never below -1000) without a call to libm's `floor`, and the
+/// parity of the cells is kept.
+const OFFSET: f64 = 2000.0;
+
+/// ⌊x⌋ + [`OFFSET`], for x > -1000.
+fn cell(x: f64) -> f64 {
+    ((x + OFFSET) as i64) as f64
+}
+
 /// The mean of the square wave s(x) = 1 for even ⌊x⌋, -1 for odd, over x = `at` + a·p + b·q
-/// with p, q uniform in [-1/2, 1/2]: a trapezoid of widths |a| and |b|. With S₂ the second
-/// integral of s, it is the second difference
+/// with p, q uniform in [-1/2, 1/2]: a trapezoid of widths |a| and |b|. Within one cell it
+/// is s(`at`); otherwise, with S₂ the second integral of s, the second difference
 ///
 /// [S₂(c + h) - S₂(c + l) - S₂(c - l) + S₂(c - h)] / (|a||b|),  h = (|a| + |b|)/2, l = (|a| - |b|)/2,
 ///
 /// which becomes a box mean (first difference of the triangle wave S₁ over |a|) where |b| is
-/// too small, and s(`at`) itself where both are.
+/// too small for it.
 fn square_wave_mean(at: f64, a: f64, b: f64) -> f64 {
     let (wide, narrow) = if a.abs() >= b.abs() {
         (a.abs(), b.abs())
     } else {
         (b.abs(), a.abs())
     };
-    if wide < SMALL {
-        return if at.rem_euclid(2.0) < 1.0 { 1.0 } else { -1.0 };
+    let h = 0.5 * (wide + narrow);
+    let first = cell(at - h);
+    if first == cell(at + h) {
+        return if first % 2.0 == 0.0 { 1.0 } else { -1.0 };
     }
     let mean = if narrow < SMALL {
         (first_integral(at + 0.5 * wide) - first_integral(at - 0.5 * wide)) / wide
     } else {
-        let (h, l) = (0.5 * (wide + narrow), 0.5 * (wide - narrow));
+        let l = 0.5 * (wide - narrow);
         (second_integral(at + h) - second_integral(at + l) - second_integral(at - l)
             + second_integral(at - h))
             / (wide * narrow)
@@ -310,14 +322,18 @@ fn square_wave_mean(at: f64, a: f64, b: f64) -> f64 {
 
 /// S₁(x) = ∫₀ˣ s: the triangle wave 1 - |x mod 2 - 1|.
 fn first_integral(x: f64) -> f64 {
-    1.0 - (x.rem_euclid(2.0) - 1.0).abs()
+    let t = x + OFFSET;
+    let t = t - 2.0 * (((t * 0.5) as i64) as f64);
+    1.0 - (t - 1.0).abs()
 }
 
 /// S₂(x) = ∫₀ˣ S₁: one per period of 2 (S₁'s mean is 1/2) plus t²/2 over the first half of
-/// the period and 1/2 + 2(t - 1) - (t² - 1)/2 over the second, t = x mod 2.
+/// the period and 1/2 + 2(t - 1) - (t² - 1)/2 over the second, t = x mod 2 (up to a
+/// constant, which the differences cancel).
 fn second_integral(x: f64) -> f64 {
-    let periods = (x / 2.0).floor();
-    let t = x - 2.0 * periods;
+    let shifted = x + OFFSET;
+    let periods = ((shifted * 0.5) as i64) as f64;
+    let t = shifted - 2.0 * periods;
     let within = if t < 1.0 {
         0.5 * t * t
     } else {

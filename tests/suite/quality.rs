@@ -1,0 +1,144 @@
+//! Image quality at speed: adaptive sampling against a supersampled reference rendered here,
+//! and motion blur against its definition (a static scene blurred is the still; a uniform
+//! turntable blurred is the mean of its sub-frame stills).
+
+use std::path::Path;
+use std::sync::atomic::AtomicBool;
+
+use lensing::color::tone::DisplayTransform;
+use lensing::encode::png::beauty_srgb8;
+use lensing::render::{Film, render};
+use lensing::run::render_frame;
+use lensing::sequence::schema::{AdaptiveConfig, SamplesConfig};
+use lensing::sequence::{Overrides, Sequence};
+
+use crate::common::harness::{load, render_view};
+
+const DEFAULT_SCENE: &str = include_str!("../../sequences/default.ron");
+
+/// The default scene at 160×120 with `samples`, as 8-bit sRGB.
+fn default_scene(samples: SamplesConfig) -> Vec<u8> {
+    let overrides = Overrides {
+        resolution: Some((160, 120)),
+        samples: Some(samples),
+        ..Overrides::default()
+    };
+    let s = Sequence::from_ron(DEFAULT_SCENE, Path::new("default.ron"), &overrides).unwrap();
+    beauty_srgb8(&render_view(&s, 0), &DisplayTransform::exposure(0.0))
+}
+
+/// The mean absolute difference of two 8-bit images and its 99th percentile.
+fn error(image: &[u8], reference: &[u8]) -> (f64, u8) {
+    let mut differences: Vec<u8> = image
+        .iter()
+        .zip(reference)
+        .map(|(a, b)| a.abs_diff(*b))
+        .collect();
+    let mean = differences.iter().map(|&d| f64::from(d)).sum::<f64>() / differences.len() as f64;
+    differences.sort_unstable();
+    (mean, differences[differences.len() * 99 / 100])
+}
+
+#[test]
+fn adaptive_sampling_comes_close_to_a_supersampled_reference_at_a_fraction_of_its_rays() {
+    let reference = default_scene(SamplesConfig::Grid(16));
+    let (one, one_p99) = error(&default_scene(SamplesConfig::Grid(1)), &reference);
+    let adaptive = SamplesConfig::Adaptive(AdaptiveConfig::default());
+    let (refined, refined_p99) = error(&default_scene(adaptive), &reference);
+    assert!(
+        refined < 0.4 * one && f64::from(refined_p99) < 0.4 * f64::from(one_p99),
+        "1x1: mean {one:.3}, p99 {one_p99}; adaptive: mean {refined:.3}, p99 {refined_p99}"
+    );
+}
+
+/// The sequence of `ron` with `motion_blur` added.
+fn blurred(ron: &str, motion_blur: &str) -> (Sequence, Sequence) {
+    let still = load(ron);
+    let with_blur = load(&ron.replacen('(', &format!("(motion_blur: {motion_blur}, "), 1));
+    (still, with_blur)
+}
+
+/// Frame `index` of `sequence` as `run` renders it, one film per view.
+fn frame(sequence: &Sequence, index: u32) -> Vec<Film> {
+    render_frame(
+        sequence,
+        index,
+        &sequence.tracer_cache(),
+        &AtomicBool::new(false),
+    )
+    .unwrap()
+    .films
+}
+
+/// The largest difference between the beauty of two films.
+fn largest_difference(a: &Film, b: &Film) -> f32 {
+    a.beauty
+        .iter()
+        .zip(&b.beauty)
+        .map(|(a, b)| {
+            (a.rgb - b.rgb)
+                .abs()
+                .max_element()
+                .max((a.alpha - b.alpha).abs())
+        })
+        .fold(0.0, f32::max)
+}
+
+#[test]
+fn motion_blur_of_a_static_scene_is_the_still() {
+    let ron = "(frames: 3, resolution: (48, 36), camera: (position: (0.0, 2.0, -15.0)),
+        scene: (disk: (inner: 3.0, outer: 9.0), dust: (strength: 0.05)),
+        outputs: [Png(path: \"x.png\")])";
+    let (still, with_blur) = blurred(ron, "(shutter: 0.5, samples: 4)");
+    assert!(with_blur.motion_blur().is_some());
+    let (a, b) = (&frame(&still, 1)[0], &frame(&with_blur, 1)[0]);
+    assert!(
+        largest_difference(a, b) < 1e-6,
+        "{}",
+        largest_difference(a, b)
+    );
+}
+
+#[test]
+fn motion_blur_of_a_turntable_is_the_mean_of_its_sub_frame_stills() {
+    let ron = "(frames: 12, resolution: (48, 36),
+        camera: (orbit: (radius: 14.0, inclination: 8.0)),
+        scene: (disk: (inner: 3.0, outer: 9.0)),
+        outputs: [Png(path: \"x.png\")])";
+    let (shutter, samples) = (0.6, 5);
+    let (still, with_blur) = blurred(ron, &format!("(shutter: {shutter}, samples: {samples})"));
+    let index = 4;
+    // The sub-frames by the documented rule: index + shutter·((i + ½)/samples − ½).
+    let sub_frames: Vec<Film> = (0..samples)
+        .map(|i| {
+            let time =
+                f64::from(index) + shutter * ((f64::from(i) + 0.5) / f64::from(samples) - 0.5);
+            let view = &still.frame_at(time).views[0];
+            render(view, &view.tracer(&still.tracer_cache()), still.settings()).0
+        })
+        .collect();
+    let blurred_frame = &frame(&with_blur, index)[0];
+    let mut largest = 0.0_f32;
+    for (p, pixel) in blurred_frame.beauty.iter().enumerate() {
+        let n = sub_frames.len() as f32;
+        let rgb = sub_frames
+            .iter()
+            .map(|f| f.beauty[p].rgb)
+            .sum::<glam::Vec3>()
+            / n;
+        let alpha = sub_frames.iter().map(|f| f.beauty[p].alpha).sum::<f32>() / n;
+        largest = largest
+            .max((rgb - pixel.rgb).abs().max_element())
+            .max((alpha - pixel.alpha).abs());
+    }
+    assert!(largest < 1e-5, "{largest}");
+    // And it is not the still of its own time: the camera moved while the shutter was open.
+    assert!(largest_difference(&frame(&still, index)[0], blurred_frame) > 0.01);
+}
+
+#[test]
+fn a_still_ignores_motion_blur() {
+    let ron = "(resolution: (8, 6), outputs: [Png(path: \"x.png\")])";
+    let (_, with_blur) = blurred(ron, "(shutter: 0.5, samples: 8)");
+    assert!(with_blur.motion_blur().is_none());
+}

@@ -203,7 +203,7 @@ fn set_threads(threads: Option<u16>) {
 /// `lensing bench`: the standard scenes with each back-end.
 fn run_bench(runs: usize, (width, height): (u32, u32)) {
     use lensing::benchmark::{
-        blackbody_scene, default_scene, median, quality, time_display, time_frame, time_table_build,
+        blackbody_scene, default_scene, median, time_display, time_frame, time_table_build,
     };
     use lensing::tracer::{Integrator, Scheme, TracerMode};
     type Scene = fn(u32, u32, TracerMode) -> lensing::sequence::Sequence;
@@ -289,6 +289,12 @@ fn run_bench(runs: usize, (width, height): (u32, u32)) {
     say!("  {name:46} {display:8.3} s");
     let build = median(runs, || time_table_build(20.0));
     say!("  {:46} {build:8.3} s", "ray table build (r = 20)");
+    bench_quality(runs, (width, height));
+}
+
+/// `lensing bench`'s quality rows: 1x1, adaptive and 4x4 against 16x16.
+fn bench_quality(runs: usize, (width, height): (u32, u32)) {
+    use lensing::benchmark::quality;
     let samplings = [
         SamplesConfig::Grid(1),
         SamplesConfig::Adaptive(AdaptiveConfig::default()),

@@ -136,10 +136,11 @@ pub(super) fn shadow_edge(radius: f64, strength: f64) -> Option<f64> {
         .map(|alpha| std::f64::consts::PI - alpha)
 }
 
-/// |sin Θ| below which a sample's footprint also carries its [`LensFrame`]: within the fold
-/// zone of an Einstein ring (Θ a multiple of π), where the lens map's tangential stretch
-/// sin Θ / sin ψ changes so fast across a pixel that a linear footprint misplaces and
-/// mis-weighs a star's images. (Elsewhere both agree to a fraction of a percent.)
+/// |sin Θ| below which a sample's footprint comes from the exact lens map and carries its
+/// [`LensFrame`]: within the fold zone of an Einstein ring (Θ a multiple of π), where the
+/// lens map's tangential stretch sin Θ / sin ψ changes so fast across a pixel that a linear
+/// footprint, estimated or exact, misplaces and mis-weighs a star's images. (Elsewhere the
+/// neighbours' estimate and the exact map agree to a fraction of a percent.)
 const FOLD_ZONE: f32 = 0.1;
 
 /// The exact lens map at the samples of one view, which gives the footprint of a pixel at
@@ -187,7 +188,9 @@ impl LensMap {
     }
 
     /// The footprint of a pixel at the end of the ray of `sample`, traced through the
-    /// image-plane `point`; `None` where the sample does not carry the map.
+    /// image-plane `point`, with its [`LensFrame`]: within the fold zone only, where the
+    /// neighbours' estimate fails; `None` elsewhere and where the sample does not carry the
+    /// map.
     pub fn footprint(&self, point: DVec2, sample: &Sample) -> Option<Footprint> {
         if sample.end_stretch.is_nan() {
             return None;
@@ -196,6 +199,12 @@ impl LensMap {
             End::Sky(d) | End::Horizon(d) => d,
             End::Fault => return None,
         };
+        // Away from the folds the neighbours' estimate is as good and much cheaper:
+        // |sin Θ| = |ê × r̂| from one dot product.
+        let axial = end.dot(self.radial);
+        if 1.0 - axial * axial > FOLD_ZONE * FOLD_ZONE {
+            return None;
+        }
         let point = point.as_vec2();
         let (h, v) = (
             self.origin.x + point.x * self.scale,
@@ -228,25 +237,23 @@ impl LensMap {
         let map = |d: Vec3| {
             along_end * (radial_scale * radial.dot(d)) + normal * (sideways * normal.dot(d))
         };
-        let lens = (sin_theta.abs() < FOLD_ZONE).then(|| {
-            // The camera's pixel steps as turns (δψ, sin ψ δχ) of the launch direction:
-            // δψ = e_ψ·δ = -(r̂·δ)/sin ψ, sin ψ δχ = m̂·δ.
-            let turn = |d: Vec3| [-radial.dot(d) * per_sin, normal.dot(d)];
-            let ([a, c], [b, e]) = (turn(dx), turn(dy));
-            let per_det = 1.0 / (a * e - b * c);
-            LensFrame {
-                radial,
-                across,
-                end_angle: sin_theta.atan2(end.dot(radial)),
-                launch_angle: sin_psi.atan2(cos_psi),
-                stretch,
-                pixels_per_radian: [[e * per_det, -b * per_det], [-c * per_det, a * per_det]],
-            }
-        });
+        // The camera's pixel steps as turns (δψ, sin ψ δχ) of the launch direction:
+        // δψ = e_ψ·δ = -(r̂·δ)/sin ψ, sin ψ δχ = m̂·δ.
+        let turn = |d: Vec3| [-radial.dot(d) * per_sin, normal.dot(d)];
+        let ([a, c], [b, e]) = (turn(dx), turn(dy));
+        let per_det = 1.0 / (a * e - b * c);
+        let lens = LensFrame {
+            radial,
+            across,
+            end_angle: crate::approx::atan2(sin_theta, axial),
+            launch_angle: crate::approx::atan2(sin_psi, cos_psi),
+            stretch,
+            pixels_per_radian: [[e * per_det, -b * per_det], [-c * per_det, a * per_det]],
+        };
         Some(Footprint {
             dx: map(dx),
             dy: map(dy),
-            lens,
+            lens: Some(lens),
         })
     }
 }

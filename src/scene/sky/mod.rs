@@ -89,11 +89,11 @@ impl Sky {
             lens: footprint.lens.map(|lens| lens.rotated(to_sky)),
         };
         match (&self.kind, part) {
-            (SkyKind::Black, _) => Vec3::ZERO,
             (SkyKind::Stars(stars), SkyLight::All) => stars.radiance(d, &local),
             (SkyKind::Stars(stars), SkyLight::Background) => stars.background(d),
             (SkyKind::Stars(stars), SkyLight::PointStars) => stars.point_stars(d, &local),
-            (_, SkyLight::PointStars) => Vec3::ZERO,
+            // Only star skies have point stars, and a black sky has nothing at all.
+            (SkyKind::Black, _) | (_, SkyLight::PointStars) => Vec3::ZERO,
             (
                 SkyKind::Panorama {
                     texture,

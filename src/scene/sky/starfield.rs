@@ -23,6 +23,7 @@ use std::sync::Arc;
 use glam::{Vec2, Vec3};
 
 use super::cube_map::CubeMap;
+use crate::approx::atan2;
 use crate::scene::footprint::{Footprint, LensFrame};
 use crate::scene::stars::StarIndex;
 
@@ -103,14 +104,15 @@ impl Starfield {
         let per_pixel_area = (p00 * p11 - p01 * p10).abs();
         let tau = std::f32::consts::TAU;
         let wrap = |angle: f32| angle - tau * (angle / tau).round();
+        let (sin_launch, cos_launch) = lens.launch_angle.sin_cos();
         let mut sum = Vec3::ZERO;
         self.index.query(d, reach.min(MAX_SEARCH_RADIUS), |star| {
             let s = star.direction;
             let (along, sideways) = (s.dot(across), s.dot(normal));
-            let polar = (along * along + sideways * sideways)
-                .sqrt()
-                .atan2(s.dot(radial));
-            let azimuth = sideways.atan2(along);
+            // sin θ★ and θ★ of the star's angle from the axis, and its azimuth about it.
+            let sin_polar = (along * along + sideways * sideways).sqrt();
+            let polar = atan2(sin_polar, s.dot(radial));
+            let azimuth = atan2(sideways, along);
             // In the sample's plane the star is at Θ = θ★ on the launch side, or 2π − θ★
             // on the far side with the plane turned half a turn further.
             for (theta, turn) in [
@@ -118,13 +120,13 @@ impl Starfield {
                 (tau - polar, wrap(azimuth - std::f32::consts::PI)),
             ] {
                 let launch = wrap(theta - lens.end_angle) / lens.stretch;
-                let sin_psi = (lens.launch_angle + launch).sin();
-                let out = lens.launch_angle.sin() * turn;
+                let out = sin_launch * turn;
                 let q = Vec2::new(p00 * launch + p01 * out, p10 * launch + p11 * out);
                 let weight = kernel(q);
                 if weight > 0.0 {
-                    let magnification =
-                        sin_psi.abs() / (polar.sin().max(1e-6) * lens.stretch.abs());
+                    // sin(ψ + δψ), δψ within the kernel's reach: to first order.
+                    let sin_psi = sin_launch + cos_launch * launch;
+                    let magnification = sin_psi.abs() / (sin_polar.max(1e-6) * lens.stretch.abs());
                     sum += star.colour * (star.flux * weight * magnification);
                 }
             }

@@ -412,3 +412,29 @@ fn loads_a_jpeg_as_linear_light() {
     // JPEG is lossy: allow a couple of code values either side of 188.
     assert_close(texture.sample(0.5, 0.5, 0.0), grey(0.502_886), 0.01);
 }
+
+/// Vertical stripes, one texel wide, alternating black and white.
+fn stripes(size: u32) -> Texture {
+    let pixels = (0..size * size)
+        .map(|i| grey(((i % size) % 2) as f32))
+        .collect();
+    Texture::from_linear_rgb(size, size, pixels).unwrap()
+}
+
+#[test]
+fn a_long_footprint_across_stripes_averages_them_and_one_along_them_keeps_them() {
+    let texture = stripes(64);
+    let texel = 1.0 / 64.0;
+    // On a white stripe's centre. Long across the stripes (16 texels), one texel along
+    // them: their mean.
+    let at = Vec2::new(1.5 * texel, 0.5);
+    let across = texture.sample_footprint(at, Vec2::new(16.0 * texel, 0.0), Vec2::new(0.0, texel));
+    assert_close(across, grey(0.5), 0.05);
+    // Long along the stripes (as many texels as taps), thin across them: the stripe
+    // itself, not blurred into grey as an isotropic filter as wide as the footprint would.
+    let long = MAX_TAPS as f32 * texel;
+    let along = texture.sample_footprint(at, Vec2::new(0.0, long), Vec2::new(0.1 * texel, 0.0));
+    assert_close(along, grey(1.0), 0.05);
+    let isotropic = texture.sample(at.x, at.y, long);
+    assert_close(isotropic, grey(0.5), 0.05);
+}

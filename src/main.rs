@@ -20,6 +20,8 @@ macro_rules! say {
         let _ = writeln!(std::io::stdout(), $($arg)*);
     }};
 }
+use lensing::encode::OutputKind;
+use lensing::encode::gif::playing_rate;
 use lensing::render::display::Display;
 use lensing::run::{Progress, RunOptions, Summary, run};
 use lensing::sequence::schema::{AdaptiveConfig, SamplesConfig};
@@ -398,6 +400,17 @@ fn run_check(file: &Path) -> Result<(), Error> {
     for output in sequence.outputs() {
         let first = output.files(0);
         let last = output.files(sequence.frames() - 1);
+        if let OutputKind::Gif(gif) = output.kind() {
+            let frames = sequence.frames() as usize;
+            let rate = playing_rate(gif.fps, frames);
+            if (rate - gif.fps).abs() > 1e-6 * gif.fps && gif.fps > 50.0 {
+                say!(
+                    "  note: GIF delays are whole hundredths of a second, at least 2: this one \
+                     plays at {rate:.2} fps, not {} fps",
+                    gif.fps
+                );
+            }
+        }
         for (first, last) in first.iter().zip(&last) {
             if first == last {
                 say!("  output: {}", first.display());

@@ -62,10 +62,11 @@ pub enum ExrPass {
     Beauty,
     /// `sky.* disk.* dust.* horizon.*` RGB: the light of each source; they sum to the beauty.
     Emission,
-    /// `disk.r disk.phi disk.order disk.g disk.T`: where the first visible disk hit lies, its
+    /// `disk.radius disk.azimuth disk.order disk.shift disk.temperature`: where the first
+    /// visible disk hit lies, its
     /// image order, the shift factor g of its light and its observed temperature g·T.
     Disk,
-    /// `sky.u sky.v sky.dir.*`: an equirectangular STMap of the escape direction, and the
+    /// `sky.u sky.v skydir.*`: an equirectangular STMap of the escape direction, and the
     /// direction itself.
     Sky,
     /// `horizon.mask`: the fraction of the pixel's samples that fell into the horizon.
@@ -200,19 +201,21 @@ const EMISSION: [Channel; 12] = [
 ];
 
 const DISK: [Channel; 5] = [
-    channel("disk.r", Kind::Coordinate, |p| p.data.disk_radius),
-    channel("disk.phi", Kind::Coordinate, |p| p.data.disk_azimuth),
+    channel("disk.radius", Kind::Coordinate, |p| p.data.disk_radius),
+    channel("disk.azimuth", Kind::Coordinate, |p| p.data.disk_azimuth),
     channel("disk.order", Kind::Amount, |p| p.data.disk_order),
-    channel("disk.g", Kind::Coordinate, |p| p.data.disk_redshift),
-    channel("disk.T", Kind::Coordinate, |p| p.data.disk_temperature),
+    channel("disk.shift", Kind::Coordinate, |p| p.data.disk_redshift),
+    channel("disk.temperature", Kind::Coordinate, |p| {
+        p.data.disk_temperature
+    }),
 ];
 
 const SKY: [Channel; 5] = [
     channel("sky.u", Kind::Coordinate, |p| p.data.sky_uv.x),
     channel("sky.v", Kind::Coordinate, |p| p.data.sky_uv.y),
-    channel("sky.dir.x", Kind::Coordinate, |p| p.data.sky_direction.x),
-    channel("sky.dir.y", Kind::Coordinate, |p| p.data.sky_direction.y),
-    channel("sky.dir.z", Kind::Coordinate, |p| p.data.sky_direction.z),
+    channel("skydir.x", Kind::Coordinate, |p| p.data.sky_direction.x),
+    channel("skydir.y", Kind::Coordinate, |p| p.data.sky_direction.y),
+    channel("skydir.z", Kind::Coordinate, |p| p.data.sky_direction.z),
 ];
 
 const HORIZON: [Channel; 1] = [channel("horizon.mask", Kind::Amount, |p| p.horizon_mask)];

@@ -66,8 +66,10 @@ pub enum GifPalette {
 /// How [`write_gif`] encodes an animation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GifSettings {
-    /// Frames per second. The frame delay is `round(100 / fps)` centiseconds, at least 2
-    /// (browsers play shorter delays as 10) and at most 65535.
+    /// Frames per second. GIF delays are whole centiseconds, so they are spread: frame i
+    /// waits round(100(i + 1)/fps) − round(100 i/fps), which keeps every delay within one
+    /// centisecond of 100/fps and the sum of n frames' delays at round(100 n/fps); each is
+    /// at least 2 (players show shorter ones as 10) and at most 65535 ([`frame_delays`]).
     pub fps: f64,
     /// `None` loops forever; `Some(n)` plays the animation `n` extra times after the first
     /// (the NETSCAPE2.0 loop count, as `gif::Repeat::Finite`), so `Some(0)` plays it once.
@@ -98,8 +100,8 @@ pub fn write_gif(
     path: &Path,
 ) -> io::Result<()> {
     let canvas = validate(frames, width, height)?;
-    let delay = frame_delay(settings.fps)?;
-    let (global_table, encoded) = quantise_frames(frames, canvas, delay, settings)?;
+    let delays = frame_delays(settings.fps, frames.len())?;
+    let (global_table, encoded) = quantise_frames(frames, canvas, &delays, settings)?;
     let repeat = settings.loop_count.map_or(Repeat::Infinite, Repeat::Finite);
     write_atomically(path, |writer| {
         write_stream(writer, canvas, &global_table, repeat, &encoded).map_err(into_io)
@@ -141,15 +143,27 @@ fn validate(frames: &[Vec<u8>], width: u32, height: u32) -> io::Result<Canvas> {
     Ok(canvas)
 }
 
-/// The frame delay in centiseconds for `fps`.
-fn frame_delay(fps: f64) -> io::Result<u16> {
+/// The delays in centiseconds of `count` frames at `fps`: frame i waits
+/// round(100(i + 1)/fps) − round(100 i/fps), at least 2 and at most 65535.
+pub fn frame_delays(fps: f64, count: usize) -> io::Result<Vec<u16>> {
     if !(fps.is_finite() && fps > 0.0) {
         return Err(invalid(format!(
             "GIF fps must be a positive number, not {fps}"
         )));
     }
+    let elapsed = |i: usize| (100.0 * i as f64 / fps).round();
     // Clamped into u16's range first, so the cast is exact.
-    Ok((100.0 / fps).round().clamp(2.0, 65535.0) as u16)
+    Ok((0..count)
+        .map(|i| (elapsed(i + 1) - elapsed(i)).clamp(2.0, 65535.0) as u16)
+        .collect())
+}
+
+/// The frame rate a GIF of `count` frames at `fps` really plays at, its delays being whole
+/// centiseconds of at least 2.
+pub fn playing_rate(fps: f64, count: usize) -> f64 {
+    let total: u32 = frame_delays(fps, count)
+        .map_or(0, |delays| delays.iter().map(|&d| u32::from(d)).sum());
+    100.0 * count as f64 / f64::from(total.max(1))
 }
 
 /// An [`io::ErrorKind::InvalidInput`] error.
@@ -162,30 +176,32 @@ fn invalid(message: String) -> io::Error {
 fn quantise_frames(
     frames: &[Vec<u8>],
     canvas: Canvas,
-    delay: u16,
+    delays: &[u16],
     settings: &GifSettings,
 ) -> io::Result<(Vec<u8>, Vec<Frame<'static>>)> {
     let width = usize::from(canvas.width);
-    let frame_of = |indices, palette| lzw_frame(canvas, delay, indices, palette);
+    let frame_of = |i: usize, indices, palette| lzw_frame(canvas, delays[i], indices, palette);
     match settings.palette {
         GifPalette::Global => {
             let samples = sample_colours(frames, MAX_PALETTE_SAMPLES);
             let palette = build_palette(&samples, GLOBAL_KMEANS_SAMPLES)?;
             let encoded = frames
                 .par_iter()
-                .map(|f| frame_of(map_frame(f, width, &palette, settings.dither), None))
+                .enumerate()
+                .map(|(i, f)| frame_of(i, map_frame(f, width, &palette, settings.dither), None))
                 .collect();
             Ok((palette.concat(), encoded))
         }
         GifPalette::PerFrame => {
             let encoded = frames
                 .par_iter()
-                .map(|f| {
+                .enumerate()
+                .map(|(i, f)| {
                     let own = std::slice::from_ref(f);
                     let samples = sample_colours(own, MAX_PALETTE_SAMPLES);
                     let palette = build_palette(&samples, FRAME_KMEANS_SAMPLES)?;
                     let indices = map_frame(f, width, &palette, settings.dither);
-                    Ok(frame_of(indices, Some(palette.concat())))
+                    Ok(frame_of(i, indices, Some(palette.concat())))
                 })
                 .collect::<io::Result<_>>()?;
             Ok((Vec::new(), encoded))

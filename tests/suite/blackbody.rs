@@ -162,11 +162,11 @@ fn exr_keeps_the_linear_unclipped_film_while_png_is_tone_mapped() {
         "B",
         "G",
         "R",
-        "disk.T",
-        "disk.g",
+        "disk.azimuth",
         "disk.order",
-        "disk.phi",
-        "disk.r",
+        "disk.radius",
+        "disk.shift",
+        "disk.temperature",
     ];
     let json = dir.join("expected.json");
     std::fs::write(&json, expected_exr_json(&film, &names, true)).unwrap();

@@ -187,3 +187,24 @@ fn a_missing_texture_is_refused_naming_the_field_and_the_file() {
     let stderr = lensing(["render"]).arg(&file).refused(2, "nowhere.hdr");
     assert!(stderr.contains("scene.sky.path"), "{stderr}");
 }
+
+#[test]
+fn check_says_at_what_rate_a_gif_above_50_fps_really_plays() {
+    let dir = Scratch::new("gif-rate");
+    let file = dir.write(
+        "fast.ron",
+        "(frames: 10, fps: 60.0, outputs: [Gif(path: \"out/fast.gif\")])",
+    );
+    let result = lensing(["check"]).arg(&file).ok();
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(
+        stdout.contains("plays at 50.00 fps, not 60 fps"),
+        "{stdout}"
+    );
+    let file = dir.write(
+        "normal.ron",
+        "(frames: 10, fps: 24.0, outputs: [Gif(path: \"out/normal.gif\")])",
+    );
+    let result = lensing(["check"]).arg(&file).ok();
+    assert!(!String::from_utf8_lossy(&result.stdout).contains("plays at"));
+}

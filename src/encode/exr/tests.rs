@@ -147,11 +147,11 @@ fn channel_names_are_sorted_and_unique() {
     assert_eq!(
         channel_names(&[ExrPass::Horizon, ExrPass::Disk, ExrPass::Horizon]),
         [
-            "disk.T",
-            "disk.g",
+            "disk.azimuth",
             "disk.order",
-            "disk.phi",
-            "disk.r",
+            "disk.radius",
+            "disk.shift",
+            "disk.temperature",
             "horizon.mask"
         ]
     );
@@ -284,4 +284,23 @@ fn invalid_input_errors_and_leaves_no_file() {
         assert_eq!(error.kind(), io::ErrorKind::InvalidInput);
         assert!(!folder.exists());
     }
+}
+
+#[test]
+fn every_channel_is_one_layer_and_one_name_and_none_differ_only_in_case() {
+    let all = channel_names(&ExrPass::ALL);
+    for name in &all {
+        assert!(
+            name.matches('.').count() <= 1,
+            "{name} has more than one dot"
+        );
+    }
+    let mut folded: Vec<String> = all.iter().map(|n| n.to_lowercase()).collect();
+    folded.sort();
+    folded.dedup();
+    assert_eq!(
+        folded.len(),
+        all.len(),
+        "names that differ only in case: {all:?}"
+    );
 }

@@ -375,7 +375,7 @@ fn delay_and_loop_count_follow_the_settings() {
     for (fps, loop_count, delay, repeat) in [
         (60.0, Some(3), 2, Repeat::Finite(3)),
         (500.0, Some(0), 2, Repeat::Finite(0)),
-        (3.0, None, 33, Repeat::Infinite),
+        (5.0, None, 20, Repeat::Infinite),
     ] {
         let settings = GifSettings {
             fps,
@@ -387,6 +387,30 @@ fn delay_and_loop_count_follow_the_settings() {
         assert_eq!(got_repeat, repeat);
         assert!(decoded.iter().all(|f| f.delay == delay), "{fps} fps");
     }
+}
+
+#[test]
+fn spread_delays_keep_the_total_and_stay_within_a_centisecond() {
+    for (fps, frames) in [(24.0, 72), (30.0, 120), (29.97, 300), (12.0, 48), (7.0, 10)] {
+        let delays = frame_delays(fps, frames).unwrap();
+        let total: u32 = delays.iter().map(|&d| u32::from(d)).sum();
+        assert_eq!(
+            f64::from(total),
+            (100.0 * frames as f64 / fps).round(),
+            "{fps} fps"
+        );
+        let ideal = 100.0 / fps;
+        assert!(
+            delays.iter().all(|&d| (f64::from(d) - ideal).abs() < 1.0),
+            "{fps} fps: {delays:?}"
+        );
+    }
+    // 72 frames at 24 fps last 3 s, not the 2.88 s of 72 delays of 4 cs.
+    let delays = frame_delays(24.0, 72).unwrap();
+    assert_eq!(delays.iter().map(|&d| u32::from(d)).sum::<u32>(), 300);
+    // Above 50 fps the 2 cs minimum sets the rate.
+    assert!((playing_rate(60.0, 60) - 50.0).abs() < 1e-9);
+    assert!((playing_rate(24.0, 72) - 24.0).abs() < 1e-9);
 }
 
 #[test]

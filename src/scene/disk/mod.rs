@@ -208,7 +208,7 @@ impl Disk {
 
 /// g = E_observed/E_emitted of the light `observer` receives through `crossing` from gas on
 /// a circular orbit there (the physical shift, whatever a disk's shading shows); 0 inside
-/// the photon sphere, where no orbit exists. For the `disk.g` pass.
+/// the photon sphere, where no orbit exists. For the `disk.shift` pass.
 pub fn exact_redshift(crossing: &DiskCrossing, observer: StaticObserver) -> f32 {
     let p = crossing.position;
     let r = (p.x * p.x + p.z * p.z).sqrt();

@@ -473,6 +473,7 @@ fn print_camera_path(sequence: &Sequence) {
         start.position,
         end.position
     );
+    print_path_extent(sequence);
     say!("  field of view: {fov_min:.2} to {fov_max:.2} degrees");
     match sequence.view_set() {
         ViewSet::Stereo(rig) => say!("  stereo: baseline {} r_s", rig.baseline),
@@ -480,6 +481,82 @@ fn print_camera_path(sequence: &Sequence) {
         ViewSet::One => {}
     }
     say!("  gravity: {g_min} to {g_max}");
+}
+
+/// The least and greatest of a quantity over the frames, with the frames where each first
+/// occurs.
+struct Extent {
+    least: (f64, u32),
+    greatest: (f64, u32),
+}
+
+impl Extent {
+    fn of(mut values: impl Iterator<Item = f64>) -> Extent {
+        let first = values.next().unwrap_or(f64::NAN);
+        let mut extent = Extent {
+            least: (first, 0),
+            greatest: (first, 0),
+        };
+        // Values equal but for rounding count as the same: the first frame keeps it.
+        let below = |a: f64, b: f64| a < b - 1e-9 * b.abs().max(1.0);
+        for (frame, value) in (1..).zip(values) {
+            if below(value, extent.least.0) {
+                extent.least = (value, frame);
+            }
+            if below(extent.greatest.0, value) {
+                extent.greatest = (value, frame);
+            }
+        }
+        extent
+    }
+}
+
+/// The camera path's real extent (of the rig's centre for a stereo camera): its radius and
+/// elevation above the disk plane, each from least to greatest with the frames where they
+/// occur, and the azimuth it sweeps round the hole.
+fn print_path_extent(sequence: &Sequence) {
+    let path = sequence.camera_path();
+    let positions: Vec<_> = (0..sequence.frames())
+        .map(|i| path.at(f64::from(i)).position)
+        .collect();
+    let radius = Extent::of(positions.iter().map(|p| p.length()));
+    let elevation = Extent::of(
+        positions
+            .iter()
+            .map(|p| (p.y / p.length()).clamp(-1.0, 1.0).asin().to_degrees()),
+    );
+    // The azimuth counter-clockwise from +x seen from +y, unwrapped from frame to frame.
+    let mut swept = 0.0_f64;
+    for pair in positions.windows(2) {
+        let azimuth = |p: &glam::DVec3| (-p.z).atan2(p.x);
+        let mut step = azimuth(&pair[1]) - azimuth(&pair[0]);
+        step -= std::f64::consts::TAU * (step / std::f64::consts::TAU).round();
+        swept += step;
+    }
+    say!(
+        "  radius: {:.3} (frame {}) to {:.3} (frame {})",
+        radius.least.0,
+        radius.least.1,
+        radius.greatest.0,
+        radius.greatest.1
+    );
+    say!(
+        "  elevation above the disk plane: {:.2}° (frame {}) to {:.2}° (frame {})",
+        elevation.least.0,
+        elevation.least.1,
+        elevation.greatest.0,
+        elevation.greatest.1
+    );
+    let sense = if swept >= 0.0 {
+        "counter-clockwise"
+    } else {
+        "clockwise"
+    };
+    say!(
+        "  azimuth swept: {:.2}° {sense} seen from +y, from frame 0 to frame {}",
+        swept.abs().to_degrees(),
+        sequence.frames() - 1
+    );
 }
 
 #[cfg(test)]

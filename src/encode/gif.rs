@@ -161,8 +161,8 @@ pub fn frame_delays(fps: f64, count: usize) -> io::Result<Vec<u16>> {
 /// The frame rate a GIF of `count` frames at `fps` really plays at, its delays being whole
 /// centiseconds of at least 2.
 pub fn playing_rate(fps: f64, count: usize) -> f64 {
-    let total: u32 = frame_delays(fps, count)
-        .map_or(0, |delays| delays.iter().map(|&d| u32::from(d)).sum());
+    let total: u32 =
+        frame_delays(fps, count).map_or(0, |delays| delays.iter().map(|&d| u32::from(d)).sum());
     100.0 * count as f64 / f64::from(total.max(1))
 }
 

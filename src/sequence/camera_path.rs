@@ -168,6 +168,34 @@ impl Orbit {
     }
 }
 
+/// The position track of a turntable: radius `radius`, `elevation` degrees above the disk
+/// plane, the azimuth going `turns` times round from `start_azimuth` over `frames` frames
+/// (linearly, so frame `frames` would repeat frame 0: a seamless loop).
+pub fn turntable(
+    radius: f64,
+    elevation: f64,
+    start_azimuth: f64,
+    turns: f64,
+    direction: Direction,
+    frames: u32,
+) -> PositionTrack {
+    let sign = match direction {
+        Direction::CounterClockwise => 1.0,
+        Direction::Clockwise => -1.0,
+    };
+    let key = |frame: f64, azimuth: f64| Key {
+        frame,
+        value: [radius, 90.0 - elevation, azimuth],
+        interpolation: Interpolation::Linear,
+        ease: Ease::None,
+    };
+    let end = start_azimuth + sign * 360.0 * turns;
+    PositionTrack::Spherical(Track::new(vec![
+        key(0.0, start_azimuth),
+        key(f64::from(frames.max(1)), end),
+    ]))
+}
+
 /// A dolly along the line from the hole through `through`, from radius `from` at frame
 /// `start` to radius `to` at frame `end`.
 pub fn dolly(

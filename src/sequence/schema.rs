@@ -197,8 +197,11 @@ pub struct CameraConfig {
     /// Keyframes, each setting any of position, look-at, up and field of view.
     #[serde(default)]
     pub keys: Vec<CameraKey>,
-    /// An adiabatic orbit: sets position, look-at and up at every frame.
+    /// An adiabatic orbit on an inclined great circle: sets position, look-at and up at
+    /// every frame.
     pub orbit: Option<OrbitConfig>,
+    /// A turntable: a circle at constant elevation; sets position and up at every frame.
+    pub turntable: Option<TurntableConfig>,
     /// A dolly towards (or away from) the hole: sets the position.
     pub dolly: Option<DollyConfig>,
     /// A stereo rig: two eyes instead of one camera.
@@ -244,6 +247,7 @@ impl Default for CameraConfig {
             interpolation: CameraInterpolation::default(),
             keys: Vec::new(),
             orbit: None,
+            turntable: None,
             dolly: None,
             stereo: None,
         }
@@ -322,6 +326,31 @@ pub struct OrbitConfig {
     /// Which way round.
     #[serde(default)]
     pub direction: Direction,
+}
+
+/// The turntable: static observers on a circle of constant elevation above the disk plane,
+/// looking at the hole (or at the `look_at` keys), image up towards +y.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TurntableConfig {
+    /// Radius of the circle.
+    pub radius: f64,
+    /// Degrees above the disk plane (negative below), |elevation| < 90.
+    #[serde(default = "default_elevation")]
+    pub elevation: f64,
+    /// Azimuth of the first frame in degrees (counter-clockwise from +x seen from +y).
+    #[serde(default = "default_start_azimuth")]
+    pub start_azimuth: f64,
+    /// Turns over the whole sequence.
+    #[serde(default = "default_turns")]
+    pub turns: f64,
+    /// Which way round.
+    #[serde(default)]
+    pub direction: Direction,
+}
+
+fn default_elevation() -> f64 {
+    15.0
 }
 
 fn default_start_azimuth() -> f64 {

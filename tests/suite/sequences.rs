@@ -390,3 +390,76 @@ fn what_the_benchmarks_change_is_checked_like_the_file() {
     let four = inside.with_samples(SamplesConfig::Grid(4)).unwrap();
     assert_eq!(four.settings().sampling, lensing::render::Sampling::Grid(4));
 }
+
+#[test]
+fn a_turntable_circles_at_constant_elevation_looking_at_the_hole_and_loops() {
+    let s = load(
+        "(frames: 48, camera: (fov: 40.0,
+            turntable: (radius: 15.0, elevation: 20.0, start_azimuth: 90.0, turns: 1.0, direction: Clockwise)),
+          outputs: [Png(path: \"x.png\")])",
+    );
+    let cameras: Vec<_> = (0..48).map(|i| s.frame(i).views[0].camera).collect();
+    for camera in &cameras {
+        let p = camera.position;
+        assert!((p.length() - 15.0).abs() < 1e-9);
+        assert!((p.y / p.length() - 20f64.to_radians().sin()).abs() < 1e-12);
+        assert!(
+            (camera.forward + p.normalize()).length() < 1e-9,
+            "looks at the hole"
+        );
+        assert!(
+            camera.up.y > 0.0 && camera.right.y.abs() < 1e-12,
+            "image up towards +y"
+        );
+    }
+    // Starts above azimuth 90 (−z), goes clockwise seen from +y, and frame 48 would be
+    // frame 0: the last step back to the start is an ordinary step.
+    assert!(
+        (cameras[0].position
+            - DVec3::new(
+                0.0,
+                15.0 * 20f64.to_radians().sin(),
+                -15.0 * 20f64.to_radians().cos()
+            ))
+        .length()
+            < 1e-9
+    );
+    let step = (cameras[1].position - cameras[0].position).length();
+    assert!(((cameras[47].position - cameras[0].position).length() - step).abs() < 1e-9);
+    assert!(
+        cameras[1].position.x > 0.0,
+        "clockwise seen from +y, from −z, goes towards +x"
+    );
+    // A look_at key moves the aim; position keys are refused.
+    let aimed = load(
+        "(frames: 4, camera: (turntable: (radius: 15.0), keys: [(frame: 0, look_at: (2.0, 0.0, 0.0))]),
+          outputs: [Png(path: \"x.png\")])",
+    );
+    let camera = aimed.frame(2).views[0].camera;
+    let to_aim = (DVec3::new(2.0, 0.0, 0.0) - camera.position).normalize();
+    assert!((camera.forward - to_aim).length() < 1e-9);
+    let error = Sequence::from_ron(
+        "(frames: 4, camera: (turntable: (radius: 15.0), keys: [(frame: 0, position: (0.0, 0.0, -9.0))]),
+          outputs: [Png(path: \"x.png\")])",
+        Path::new("t.ron"),
+        &Overrides::default(),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(
+        error.contains("camera.turntable") && error.contains("position"),
+        "{error}"
+    );
+}
+
+#[test]
+fn check_prints_the_real_extent_of_the_camera_path() {
+    let result = lensing(["check", "sequences/orbit.ron"]).ok();
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    // The orbit is an inclined great circle: it passes below the disk half a turn later.
+    assert!(
+        stdout.contains("elevation above the disk plane: -10.00° (frame 60) to 10.00° (frame 0)"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("azimuth swept"), "{stdout}");
+}

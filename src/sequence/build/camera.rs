@@ -8,10 +8,11 @@ use super::{Context, Result};
 use crate::camera::{Camera, StereoRig};
 use crate::render::View;
 use crate::sequence::camera_path::{
-    CameraPath, Orbit, PositionTrack, constant, dolly, from_spherical,
+    CameraPath, Orbit, PositionTrack, constant, dolly, from_spherical, turntable,
 };
 use crate::sequence::schema::{
-    CameraConfig, CameraKey, DollyConfig, OrbitConfig, PositionConfig, SphericalConfig, Vector,
+    CameraConfig, CameraKey, DollyConfig, OrbitConfig, PositionConfig, SphericalConfig,
+    TurntableConfig, Vector,
 };
 use crate::spacetime::HORIZON_RADIUS;
 use crate::tracer::table::RayTable;
@@ -116,11 +117,27 @@ pub fn camera_path(
         let (p, l, u) = orbit_generator(ctx, orbit)?.tracks(frames);
         (position, look_at, up) = (Some(p), Some(l), Some(u));
     }
+    if let Some(turntable) = &config.turntable {
+        ctx.require(
+            config.orbit.is_none(),
+            "camera.turntable",
+            "a turntable and an orbit both set the camera's path: give one",
+        )?;
+        let keyed = [("position", position.is_some()), ("up", up.is_some())];
+        if let Some((name, _)) = keyed.iter().find(|(_, keyed)| *keyed) {
+            return Err(ctx.invalid(
+                "camera.turntable",
+                format!("a turntable sets the {name} of every frame, so no key may set it"),
+            ));
+        }
+        position = Some(turntable_track(ctx, turntable, frames)?);
+        up = Some(constant([0.0, 1.0, 0.0]));
+    }
     if let Some(d) = &config.dolly {
         ctx.require(
             position.is_none(),
             "camera.dolly",
-            "a dolly sets the position, so neither keys nor an orbit may set it",
+            "a dolly sets the position, so neither keys nor an orbit nor a turntable may set it",
         )?;
         position = Some(dolly_track(ctx, d, base_position, frames)?);
     }
@@ -180,6 +197,33 @@ fn dolly_track(
         format!("must come after start ({}), got {end}", d.start),
     )?;
     Ok(dolly(through, d.from, d.to, (d.start, end), d.ease))
+}
+
+fn turntable_track(ctx: &Context, t: &TurntableConfig, frames: u32) -> Result<PositionTrack> {
+    ctx.require(
+        t.radius.is_finite() && t.radius > HORIZON_RADIUS,
+        "camera.turntable.radius",
+        format!("must be outside the horizon (> 1), got {}", t.radius),
+    )?;
+    ctx.require(
+        t.elevation.is_finite() && t.elevation.abs() < 90.0,
+        "camera.turntable.elevation",
+        format!(
+            "must be between -90 and 90 degrees, not at a pole (where the image's up, +y, is \
+             along the view), got {}",
+            t.elevation
+        ),
+    )?;
+    ctx.in_range(t.start_azimuth, -1e6, 1e6, "camera.turntable.start_azimuth")?;
+    ctx.in_range(t.turns, -1e6, 1e6, "camera.turntable.turns")?;
+    Ok(turntable(
+        t.radius,
+        t.elevation,
+        t.start_azimuth,
+        t.turns,
+        t.direction,
+        frames,
+    ))
 }
 
 fn orbit_generator(ctx: &Context, o: &OrbitConfig) -> Result<Orbit> {

@@ -20,8 +20,8 @@ macro_rules! say {
         let _ = writeln!(std::io::stdout(), $($arg)*);
     }};
 }
-use lensing::encode::OutputKind;
 use lensing::encode::gif::playing_rate;
+use lensing::encode::{Output, OutputKind};
 use lensing::render::display::Display;
 use lensing::run::{Progress, RunOptions, Summary, run};
 use lensing::sequence::schema::{AdaptiveConfig, SamplesConfig};
@@ -411,6 +411,9 @@ fn run_check(file: &Path) -> Result<(), Error> {
                 );
             }
         }
+        if matches!(output.kind(), OutputKind::Png { .. }) {
+            print_video_commands(output, sequence.fps());
+        }
         for (first, last) in first.iter().zip(&last) {
             if first == last {
                 say!("  output: {}", first.display());
@@ -420,6 +423,24 @@ fn run_check(file: &Path) -> Result<(), Error> {
         }
     }
     Ok(())
+}
+
+/// The ffmpeg command that makes an H.264 video of each numbered PNG sequence.
+fn print_video_commands(output: &Output, fps: f64) {
+    for pattern in output.printf_patterns() {
+        let stem = pattern.split('%').next().unwrap_or_default();
+        let stem = stem.trim_end_matches(['.', '_', '-']);
+        let video = if stem.is_empty() || stem.ends_with('/') {
+            format!("{stem}video")
+        } else {
+            stem.to_string()
+        };
+        say!(
+            "  video: ffmpeg -framerate {fps} -start_number {} -i {pattern} -c:v libx264 \
+             -pix_fmt yuv420p -crf 18 {video}.mp4",
+            output.start_number()
+        );
+    }
 }
 
 /// How PNG and GIF outputs show the film, in one line.
@@ -444,23 +465,14 @@ fn print_display(display: &Display) {
     );
 }
 
-/// The camera path in a few lines: where it starts and ends, the range of radii and of the
+/// The camera path in a few lines: where it starts and ends, its extent, the range of the
 /// field of view, and the gravity strengths it sees.
 fn print_camera_path(sequence: &Sequence) {
-    let (mut r_min, mut r_max) = (f64::INFINITY, 0.0_f64);
     let (mut fov_min, mut fov_max) = (f64::INFINITY, 0.0_f64);
     let (mut g_min, mut g_max) = (f64::INFINITY, f64::NEG_INFINITY);
     for index in 0..sequence.frames() {
         let frame = sequence.frame(index);
         let main = &frame.views[0];
-        let eyes = match sequence.view_set() {
-            ViewSet::Stereo(_) => &frame.views[..],
-            ViewSet::One | ViewSet::Comparison(_) => &frame.views[..1],
-        };
-        for eye in eyes {
-            r_min = r_min.min(eye.camera.position.length());
-            r_max = r_max.max(eye.camera.position.length());
-        }
         let fov = 2.0 * main.camera.tan_half_fov.atan().to_degrees();
         (fov_min, fov_max) = (fov_min.min(fov), fov_max.max(fov));
         (g_min, g_max) = (g_min.min(main.gravity), g_max.max(main.gravity));
@@ -469,7 +481,7 @@ fn print_camera_path(sequence: &Sequence) {
     let start = path.at(0.0);
     let end = path.at(f64::from(sequence.frames() - 1));
     say!(
-        "  camera: from {:.3} to {:.3}, r between {r_min:.3} and {r_max:.3}",
+        "  camera: from {:.3} to {:.3}",
         start.position,
         end.position
     );

@@ -98,6 +98,21 @@ impl Output {
             .collect()
     }
 
+    /// The number of frame 0's files.
+    pub fn start_number(&self) -> u32 {
+        self.start_number
+    }
+
+    /// The file names as printf patterns (`shot.%04d.png`), one per image of its layout,
+    /// for numbered outputs (what ffmpeg's image-sequence input reads); empty for a single
+    /// file.
+    pub fn printf_patterns(&self) -> Vec<String> {
+        self.images
+            .iter()
+            .filter_map(|image| self.names.printf_pattern(*image))
+            .collect()
+    }
+
     /// Whether the output shows display values (8-bit or 16-bit sRGB) rather than the
     /// linear film.
     pub fn is_display_referred(&self) -> bool {

@@ -58,6 +58,16 @@ impl FileNames {
             (Some(view), _) => format!("{prefix}{view}.{number:0width$}{suffix}"),
         })
     }
+
+    /// The names as a printf pattern with the frame number as `%0Nd` (what ffmpeg's image
+    /// sequence input reads), for numbered outputs; `None` for a single file.
+    pub fn printf_pattern(&self, view: Option<&str>) -> Option<String> {
+        let (prefix, suffix, width) = (&self.prefix, &self.suffix, self.padding);
+        (width > 0).then(|| match view {
+            None => format!("{prefix}%0{width}d{suffix}"),
+            Some(view) => format!("{prefix}{view}.%0{width}d{suffix}"),
+        })
+    }
 }
 
 /// ("dir/name", ".ext") of a path; the extension is empty when there is none.
@@ -72,6 +82,22 @@ fn split_extension(path: &str) -> (&str, &str) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn printf_patterns_name_the_same_files_and_single_files_have_none() {
+        let names = FileNames::new("out/shot.####.png", true);
+        for view in [None, Some("left")] {
+            let pattern = names.printf_pattern(view).unwrap();
+            assert_eq!(pattern.matches("%04d").count(), 1, "{pattern}");
+            let named = PathBuf::from(pattern.replace("%04d", "0042"));
+            assert_eq!(named, names.file(42, view));
+        }
+        assert!(
+            FileNames::new("still.png", false)
+                .printf_pattern(None)
+                .is_none()
+        );
+    }
 
     #[test]
     fn hashes_become_the_padded_frame_number() {

@@ -317,6 +317,8 @@ fn check_lists_the_files_a_stereo_sequence_writes() {
         "out/s.right.0001.png … out/s.right.0003.png",
         "out/a.left.gif",
         "out/a.right.gif",
+        "video: ffmpeg -framerate 24 -start_number 1 -i out/s.left.%04d.png ",
+        "video: ffmpeg -framerate 24 -start_number 1 -i out/s.right.%04d.png ",
     ] {
         assert!(
             stdout.contains(expected),

@@ -15,7 +15,7 @@ pub fn run_oracle(script: &str, modules: &[&str], args: &[&str]) -> Option<Strin
             !required,
             "LENSING_REQUIRE_ORACLES=1 but python3 cannot import {modules:?}"
         );
-        eprintln!("skipped: python3 cannot import {modules:?} (pip install pillow numpy OpenEXR)");
+        say_skipped(modules);
         return None;
     }
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -33,6 +33,22 @@ pub fn run_oracle(script: &str, modules: &[&str], args: &[&str]) -> Option<Strin
         String::from_utf8_lossy(&output.stderr)
     );
     Some(String::from_utf8_lossy(&output.stdout).into_owned())
+}
+
+/// Tells the person running the tests, past the test harness's output capture (which only
+/// takes `print!` and `eprint!`), which test skipped its oracle check and how to enable it.
+fn say_skipped(modules: &[&str]) {
+    use std::io::Write;
+    let test = std::thread::current()
+        .name()
+        .unwrap_or("a test")
+        .to_string();
+    let message = format!(
+        "SKIPPED oracle check in {test}: python3 cannot import {modules:?} \
+         (pip install pillow numpy OpenEXR)\n"
+    );
+    // Best effort: a closed stderr must not fail the test.
+    let _ = std::io::stderr().write_all(message.as_bytes());
 }
 
 fn modules_available(modules: &[&str]) -> bool {

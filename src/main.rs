@@ -24,6 +24,7 @@ use lensing::encode::gif::playing_rate;
 use lensing::encode::{Output, OutputKind};
 use lensing::render::display::Display;
 use lensing::run::{Progress, RunOptions, Summary, run};
+use lensing::sequence::camera_path::to_spherical;
 use lensing::sequence::schema::{AdaptiveConfig, SamplesConfig};
 use lensing::sequence::{Overrides, Sequence, ViewSet};
 
@@ -528,23 +529,19 @@ impl Extent {
 /// occur, and the azimuth it sweeps round the hole.
 fn print_path_extent(sequence: &Sequence) {
     let path = sequence.camera_path();
-    let positions: Vec<_> = (0..sequence.frames())
-        .map(|i| path.at(f64::from(i)).position)
+    let spherical: Vec<[f64; 3]> = (0..sequence.frames())
+        .map(|i| to_spherical(path.at(f64::from(i)).position))
         .collect();
-    let radius = Extent::of(positions.iter().map(|p| p.length()));
-    let elevation = Extent::of(
-        positions
-            .iter()
-            .map(|p| (p.y / p.length()).clamp(-1.0, 1.0).asin().to_degrees()),
-    );
+    let radius = Extent::of(spherical.iter().map(|&[r, _, _]| r));
+    let elevation = Extent::of(spherical.iter().map(|&[_, polar, _]| 90.0 - polar));
     // The azimuth counter-clockwise from +x seen from +y, unwrapped from frame to frame.
-    let mut swept = 0.0_f64;
-    for pair in positions.windows(2) {
-        let azimuth = |p: &glam::DVec3| (-p.z).atan2(p.x);
-        let mut step = azimuth(&pair[1]) - azimuth(&pair[0]);
-        step -= std::f64::consts::TAU * (step / std::f64::consts::TAU).round();
-        swept += step;
-    }
+    let swept: f64 = spherical
+        .windows(2)
+        .map(|pair| {
+            let step = pair[1][2] - pair[0][2];
+            step - 360.0 * (step / 360.0).round()
+        })
+        .sum();
     say!(
         "  radius: {:.3} (frame {}) to {:.3} (frame {})",
         radius.least.0,
@@ -566,7 +563,7 @@ fn print_path_extent(sequence: &Sequence) {
     };
     say!(
         "  azimuth swept: {:.2}° {sense} seen from +y, from frame 0 to frame {}",
-        swept.abs().to_degrees(),
+        swept.abs(),
         sequence.frames() - 1
     );
 }

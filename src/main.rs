@@ -21,7 +21,8 @@ macro_rules! say {
     }};
 }
 use lensing::encode::gif::playing_rate;
-use lensing::encode::{Output, OutputKind};
+use lensing::encode::video::{VideoSettings, padded_size};
+use lensing::encode::{FrameRate, Output, OutputKind};
 use lensing::render::display::Display;
 use lensing::run::{Progress, RunOptions, Summary, run};
 use lensing::sequence::camera_path::to_spherical;
@@ -376,12 +377,7 @@ fn run_check(file: &Path) -> Result<(), Error> {
     sequence.check_outputs_writable()?;
     let s = sequence.settings();
     say!("{}: valid", file.display());
-    say!(
-        "  frames: {} at {} fps ({:.2} s)",
-        sequence.frames(),
-        sequence.fps(),
-        f64::from(sequence.frames()) / sequence.fps()
-    );
+    print_timing(&sequence);
     say!(
         "  resolution: {}x{}, {} samples per pixel",
         s.width,
@@ -404,7 +400,8 @@ fn run_check(file: &Path) -> Result<(), Error> {
         if let OutputKind::Gif(gif) = output.kind() {
             let frames = sequence.frames() as usize;
             let rate = playing_rate(gif.fps, frames);
-            if (rate - gif.fps).abs() > 1e-6 * gif.fps && gif.fps > 50.0 {
+            let fps = gif.fps.as_f64();
+            if (rate - fps).abs() > 1e-6 * fps && fps > 50.0 {
                 say!(
                     "  note: GIF delays are whole hundredths of a second, at least 2: this one \
                      plays at {rate:.2} fps, not {} fps",
@@ -414,6 +411,9 @@ fn run_check(file: &Path) -> Result<(), Error> {
         }
         if matches!(output.kind(), OutputKind::Png { .. }) {
             print_video_commands(output, sequence.fps());
+        }
+        if let OutputKind::Video(video) = output.kind() {
+            print_video(video, sequence.settings(), output);
         }
         for (first, last) in first.iter().zip(&last) {
             if first == last {
@@ -426,8 +426,48 @@ fn run_check(file: &Path) -> Result<(), Error> {
     Ok(())
 }
 
+/// The frame count and exact rate, and a note when a decimal rate stands in for an NTSC one.
+fn print_timing(sequence: &Sequence) {
+    let fps = sequence.fps();
+    let seconds = f64::from(sequence.frames()) / fps.as_f64();
+    let decimal = if fps.denominator() == 1 {
+        String::new()
+    } else {
+        format!(", {:.3} fps", fps.as_f64())
+    };
+    say!(
+        "  frames: {} at {fps} fps ({seconds:.2} s{decimal})",
+        sequence.frames()
+    );
+    if let Some(ntsc) = fps.nearby_ntsc() {
+        say!(
+            "  note: fps {} is exactly {fps}; the NTSC rate it resembles is ({}, {})",
+            fps.as_f64(),
+            ntsc.numerator(),
+            ntsc.denominator()
+        );
+    }
+}
+
+/// A video output's codec, quality and picture size, padded to even sides.
+fn print_video(video: &VideoSettings, settings: &lensing::render::Settings, output: &Output) {
+    let (width, height) = output.image_size(settings.width, settings.height);
+    let (padded_width, padded_height) = padded_size(width, height);
+    let padding = match (padded_width > width, padded_height > height) {
+        (false, false) => String::new(),
+        (true, false) => ", one black column added to make the width even".to_string(),
+        (false, true) => ", one black row added to make the height even".to_string(),
+        (true, true) => ", one black column and row added to make the sides even".to_string(),
+    };
+    say!(
+        "  video: {} at CRF {}, yuv420p, {padded_width}x{padded_height}{padding}",
+        video.codec.encoder(),
+        video.quality
+    );
+}
+
 /// The ffmpeg command that makes an H.264 video of each numbered PNG sequence.
-fn print_video_commands(output: &Output, fps: f64) {
+fn print_video_commands(output: &Output, fps: FrameRate) {
     for pattern in output.printf_patterns() {
         let stem = pattern.split('%').next().unwrap_or_default();
         let stem = stem.trim_end_matches(['.', '_', '-']);

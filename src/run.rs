@@ -1,5 +1,5 @@
-//! Renders the frames of a sequence through the one shared tracer and feeds every output:
-//! PNG and EXR files as each frame completes, GIFs once all their frames are in.
+//! Renders the frames of a sequence through the one shared tracer and drives every output's
+//! writer (begin, add each frame, finish).
 
 use std::borrow::Cow;
 use std::ops::Range;
@@ -8,10 +8,11 @@ use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
+use crate::camera::Camera;
 use crate::color::tone::DisplayTransform;
+use crate::encode::Output;
 use crate::encode::layout::arrange;
-use crate::encode::png::beauty_srgb8;
-use crate::encode::{Output, OutputKind, gif};
+use crate::encode::writer::{FrameImages, Writer};
 use crate::error::Error;
 use crate::render::{Film, Sampling, Settings, Stats, View, render_unless_stopped};
 use crate::sequence::{FrameSpec, Sequence};
@@ -41,20 +42,6 @@ pub struct Summary {
     pub written: Vec<PathBuf>,
 }
 
-/// The GIF frames gathered for one image of an output's layout.
-struct GifImage {
-    width: u32,
-    height: u32,
-    /// 8-bit sRGB frames.
-    frames: Vec<Vec<u8>>,
-}
-
-/// The GIF frames gathered for one output.
-struct GifFrames {
-    output: usize,
-    images: Vec<GifImage>,
-}
-
 /// How a run goes about its frames.
 #[derive(Debug, Default)]
 pub struct RunOptions {
@@ -66,7 +53,7 @@ pub struct RunOptions {
 
 /// Whether every file of frame `index` already exists, so that a resumed run may skip it.
 /// Files are written under temporary names and renamed when complete, so an existing file
-/// is a complete one. A GIF holds every frame, so while a GIF output is not yet written no
+/// is a complete one. A GIF or a video holds every frame, so while one is not yet written no
 /// frame counts as done.
 pub fn frame_is_done(sequence: &Sequence, index: u32) -> bool {
     sequence
@@ -76,9 +63,12 @@ pub fn frame_is_done(sequence: &Sequence, index: u32) -> bool {
         .all(|file| file.is_file())
 }
 
-/// Whether all of an output's files for frame 0 exist (for a GIF: the whole GIF).
-fn written_already(output: &Output) -> bool {
-    output.files(0).iter().all(|file| file.is_file())
+/// Whether a resumed run leaves `output` as it is: a GIF or video that is already written.
+/// (Files a frame are skipped frame by frame instead.)
+fn written_already(output: &Output, options: &RunOptions) -> bool {
+    options.resume
+        && output.kind().is_sequence_wide()
+        && output.files(0).iter().all(|file| file.is_file())
 }
 
 /// Renders `frames` of `sequence` into its outputs, calling `progress` after each frame.
@@ -91,9 +81,12 @@ pub fn run(
     sequence.check_outputs_writable()?;
     let started = Instant::now();
     let mut summary = Summary::default();
-    let mut gifs: Vec<GifFrames> = Vec::new();
     let cache = sequence.tracer_cache();
     let outputs = sequence.outputs();
+    let mut writers: Vec<Option<Box<dyn Writer>>> = outputs
+        .iter()
+        .map(|output| (!written_already(output, options)).then(|| output.begin()))
+        .collect();
     for index in frames {
         if options.resume && frame_is_done(sequence, index) {
             summary.skipped += 1;
@@ -113,29 +106,21 @@ pub fn run(
         } else {
             (raw.clone(), DisplayTransform::exposure(frame.exposure))
         };
-        for (number, output) in outputs.iter().enumerate() {
+        for (output, writer) in outputs.iter().zip(&mut writers) {
+            let Some(writer) = writer else { continue };
             let shown = if output.is_display_referred() {
                 &display
             } else {
                 &raw
             };
             let images = images_for(output, shown);
-            debug_assert_eq!(
-                images.len(),
-                output.files(index).len(),
-                "the layout and the output's file names agree on the images of a frame"
-            );
-            match output.kind() {
-                OutputKind::Gif(_) if options.resume && written_already(output) => {}
-                OutputKind::Gif(_) => gather_gif(&mut gifs, number, &images, &transform),
-                _ => {
-                    let files = output.files(index);
-                    for (film, path) in images.iter().zip(files) {
-                        output.write_image(film, &transform, &path)?;
-                        summary.written.push(path);
-                    }
-                }
-            }
+            let written = writer.add_frame(&FrameImages {
+                index,
+                images: &images,
+                transform: &transform,
+                cameras: &frame.cameras,
+            })?;
+            summary.written.extend(written);
         }
         summary.frames += 1;
         progress(Progress {
@@ -143,8 +128,8 @@ pub fn run(
             rays_per_second: summary.stats.rays as f64 / started.elapsed().as_secs_f64(),
         });
     }
-    for gathered in gifs {
-        write_gif(&outputs[gathered.output], gathered, &mut summary)?;
+    for writer in writers.into_iter().flatten() {
+        summary.written.extend(writer.finish()?);
     }
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)
@@ -155,6 +140,8 @@ pub fn run(
 pub struct RenderedFrame {
     /// A film per view (one, or the two of a stereo camera or a comparison).
     pub films: Vec<Film>,
+    /// The camera of each view, at the frame's own time.
+    pub cameras: Vec<Camera>,
     /// Exposure of 8-bit outputs in stops, at the frame's own time.
     pub exposure: f32,
     /// Counts over its renders.
@@ -212,6 +199,7 @@ pub fn render_frame(
     };
     Some(RenderedFrame {
         films,
+        cameras: own.views.iter().map(|view| view.camera).collect(),
         exposure: own.exposure,
         stats,
     })
@@ -224,49 +212,4 @@ fn images_for<'a>(output: &Output, films: &'a [Cow<'a, Film>]) -> Vec<Cow<'a, Fi
         [left, right] => arrange(left, right, output.layout()),
         _ => vec![Cow::Borrowed(films[0].as_ref())],
     }
-}
-
-fn gather_gif(
-    gifs: &mut Vec<GifFrames>,
-    output: usize,
-    images: &[Cow<Film>],
-    transform: &DisplayTransform,
-) {
-    if !gifs.iter().any(|g| g.output == output) {
-        let gathered = images
-            .iter()
-            .map(|film| GifImage {
-                width: film.width,
-                height: film.height,
-                frames: Vec::new(),
-            })
-            .collect();
-        gifs.push(GifFrames {
-            output,
-            images: gathered,
-        });
-    }
-    let gathered = gifs
-        .iter_mut()
-        .find(|g| g.output == output)
-        .expect("just added");
-    for (image, film) in gathered.images.iter_mut().zip(images) {
-        image.frames.push(beauty_srgb8(film, transform));
-    }
-}
-
-fn write_gif(output: &Output, gathered: GifFrames, summary: &mut Summary) -> Result<(), Error> {
-    let OutputKind::Gif(settings) = output.kind() else {
-        return Ok(());
-    };
-    for (image, path) in gathered.images.into_iter().zip(output.files(0)) {
-        gif::write_gif(&image.frames, image.width, image.height, settings, &path).map_err(
-            |source| Error::Write {
-                path: path.clone(),
-                source,
-            },
-        )?;
-        summary.written.push(path);
-    }
-    Ok(())
 }

@@ -7,8 +7,9 @@ use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
 
 /// Writes the file `path` atomically: creates missing parent folders, lets `write` fill a
-/// temporary file beside it, flushes it to disk, and renames it over `path`. On any error
-/// the temporary file is removed and `path` is untouched.
+/// temporary file beside it (open for reading too, so that `write` may revisit what it
+/// wrote), flushes it to disk, and renames it over `path`. On any error the temporary file
+/// is removed and `path` is untouched.
 pub fn write_atomically(
     path: &Path,
     write: impl FnOnce(&mut BufWriter<File>) -> io::Result<()>,
@@ -18,7 +19,13 @@ pub fn write_atomically(
     }
     let temporary = temporary_path(path);
     let result = (|| {
-        let mut writer = BufWriter::new(File::create(&temporary)?);
+        let file = File::options()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(true)
+            .open(&temporary)?;
+        let mut writer = BufWriter::new(file);
         write(&mut writer)?;
         let file = writer
             .into_inner()
@@ -33,7 +40,7 @@ pub fn write_atomically(
 }
 
 /// `folder/.name.partial` beside `path`: hidden, and never mistaken for a finished frame.
-fn temporary_path(path: &Path) -> PathBuf {
+pub(crate) fn temporary_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

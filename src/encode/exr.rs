@@ -4,10 +4,13 @@
 //!
 //! One single-part scan-line file per frame, channels in EXR's alphabetical order, line order
 //! increasing Y, data window = display window = the film, pixel aspect 1, Rec.709 / sRGB
-//! primaries with a D65 white in the `chromaticities` attribute. Nothing time-dependent is
-//! written, so the same film and settings always give the same bytes. Blocks are built one at
-//! a time straight from the film and compressed on the calling thread (the renderer
-//! parallelises over frames).
+//! primaries with a D65 white in the `chromaticities` attribute, and the frame's rate, time
+//! code and camera ([`attributes`]). A stereo pair may share one multi-view file: the left
+//! eye is the default view with the usual names, the right eye's channels are the same
+//! names prefixed `right.`, and the `multiView` attribute lists `left` and `right`. Nothing
+//! depends on the clock, so the same film and settings always give the same bytes. Blocks
+//! are built one at a time straight from the film and compressed on the calling thread (the
+//! renderer parallelises over frames).
 
 use std::io::{self, Seek, Write};
 use std::path::Path;
@@ -24,8 +27,15 @@ use exr::meta::header::{Header, LayerAttributes};
 use exr::prelude::{SmallVec, f16};
 use serde::Deserialize;
 
+use super::FrameRate;
 use super::atomic::write_atomically;
 use crate::render::{Beauty, Film, Passes};
+pub use attributes::FrameAttributes;
+
+pub mod attributes;
+mod canonical;
+
+use canonical::sort_header_attributes;
 
 /// Sample type of the colour channels (RGB, alpha, emission, horizon mask, disk order).
 /// Data channels (disk radius and azimuth, sky coordinates and directions) are always f32.
@@ -104,15 +114,18 @@ pub struct ExrSettings {
     pub compression: ExrCompression,
     /// The passes to write; must not be empty. A pass listed twice is written once.
     pub passes: Vec<ExrPass>,
+    /// The sequence's frame rate (`framesPerSecond`, and the time code).
+    pub fps: FrameRate,
 }
 
 impl Default for ExrSettings {
-    /// Half, ZIP, the beauty pass only.
+    /// Half, ZIP, the beauty pass only, 24 frames per second.
     fn default() -> Self {
         ExrSettings {
             precision: ExrPrecision::default(),
             compression: ExrCompression::default(),
             passes: vec![ExrPass::Beauty],
+            fps: FrameRate::whole(24).expect("24 is a positive whole rate"),
         }
     }
 }
@@ -152,11 +165,17 @@ impl Channel {
             (_, ExrPrecision::Half) => SampleType::F16,
         }
     }
+}
 
+impl FileChannel {
     /// The header's description of this channel.
     fn description(&self, precision: ExrPrecision) -> ChannelDescription {
-        let linear = self.kind != Kind::Light;
-        ChannelDescription::new(self.name, self.sample_type(precision), linear)
+        let linear = self.channel.kind != Kind::Light;
+        ChannelDescription::new(
+            self.name.as_str(),
+            self.channel.sample_type(precision),
+            linear,
+        )
     }
 }
 
@@ -245,15 +264,71 @@ pub fn channel_names(passes: &[ExrPass]) -> Vec<&'static str> {
     channels(passes).into_iter().map(|c| c.name).collect()
 }
 
-/// Writes `film` to `path` as an OpenEXR file with the passes of `settings`, atomically.
-/// Values are linear and unclipped. Fails with `InvalidInput` (before touching the disk) if
-/// no pass is selected or the film is empty, too large, or inconsistent.
-pub fn write_exr(film: &Film, settings: &ExrSettings, path: &Path) -> io::Result<()> {
-    validate(film, settings)?;
-    let channels = channels(&settings.passes);
-    let header = header(film, settings, &channels);
+/// The prefix of the right eye's channels in a multi-view file.
+const RIGHT_VIEW: &str = "right.";
+
+/// One channel as the file stores it: its full name and which view's film it reads.
+struct FileChannel {
+    name: String,
+    view: usize,
+    channel: &'static Channel,
+}
+
+/// The file's channels for `views` views (1, or 2 for a multi-view stereo pair), sorted by
+/// full name.
+fn file_channels(passes: &[ExrPass], views: usize) -> Vec<FileChannel> {
+    let own = channels(passes);
+    let mut list: Vec<FileChannel> = (0..views)
+        .flat_map(|view| {
+            own.iter().map(move |&channel| FileChannel {
+                name: match view {
+                    0 => channel.name.to_string(),
+                    _ => format!("{RIGHT_VIEW}{}", channel.name),
+                },
+                view,
+                channel,
+            })
+        })
+        .collect();
+    list.sort_by(|a, b| a.name.cmp(&b.name));
+    list
+}
+
+/// Writes `views` (one film, or a stereo pair's left and right eyes as one multi-view file)
+/// to `path` as an OpenEXR file with the passes of `settings` and the frame's `attributes`,
+/// atomically. Values are linear and unclipped. Fails with `InvalidInput` (before touching
+/// the disk) if no pass is selected, there are not one or two views, or a film is empty,
+/// too large, or inconsistent.
+pub fn write_exr(
+    views: &[&Film],
+    settings: &ExrSettings,
+    attributes: &FrameAttributes,
+    path: &Path,
+) -> io::Result<()> {
+    if !(1..=2).contains(&views.len()) {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "an EXR file holds one view or a stereo pair",
+        ));
+    }
+    for film in views {
+        validate(film, settings)?;
+    }
+    if views
+        .iter()
+        .any(|f| (f.width, f.height) != (views[0].width, views[0].height))
+    {
+        return Err(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            "the views of a multi-view EXR must be the same size",
+        ));
+    }
+    let channels = file_channels(&settings.passes, views.len());
+    let header = header(views[0], settings, &channels, attributes);
     write_atomically(path, |writer| {
-        encode(film, &channels, header, writer).map_err(io_error)
+        encode(views, &channels, &mut *writer, header).map_err(io_error)?;
+        writer.flush()?;
+        sort_header_attributes(writer.get_mut())
     })
 }
 
@@ -279,23 +354,32 @@ fn validate(film: &Film, settings: &ExrSettings) -> io::Result<()> {
     Ok(())
 }
 
-/// The header of the single part: channels, encoding and colour attributes.
-fn header(film: &Film, settings: &ExrSettings, channels: &[&Channel]) -> Header {
+/// The header of the single part: channels, encoding, colour, time and camera attributes.
+fn header(
+    film: &Film,
+    settings: &ExrSettings,
+    channels: &[FileChannel],
+    attributes: &FrameAttributes,
+) -> Header {
     let descriptions: SmallVec<[ChannelDescription; 5]> = channels
         .iter()
         .map(|c| c.description(settings.precision))
         .collect();
     let size = Vec2(film.width as usize, film.height as usize);
-    let mut header = Header::new(Text::default(), size, descriptions)
-        .with_encoding(
-            compression(settings.compression),
-            BlockDescription::ScanLines,
-            LineOrder::Increasing,
-        )
-        .with_attributes(LayerAttributes {
-            software_name: Some(Text::from(concat!("lensing ", env!("CARGO_PKG_VERSION")))),
-            ..LayerAttributes::default()
-        });
+    let mut layer = LayerAttributes {
+        software_name: Some(Text::from(concat!("lensing ", env!("CARGO_PKG_VERSION")))),
+        ..LayerAttributes::default()
+    };
+    if channels.iter().any(|c| c.view > 0) {
+        layer.multi_view_names = Some(vec![Text::from("left"), Text::from("right")]);
+    }
+    let mut header = Header::new(Text::default(), size, descriptions).with_encoding(
+        compression(settings.compression),
+        BlockDescription::ScanLines,
+        LineOrder::Increasing,
+    );
+    attributes.apply(settings.fps, &mut header.shared_attributes, &mut layer);
+    header.own_attributes = layer;
     header.shared_attributes.chromaticities = Some(REC709_D65);
     header
 }
@@ -310,12 +394,12 @@ fn compression(compression: ExrCompression) -> Compression {
     }
 }
 
-/// Writes the header and every block, built from the film one at a time.
+/// Writes the header and every block, built from the films one at a time.
 fn encode(
-    film: &Film,
-    channels: &[&Channel],
-    header: Header,
+    views: &[&Film],
+    channels: &[FileChannel],
     writer: impl Write + Seek,
+    header: Header,
 ) -> exr::error::UnitResult {
     exr::block::write(
         writer,
@@ -325,7 +409,7 @@ fn encode(
             let list = &meta.headers[0].channels;
             let blocks = meta.collect_ordered_blocks(|index: BlockIndex| {
                 UncompressedBlock::from_lines(list, index, |line| {
-                    fill_line(film, channels, list, line.location, line.value);
+                    fill_line(views, channels, list, line.location, line.value);
                 })
             });
             let mut compressor = chunks.sequential_blocks_compressor(&meta);
@@ -337,23 +421,26 @@ fn encode(
     )
 }
 
-/// Fills the `bytes` of the line `at` of one channel with the film's values, in native byte
-/// order, as the sample type the header `list` gives that channel. (`channels` is in the
-/// header's order.)
+/// Fills the `bytes` of the line `at` of one channel with its film's values, in native
+/// byte order, as the sample type the header `list` gives that channel. (`channels` is in
+/// the header's order.)
 fn fill_line(
-    film: &Film,
-    channels: &[&Channel],
+    views: &[&Film],
+    channels: &[FileChannel],
     list: &ChannelList,
     at: LineIndex,
     bytes: &mut [u8],
 ) {
-    let start = at.position.y() * film.width as usize + at.position.x();
-    let range = start..start + at.sample_count;
     let (Some(channel), Some(description)) = (channels.get(at.channel), list.list.get(at.channel))
     else {
         return;
     };
-    match channel.source {
+    let Some(film) = views.get(channel.view) else {
+        return;
+    };
+    let start = at.position.y() * film.width as usize + at.position.x();
+    let range = start..start + at.sample_count;
+    match channel.channel.source {
         Source::Beauty(value) => {
             if let Some(pixels) = film.beauty.get(range) {
                 put_line(bytes, pixels, value, description.sample_type);

@@ -17,6 +17,7 @@ use gif::{Encoder, EncodingError, Frame, Repeat};
 use rayon::prelude::*;
 use serde::Deserialize;
 
+use super::FrameRate;
 use super::atomic::write_atomically;
 use dither::map_frame;
 use palette::{
@@ -70,7 +71,7 @@ pub struct GifSettings {
     /// waits round(100(i + 1)/fps) − round(100 i/fps), which keeps every delay within one
     /// centisecond of 100/fps and the sum of n frames' delays at round(100 n/fps); each is
     /// at least 2 (players show shorter ones as 10) and at most 65535 ([`frame_delays`]).
-    pub fps: f64,
+    pub fps: FrameRate,
     /// `None` loops forever; `Some(n)` plays the animation `n` extra times after the first
     /// (the NETSCAPE2.0 loop count, as `gif::Repeat::Finite`), so `Some(0)` plays it once.
     pub loop_count: Option<u16>,
@@ -90,8 +91,7 @@ const BLACK: Rgb = [0, 0, 0];
 /// an animated GIF, atomically.
 ///
 /// Returns an [`io::ErrorKind::InvalidInput`] error, before touching the file system, when
-/// there are no frames, a frame has the wrong length, a side is 0 or above 65535, or `fps` is
-/// not a positive finite number.
+/// there are no frames, a frame has the wrong length, or a side is 0 or above 65535.
 pub fn write_gif(
     frames: &[Vec<u8>],
     width: u32,
@@ -100,7 +100,7 @@ pub fn write_gif(
     path: &Path,
 ) -> io::Result<()> {
     let canvas = validate(frames, width, height)?;
-    let delays = frame_delays(settings.fps, frames.len())?;
+    let delays = frame_delays(settings.fps, frames.len());
     let (global_table, encoded) = quantise_frames(frames, canvas, &delays, settings)?;
     let repeat = settings.loop_count.map_or(Repeat::Infinite, Repeat::Finite);
     write_atomically(path, |writer| {
@@ -144,26 +144,21 @@ fn validate(frames: &[Vec<u8>], width: u32, height: u32) -> io::Result<Canvas> {
 }
 
 /// The delays in centiseconds of `count` frames at `fps`: frame i waits
-/// round(100(i + 1)/fps) − round(100 i/fps), at least 2 and at most 65535.
-pub fn frame_delays(fps: f64, count: usize) -> io::Result<Vec<u16>> {
-    if !(fps.is_finite() && fps > 0.0) {
-        return Err(invalid(format!(
-            "GIF fps must be a positive number, not {fps}"
-        )));
-    }
-    let elapsed = |i: usize| (100.0 * i as f64 / fps).round();
+/// round(100(i + 1)/fps) − round(100 i/fps) (computed exactly from the fraction), at least 2
+/// and at most 65535.
+pub fn frame_delays(fps: FrameRate, count: usize) -> Vec<u16> {
+    let elapsed = |i: usize| fps.centiseconds_to(i as u64);
     // Clamped into u16's range first, so the cast is exact.
-    Ok((0..count)
-        .map(|i| (elapsed(i + 1) - elapsed(i)).clamp(2.0, 65535.0) as u16)
-        .collect())
+    (0..count)
+        .map(|i| (elapsed(i + 1) - elapsed(i)).clamp(2, 65535) as u16)
+        .collect()
 }
 
 /// The frame rate a GIF of `count` frames at `fps` really plays at, its delays being whole
 /// centiseconds of at least 2.
-pub fn playing_rate(fps: f64, count: usize) -> f64 {
-    let total: u32 =
-        frame_delays(fps, count).map_or(0, |delays| delays.iter().map(|&d| u32::from(d)).sum());
-    100.0 * count as f64 / f64::from(total.max(1))
+pub fn playing_rate(fps: FrameRate, count: usize) -> f64 {
+    let total: u64 = frame_delays(fps, count).iter().map(|&d| u64::from(d)).sum();
+    100.0 * count as f64 / total.max(1) as f64
 }
 
 /// An [`io::ErrorKind::InvalidInput`] error.

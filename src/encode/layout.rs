@@ -23,6 +23,8 @@ pub enum Layout {
     Anaglyph,
     /// Two images, named `left` and `right`.
     Separate,
+    /// One multi-view OpenEXR file holding both eyes (EXR outputs of a stereo camera only).
+    MultiView,
 }
 
 /// Dubois's least-squares red-cyan anaglyph matrices (E. Dubois, "A projection method to
@@ -41,7 +43,7 @@ const DUBOIS_RIGHT: [[f32; 3]; 3] = [
 ];
 
 /// The images of an output for one frame: one combined image, made anew, or with
-/// `Separate` the two films themselves, left then right.
+/// `Separate` and `MultiView` the two films themselves, left then right.
 pub fn arrange<'a>(left: &'a Film, right: &'a Film, layout: Layout) -> Vec<Cow<'a, Film>> {
     let made = |film| vec![Cow::Owned(film)];
     match layout {
@@ -49,7 +51,7 @@ pub fn arrange<'a>(left: &'a Film, right: &'a Film, layout: Layout) -> Vec<Cow<'
         Layout::CrossEye => made(side_by_side(right, left)),
         Layout::OverUnder => made(over_under(left, right)),
         Layout::Anaglyph => made(anaglyph(left, right)),
-        Layout::Separate => vec![Cow::Borrowed(left), Cow::Borrowed(right)],
+        Layout::Separate | Layout::MultiView => vec![Cow::Borrowed(left), Cow::Borrowed(right)],
     }
 }
 

@@ -1,25 +1,28 @@
-//! Writes rendered films to files: PNG stills and sequences, animated GIFs, OpenEXR
-//! sequences with render passes; the layouts of frames with two images; frame-numbered
-//! names. Every file is written atomically. Nothing here knows any physics.
+//! Writes rendered films to files: PNG stills and sequences, animated GIFs, MP4 and WebM
+//! videos (through ffmpeg), OpenEXR sequences with render passes; the layouts of frames
+//! with two images; frame-numbered names; one writer per output. Every file is written
+//! atomically. Nothing here knows any physics.
 
 pub(crate) mod atomic;
 pub mod exr;
+pub mod frame_rate;
 pub mod gif;
 pub mod layout;
 pub(crate) mod naming;
 pub mod png;
+pub mod video;
+pub mod writer;
 
 use std::path::PathBuf;
 
+pub use frame_rate::FrameRate;
 pub use png::PngCompression;
 
-use crate::color::tone::DisplayTransform;
-use crate::error::Error;
-use crate::render::Film;
 use exr::ExrSettings;
 use gif::GifSettings;
 use layout::Layout;
 use naming::FileNames;
+use video::VideoSettings;
 
 /// What kind of file an output is.
 #[derive(Clone, Debug, PartialEq)]
@@ -35,6 +38,15 @@ pub enum OutputKind {
     Gif(GifSettings),
     /// Linear OpenEXR with passes, one file per frame.
     Exr(ExrSettings),
+    /// One MP4 or WebM video of all frames, encoded by ffmpeg.
+    Video(VideoSettings),
+}
+
+impl OutputKind {
+    /// Whether one file holds every frame (GIF, video) rather than one file a frame.
+    pub fn is_sequence_wide(&self) -> bool {
+        matches!(self, OutputKind::Gif(_) | OutputKind::Video(_))
+    }
 }
 
 /// One output of a sequence.
@@ -44,6 +56,7 @@ pub struct Output {
     names: FileNames,
     start_number: u32,
     layout: Layout,
+    two_views: bool,
     images: &'static [Option<&'static str>],
 }
 
@@ -59,7 +72,7 @@ impl Output {
         start_number: u32,
         layout: Layout,
     ) -> Output {
-        let one_file = matches!(kind, OutputKind::Gif(_));
+        let one_file = kind.is_sequence_wide();
         let images: &'static [Option<&'static str>] = if views == 2 && layout == Layout::Separate {
             &[Some("left"), Some("right")]
         } else {
@@ -70,6 +83,7 @@ impl Output {
             kind,
             start_number,
             layout,
+            two_views: views == 2,
             images,
         }
     }
@@ -86,16 +100,32 @@ impl Output {
     }
 
     /// The files this output writes for frame `index`, one per image of its layout (every
-    /// frame of a GIF goes into the same file).
+    /// frame of a GIF or a video goes into the same file).
     pub fn files(&self, index: u32) -> Vec<PathBuf> {
-        let number = match self.kind {
-            OutputKind::Gif(_) => 0,
-            _ => self.start_number.saturating_add(index),
-        };
+        let number = self.number(index);
         self.images
             .iter()
             .map(|image| self.names.file(number, *image))
             .collect()
+    }
+
+    /// The number in the names of frame `index`'s files (0 for one file of every frame).
+    pub fn number(&self, index: u32) -> u32 {
+        if self.kind.is_sequence_wide() {
+            0
+        } else {
+            self.start_number.saturating_add(index)
+        }
+    }
+
+    /// The size of each image it writes, for views of `width`×`height`: two views side by
+    /// side are twice as wide, over and under twice as tall.
+    pub fn image_size(&self, width: u32, height: u32) -> (u32, u32) {
+        match self.layout {
+            Layout::SideBySide | Layout::CrossEye if self.two_views => (2 * width, height),
+            Layout::OverUnder if self.two_views => (width, 2 * height),
+            _ => (width, height),
+        }
     }
 
     /// The number of frame 0's files.
@@ -117,27 +147,5 @@ impl Output {
     /// linear film.
     pub fn is_display_referred(&self) -> bool {
         !matches!(self.kind, OutputKind::Exr(_))
-    }
-
-    /// Writes one image of a frame-by-frame output (PNG or EXR) to `path`, atomically,
-    /// through `transform` for PNG. GIF frames are gathered by the caller instead.
-    pub fn write_image(
-        &self,
-        film: &Film,
-        transform: &DisplayTransform,
-        path: &std::path::Path,
-    ) -> Result<(), Error> {
-        let result = match &self.kind {
-            OutputKind::Png {
-                compression,
-                sixteen_bit,
-            } => png::write_png(film, transform, *compression, *sixteen_bit, path),
-            OutputKind::Exr(settings) => exr::write_exr(film, settings, path),
-            OutputKind::Gif(_) => Ok(()),
-        };
-        result.map_err(|source| Error::Write {
-            path: path.to_path_buf(),
-            source,
-        })
     }
 }

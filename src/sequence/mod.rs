@@ -19,7 +19,7 @@ use std::path::{Path, PathBuf};
 use glam::DVec3;
 
 use crate::camera::{Camera, CameraError, StereoRig};
-use crate::encode::Output;
+use crate::encode::{FrameRate, Output};
 use crate::error::Error;
 use crate::render::display::Display;
 use crate::render::{Settings, View};
@@ -104,7 +104,7 @@ impl MotionBlur {
 pub struct Sequence {
     file: PathBuf,
     frames: u32,
-    fps: f64,
+    fps: FrameRate,
     settings: Settings,
     motion_blur: Option<MotionBlur>,
     camera: CameraPath,
@@ -146,7 +146,7 @@ impl Sequence {
         let (frames, fps) = build::timing(&ctx, &config)?;
         let stereo = build::stereo(&ctx, &config.camera)?;
         let scene = build::scene(&ctx, &config.scene)?;
-        let comparison = comparison(&ctx, &config, frames, fps, stereo.is_some())?;
+        let comparison = comparison(&ctx, &config, frames, fps.as_f64(), stereo.is_some())?;
         let display = build::display(&ctx, &config.display, &scene, comparison.as_ref())?;
         let view_set = match (stereo, comparison) {
             (Some(rig), _) => ViewSet::Stereo(rig),
@@ -159,9 +159,15 @@ impl Sequence {
             fps,
             settings: build::settings(&ctx, &config)?,
             motion_blur: build::motion_blur(&ctx, &config, frames)?,
-            camera: build::camera_path(&ctx, &config.camera, frames, fps)?,
+            camera: build::camera_path(&ctx, &config.camera, frames, fps.as_f64())?,
             scene,
-            animation: build::scene_tracks(&ctx, &config.animate, &config.scene, frames, fps)?,
+            animation: build::scene_tracks(
+                &ctx,
+                &config.animate,
+                &config.scene,
+                frames,
+                fps.as_f64(),
+            )?,
             tracer: config.tracer,
             integrator: build::integrator(&ctx, &config.integrator)?,
             display,
@@ -211,7 +217,7 @@ impl Sequence {
     }
 
     /// Frames per second.
-    pub fn fps(&self) -> f64 {
+    pub fn fps(&self) -> FrameRate {
         self.fps
     }
 
@@ -485,6 +491,8 @@ fn output_path(output: &mut OutputConfig) -> &mut String {
     match output {
         OutputConfig::Png { path, .. }
         | OutputConfig::Gif { path, .. }
+        | OutputConfig::Mp4 { path, .. }
+        | OutputConfig::Webm { path, .. }
         | OutputConfig::Exr { path, .. } => path,
     }
 }

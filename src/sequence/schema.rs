@@ -7,10 +7,10 @@ use serde::Deserialize;
 use super::camera_path::Direction;
 use super::keys::{Ease, Interpolation};
 use crate::color::tone::ToneMap;
-use crate::encode::PngCompression;
 use crate::encode::exr::{ExrCompression, ExrPass, ExrPrecision};
 use crate::encode::gif::{GifDither, GifPalette};
 use crate::encode::layout::Layout;
+use crate::encode::{FrameRate, PngCompression};
 use crate::scene::disk::blackbody::TemperatureProfile;
 use crate::tracer::{Integrator, TracerMode};
 
@@ -27,9 +27,9 @@ pub struct SequenceFile {
     pub frames: Option<u32>,
     /// Length in seconds; frames = round(duration · fps). Give this or `frames`.
     pub duration: Option<f64>,
-    /// Frames per second.
+    /// Frames per second: a number, or an exact fraction `(numerator, denominator)`.
     #[serde(default = "default_fps")]
-    pub fps: f64,
+    pub fps: FrameRate,
     /// Image size `(width, height)` in pixels.
     #[serde(default = "default_resolution")]
     pub resolution: (u32, u32),
@@ -88,8 +88,8 @@ fn default_blur_samples() -> u32 {
     8
 }
 
-fn default_fps() -> f64 {
-    24.0
+fn default_fps() -> FrameRate {
+    FrameRate::whole(24).expect("24 is a positive whole rate")
 }
 
 fn default_resolution() -> (u32, u32) {
@@ -767,30 +767,34 @@ pub struct GravityToggleConfig {
     pub morph: u32,
 }
 
-/// How PNG and GIF outputs show the linear film (EXR keeps it as rendered).
-#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+/// How PNG and GIF outputs show the linear film (EXR keeps it as rendered). A field left out
+/// takes the default of the scene: a `Blackbody` disk's display (metered, filmic, more
+/// saturated) or the cartoon one (fixed exposure, clipped); a field given always wins.
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields, default)]
 pub struct DisplayConfig {
     /// Meter the exposure: this percentile (0–100) of each frame's luminance becomes 1,
-    /// before `scene.exposure`. `None`: `scene.exposure` alone.
-    pub auto_exposure: Option<f32>,
-    /// The tone curve.
-    pub tone_map: ToneMap,
-    /// Saturation: 0 grey, 1 unchanged, above 1 more colourful.
-    pub saturation: f32,
+    /// before `scene.exposure`; `None` written out: `scene.exposure` alone. Left out: 99.5
+    /// for a blackbody disk, `None` otherwise.
+    #[serde(deserialize_with = "present")]
+    pub auto_exposure: Option<Option<f32>>,
+    /// The tone curve. Left out: `Filmic` for a blackbody disk, `Clip` otherwise.
+    pub tone_map: Option<ToneMap>,
+    /// Saturation: 0 grey, 1 unchanged, above 1 more colourful. Left out: 1.5 for a
+    /// blackbody disk, 1 otherwise.
+    pub saturation: Option<f32>,
     /// The glow of bright light.
     pub bloom: BloomConfig,
 }
 
-impl Default for DisplayConfig {
-    fn default() -> DisplayConfig {
-        DisplayConfig {
-            auto_exposure: None,
-            tone_map: ToneMap::Clip,
-            saturation: 1.0,
-            bloom: BloomConfig::Auto,
-        }
-    }
+/// A field that is there, whatever its value (`None` included): `Some` of it. (A field left
+/// out is `None` through `#[serde(default)]`.)
+fn present<'de, D, T>(deserializer: D) -> Result<Option<T>, D::Error>
+where
+    D: serde::Deserializer<'de>,
+    T: Deserialize<'de>,
+{
+    T::deserialize(deserializer).map(Some)
 }
 
 /// Bloom.
@@ -860,6 +864,26 @@ pub enum OutputConfig {
         /// One palette for all frames, or one per frame.
         #[serde(default)]
         palette: GifPalette,
+        /// How the two images of a frame are arranged (a stereo camera or a comparison
+        /// only; default side by side).
+        layout: Option<Layout>,
+    },
+    /// An H.264 video in MP4 of the whole sequence, encoded by the ffmpeg program.
+    Mp4 {
+        /// Where to write it.
+        path: String,
+        /// Constant quality on libx264's CRF scale, 0 (best) to 51; default 18.
+        quality: Option<u8>,
+        /// How the two images of a frame are arranged (a stereo camera or a comparison
+        /// only; default side by side).
+        layout: Option<Layout>,
+    },
+    /// A VP9 video in WebM of the whole sequence, encoded by the ffmpeg program.
+    Webm {
+        /// Where to write it.
+        path: String,
+        /// Constant quality on libvpx-vp9's CRF scale, 0 (best) to 63; default 31.
+        quality: Option<u8>,
         /// How the two images of a frame are arranged (a stereo camera or a comparison
         /// only; default side by side).
         layout: Option<Layout>,

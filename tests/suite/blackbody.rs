@@ -148,7 +148,7 @@ fn exr_keeps_the_linear_unclipped_film_while_png_is_tone_mapped() {
         camera: (position: Spherical(r: 25.0, polar: 80.0, azimuth: 270.0), fov: 40.0),
         scene: (sky: Black, disk: (inner: 3.0, outer: 10.0,
             shading: Blackbody(temperature: PowerLaw(inner: 12000.0), brightness: 30.0))),
-        display: (tone_map: Filmic, bloom: Off),
+        display: (tone_map: Filmic, bloom: Off, auto_exposure: None, saturation: 1.0),
         outputs: [
             Exr(path: \"out/frame.exr\", precision: Float, passes: [Beauty, Disk]),
             Png(path: \"out/frame.png\"),
@@ -223,7 +223,7 @@ fn a_comparison_shows_both_scenes_side_by_side_through_one_camera() {
             shading: Blackbody(temperature: PowerLaw(inner: 9000.0)))),
         compare: (sky: Black, disk: (inner: 3.0, outer: 10.0,
             shading: Blackbody(temperature: NovikovThorne(peak: 9000.0)))),
-        display: (bloom: Off),
+        display: (bloom: Off, auto_exposure: None, tone_map: Clip, saturation: 1.0),
         outputs: [Png(path: \"out/pair.png\")],
     )";
     let sequence = render_file(&dir, ron);
@@ -246,4 +246,62 @@ fn a_comparison_shows_both_scenes_side_by_side_through_one_camera() {
             "row {y}"
         );
     }
+}
+
+/// The share of a PNG's pixels with a channel at 255.
+fn clipped_share(file: &std::path::Path) -> f64 {
+    let image = image::open(file).unwrap().to_rgb8();
+    let clipped = image.pixels().filter(|p| p.0.contains(&255)).count();
+    clipped as f64 / f64::from(image.width() * image.height())
+}
+
+#[test]
+fn a_blackbody_disk_without_display_settings_is_metered_and_filmic() {
+    let dir = Scratch::new("blackbody-display");
+    let scene = "resolution: (160, 90), camera: (position: (0.0, 1.5, -18.0)),
+                 scene: (disk: (shading: Blackbody()))";
+    let shot = |name: &str, display: &str| {
+        let file = dir.write(
+            &format!("{name}.ron"),
+            format!("({scene}, {display} outputs: [Png(path: \"{name}.png\")])"),
+        );
+        let check = lensing(["check"]).arg(&file).dir(dir.path()).ok();
+        lensing(["render"]).arg(&file).dir(dir.path()).ok();
+        let printed = String::from_utf8_lossy(&check.stdout).into_owned();
+        let line = printed.lines().find(|l| l.contains("display:")).unwrap();
+        (
+            line.to_string(),
+            clipped_share(&dir.join(format!("{name}.png"))),
+        )
+    };
+    let (default, default_clipped) = shot("default", "");
+    assert!(
+        default.contains("metered at the 99.5th percentile")
+            && default.contains("saturation 1.5")
+            && default.contains("filmic"),
+        "{default}"
+    );
+    // The cartoon display (fixed exposure, clipping) burns out the hot inner disk.
+    let old = "display: (auto_exposure: None, tone_map: Clip, saturation: 1.0),";
+    let (plain, plain_clipped) = shot("plain", old);
+    assert!(
+        plain.contains("fixed exposure") && plain.contains("clip"),
+        "{plain}"
+    );
+    assert!(
+        plain_clipped > 0.01,
+        "the premise: clipping burns {plain_clipped}"
+    );
+    assert!(
+        default_clipped < 0.002,
+        "{default_clipped} of the default blackbody picture is clipped"
+    );
+    // A field given wins; the others keep the blackbody defaults.
+    let (mixed, _) = shot("mixed", "display: (tone_map: Clip),");
+    assert!(
+        mixed.contains("metered at the 99.5th percentile")
+            && mixed.contains("saturation 1.5")
+            && mixed.contains("clip tone curve"),
+        "{mixed}"
+    );
 }

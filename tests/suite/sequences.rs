@@ -229,7 +229,8 @@ fn a_frame_range_renders_the_same_bytes_as_those_frames_of_a_full_render() {
 #[test]
 fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
     use lensing::encode::exr::{
-        ExrCompression, ExrPass, ExrPrecision, ExrSettings, channel_names, write_exr,
+        ExrCompression, ExrPass, ExrPrecision, ExrSettings, FrameAttributes, channel_names,
+        write_exr,
     };
     let s = load(
         "(resolution: (24, 16), samples: 2, camera: (position: (0.0, 2.0, -9.0), fov: 70.0),
@@ -244,8 +245,14 @@ fn exr_reads_back_in_openexr_with_every_pass_equal_to_the_film() {
         precision: ExrPrecision::Half,
         compression: ExrCompression::Piz,
         passes: passes.clone(),
+        ..ExrSettings::default()
     };
-    write_exr(&film, &settings, &file).unwrap();
+    let attributes = FrameAttributes {
+        index: 0,
+        number: 1,
+        camera: None,
+    };
+    write_exr(&[&film], &settings, &attributes, &file).unwrap();
     let names = channel_names(&passes);
     assert_eq!(names.len(), 27);
     let expected = expected_exr_json(&film, &names, false);

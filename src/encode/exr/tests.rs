@@ -55,7 +55,26 @@ fn settings(precision: ExrPrecision, compression: ExrCompression) -> ExrSettings
         precision,
         compression,
         passes: ExrPass::ALL.to_vec(),
+        ..ExrSettings::default()
     }
+}
+
+/// Writes one film as frame 0, with a camera: three `lensing/*` attributes, which the exr
+/// crate holds in a hash map.
+fn write_exr(film: &Film, settings: &ExrSettings, path: &Path) -> io::Result<()> {
+    let camera = crate::camera::Camera::look_at(
+        glam::DVec3::new(1.0, 2.0, -20.0),
+        glam::DVec3::ZERO,
+        glam::DVec3::Y,
+        45.0,
+    )
+    .unwrap();
+    let attributes = FrameAttributes {
+        index: 0,
+        number: 1,
+        camera: Some((camera, film.width, film.height)),
+    };
+    super::write_exr(&[film], settings, &attributes, path)
 }
 
 /// Reads a file with the exr crate's reader.

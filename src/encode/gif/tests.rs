@@ -8,7 +8,7 @@ use std::fs;
 /// 12.5 fps (8 cs per frame), looping forever.
 fn settings(dither: GifDither, palette: GifPalette) -> GifSettings {
     GifSettings {
-        fps: 12.5,
+        fps: FrameRate::new(25, 2).unwrap(),
         loop_count: None,
         dither,
         palette,
@@ -347,18 +347,11 @@ fn bad_input_is_rejected_and_writes_nothing() {
     let path = dir.join("bad.gif");
     let good = settings(GifDither::Ordered, GifPalette::Global);
     let frame = vec![0u8; 4 * 3 * 3];
-    let slow = GifSettings { fps: 0.0, ..good };
-    let nan = GifSettings {
-        fps: f64::NAN,
-        ..good
-    };
-    let cases: [(&[Vec<u8>], u32, u32, &GifSettings); 6] = [
+    let cases: [(&[Vec<u8>], u32, u32, &GifSettings); 4] = [
         (&[], 4, 3, &good),
         (&[frame.clone(), vec![0; 35]], 4, 3, &good),
         (std::slice::from_ref(&frame), 0, 3, &good),
         (&[vec![0; 70_000 * 3]], 70_000, 1, &good),
-        (std::slice::from_ref(&frame), 4, 3, &slow),
-        (std::slice::from_ref(&frame), 4, 3, &nan),
     ];
     for (frames, width, height, settings) in cases {
         let err = write_gif(frames, width, height, settings, &path).unwrap_err();
@@ -373,12 +366,12 @@ fn delay_and_loop_count_follow_the_settings() {
     let path = dir.join("t.gif");
     let frames = solid_frames();
     for (fps, loop_count, delay, repeat) in [
-        (60.0, Some(3), 2, Repeat::Finite(3)),
-        (500.0, Some(0), 2, Repeat::Finite(0)),
-        (5.0, None, 20, Repeat::Infinite),
+        (60, Some(3), 2, Repeat::Finite(3)),
+        (500, Some(0), 2, Repeat::Finite(0)),
+        (5, None, 20, Repeat::Infinite),
     ] {
         let settings = GifSettings {
-            fps,
+            fps: FrameRate::whole(fps).unwrap(),
             loop_count,
             ..settings(GifDither::None, GifPalette::Global)
         };
@@ -391,26 +384,36 @@ fn delay_and_loop_count_follow_the_settings() {
 
 #[test]
 fn spread_delays_keep_the_total_and_stay_within_a_centisecond() {
-    for (fps, frames) in [(24.0, 72), (30.0, 120), (29.97, 300), (12.0, 48), (7.0, 10)] {
-        let delays = frame_delays(fps, frames).unwrap();
+    let rates = [
+        (24, 1),
+        (30, 1),
+        (2997, 100),
+        (24000, 1001),
+        (30000, 1001),
+        (12, 1),
+        (7, 1),
+    ];
+    for ((numerator, denominator), frames) in
+        rates.into_iter().zip([72_u32, 120, 300, 240, 90, 48, 10])
+    {
+        let fps = FrameRate::new(numerator, denominator).unwrap();
+        let delays = frame_delays(fps, frames as usize);
         let total: u32 = delays.iter().map(|&d| u32::from(d)).sum();
-        assert_eq!(
-            f64::from(total),
-            (100.0 * frames as f64 / fps).round(),
-            "{fps} fps"
-        );
-        let ideal = 100.0 / fps;
+        let seconds = f64::from(frames) * f64::from(denominator) / f64::from(numerator);
+        assert_eq!(f64::from(total), (100.0 * seconds).round(), "{fps} fps");
+        let ideal = 100.0 * f64::from(denominator) / f64::from(numerator);
         assert!(
             delays.iter().all(|&d| (f64::from(d) - ideal).abs() < 1.0),
             "{fps} fps: {delays:?}"
         );
     }
     // 72 frames at 24 fps last 3 s, not the 2.88 s of 72 delays of 4 cs.
-    let delays = frame_delays(24.0, 72).unwrap();
+    let fps = |n| FrameRate::whole(n).unwrap();
+    let delays = frame_delays(fps(24), 72);
     assert_eq!(delays.iter().map(|&d| u32::from(d)).sum::<u32>(), 300);
     // Above 50 fps the 2 cs minimum sets the rate.
-    assert!((playing_rate(60.0, 60) - 50.0).abs() < 1e-9);
-    assert!((playing_rate(24.0, 72) - 24.0).abs() < 1e-9);
+    assert!((playing_rate(fps(60), 60) - 50.0).abs() < 1e-9);
+    assert!((playing_rate(fps(24), 72) - 24.0).abs() < 1e-9);
 }
 
 #[test]

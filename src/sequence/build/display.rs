@@ -11,26 +11,22 @@ use crate::sequence::schema::{
     BloomConfig, DisplayConfig, default_bloom_radius, default_bloom_strength,
 };
 
-/// The display of 8-bit outputs. `Auto` bloom is on when `scene` or the `comparison` scene
-/// has a blackbody disk.
+/// The display of a blackbody disk's light where the file leaves it open: metered at the
+/// 99.5th percentile, filmic, saturation 1.5 (what the physical examples found best).
+const BLACKBODY_METERING: f32 = 99.5;
+/// See [`BLACKBODY_METERING`].
+const BLACKBODY_SATURATION: f32 = 1.5;
+
+/// The display of 8-bit outputs. Fields left out take the defaults of the scene: with a
+/// blackbody disk in `scene` or the `comparison` scene, metering, a filmic curve, more
+/// saturation and `Auto` bloom on; otherwise a fixed exposure, clipping, saturation 1, no
+/// bloom.
 pub fn display(
     ctx: &Context,
     config: &DisplayConfig,
     scene: &Scene,
     comparison: Option<&Comparison>,
 ) -> Result<Display> {
-    if let Some(percentile) = config.auto_exposure {
-        ctx.in_range(f64::from(percentile), 0.0, 100.0, "display.auto_exposure")?;
-    }
-    ctx.in_range(
-        f64::from(config.saturation),
-        0.0,
-        10.0,
-        "display.saturation",
-    )?;
-    if let ToneMap::Reinhard { white } = config.tone_map {
-        ctx.in_range(f64::from(white), 1e-3, 1e6, "display.tone_map.white")?;
-    }
     let has_blackbody_disk = |scene: &Scene| {
         scene
             .disk
@@ -39,6 +35,25 @@ pub fn display(
     };
     let blackbody_disk =
         has_blackbody_disk(scene) || comparison.is_some_and(|c| has_blackbody_disk(&c.scene));
+    let (metering, tone_map, saturation) = if blackbody_disk {
+        (
+            Some(BLACKBODY_METERING),
+            ToneMap::Filmic,
+            BLACKBODY_SATURATION,
+        )
+    } else {
+        (None, ToneMap::Clip, 1.0)
+    };
+    let auto_exposure = config.auto_exposure.unwrap_or(metering);
+    let tone_map = config.tone_map.unwrap_or(tone_map);
+    let saturation = config.saturation.unwrap_or(saturation);
+    if let Some(percentile) = auto_exposure {
+        ctx.in_range(f64::from(percentile), 0.0, 100.0, "display.auto_exposure")?;
+    }
+    ctx.in_range(f64::from(saturation), 0.0, 10.0, "display.saturation")?;
+    if let ToneMap::Reinhard { white } = tone_map {
+        ctx.in_range(f64::from(white), 1e-3, 1e6, "display.tone_map.white")?;
+    }
     let bloom = match config.bloom {
         BloomConfig::Off => None,
         BloomConfig::Auto if !blackbody_disk => None,
@@ -54,8 +69,8 @@ pub fn display(
     };
     Ok(Display {
         bloom,
-        auto_exposure: config.auto_exposure,
-        tone_map: config.tone_map,
-        saturation: config.saturation,
+        auto_exposure,
+        tone_map,
+        saturation,
     })
 }

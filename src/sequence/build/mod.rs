@@ -20,7 +20,7 @@ use std::sync::Arc;
 use glam::{DVec3, Vec3};
 
 use super::schema::{AdaptiveConfig, Colour, SamplesConfig, SequenceFile, Vector};
-use crate::encode::{Output, OutputKind};
+use crate::encode::{FrameRate, Output, OutputKind};
 use crate::error::{Error, with_causes};
 use crate::render::display::Display;
 use crate::render::{Adaptive, PixelValue, Sampling, Settings};
@@ -198,8 +198,8 @@ pub fn motion_blur(ctx: &Context, file: &SequenceFile, frames: u32) -> Result<Op
 }
 
 /// Frame count and rate.
-pub fn timing(ctx: &Context, file: &SequenceFile) -> Result<(u32, f64)> {
-    ctx.in_range(file.fps, 0.01, 1000.0, "fps")?;
+pub fn timing(ctx: &Context, file: &SequenceFile) -> Result<(u32, FrameRate)> {
+    ctx.in_range(file.fps.as_f64(), 0.01, 1000.0, "fps")?;
     let frames = match (file.frames, file.duration) {
         (Some(_), Some(_)) => {
             return Err(ctx.invalid("duration", "give either frames or duration, not both"));
@@ -207,7 +207,7 @@ pub fn timing(ctx: &Context, file: &SequenceFile) -> Result<(u32, f64)> {
         (Some(frames), None) => frames,
         (None, Some(duration)) => {
             ctx.in_range(duration, 0.0, 1e6, "duration")?;
-            (duration * file.fps).round() as u32
+            (duration * file.fps.as_f64()).round() as u32
         }
         (None, None) => 1,
     };

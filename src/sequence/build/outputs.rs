@@ -6,7 +6,8 @@ use super::{Context, Result};
 use crate::encode::exr::ExrSettings;
 use crate::encode::gif::GifSettings;
 use crate::encode::layout::Layout;
-use crate::encode::{Output, OutputKind};
+use crate::encode::video::{VideoCodec, VideoSettings, find_ffmpeg};
+use crate::encode::{FrameRate, Output, OutputKind};
 use crate::sequence::ViewSet;
 use crate::sequence::schema::OutputConfig;
 
@@ -16,7 +17,7 @@ pub fn outputs(
     ctx: &Context,
     configs: &[OutputConfig],
     frames: u32,
-    fps: f64,
+    fps: FrameRate,
     views: &ViewSet,
 ) -> Result<Vec<Output>> {
     ctx.require(
@@ -49,10 +50,15 @@ pub fn outputs(
 
 /// Checks, before anything is rendered and without creating anything, that every output
 /// can be written: the nearest existing folder on its path must be a folder in which a file
-/// can be created (tried with a probe file, removed at once). Missing folders below it are
-/// created when the first file is written.
+/// can be created (tried with a probe file, removed at once), and a video needs ffmpeg with
+/// its encoder. Missing folders below it are created when the first file is written.
 pub fn check_writable(ctx: &Context, outputs: &[Output]) -> Result<()> {
     for (i, output) in outputs.iter().enumerate() {
+        if let OutputKind::Video(settings) = output.kind() {
+            find_ffmpeg(settings.codec).map_err(|rule| {
+                ctx.invalid(&format!("outputs[{i}]"), format!("this video {rule}"))
+            })?;
+        }
         let file = &output.files(0)[0];
         let folder = file
             .parent()
@@ -82,7 +88,7 @@ fn output(
     ctx: &Context,
     config: &OutputConfig,
     field: &str,
-    (frames, fps): (u32, f64),
+    (frames, fps): (u32, FrameRate),
     views: &ViewSet,
 ) -> Result<Output> {
     let (path, extension, layout, start_number) = match config {
@@ -93,6 +99,8 @@ fn output(
             ..
         } => (path, "png", layout, *start_number),
         OutputConfig::Gif { path, layout, .. } => (path, "gif", layout, 0),
+        OutputConfig::Mp4 { path, layout, .. } => (path, "mp4", layout, 0),
+        OutputConfig::Webm { path, layout, .. } => (path, "webm", layout, 0),
         OutputConfig::Exr {
             path,
             layout,
@@ -119,18 +127,25 @@ fn output(
         "an anaglyph needs a stereo camera; a comparison is shown SideBySide, OverUnder, \
          CrossEye (swapped) or Separate",
     )?;
-    let is_gif = matches!(config, OutputConfig::Gif { .. });
+    let kind = kind(ctx, config, field, fps)?;
     ctx.require(
-        !(is_gif && path.contains('#')),
+        *layout != Some(Layout::MultiView)
+            || (matches!(kind, OutputKind::Exr(_)) && matches!(views, ViewSet::Stereo(_))),
+        &format!("{field}.layout"),
+        "MultiView is a stereo pair in one OpenEXR file: it needs an Exr output and a stereo \
+         camera (camera.stereo)",
+    )?;
+    ctx.require(
+        !(kind.is_sequence_wide() && path.contains('#')),
         &format!("{field}.path"),
-        "a GIF is one file for the whole sequence, so its path takes no # frame number",
+        "a GIF or a video is one file for the whole sequence, so its path takes no # frame \
+         number",
     )?;
     ctx.require(
         start_number.checked_add(frames - 1).is_some(),
         &format!("{field}.start_number"),
         format!("{start_number} + {frames} frames overflows the frame numbers"),
     )?;
-    let kind = kind(ctx, config, field, fps)?;
     Ok(Output::new(
         kind,
         path,
@@ -142,7 +157,7 @@ fn output(
 }
 
 /// What kind of file an output is, with its settings checked.
-fn kind(ctx: &Context, config: &OutputConfig, field: &str, fps: f64) -> Result<OutputKind> {
+fn kind(ctx: &Context, config: &OutputConfig, field: &str, fps: FrameRate) -> Result<OutputKind> {
     Ok(match config {
         OutputConfig::Png {
             compression,
@@ -170,6 +185,8 @@ fn kind(ctx: &Context, config: &OutputConfig, field: &str, fps: f64) -> Result<O
             dither: *dither,
             palette: *palette,
         }),
+        OutputConfig::Mp4 { quality, .. } => video(ctx, VideoCodec::H264, *quality, field, fps)?,
+        OutputConfig::Webm { quality, .. } => video(ctx, VideoCodec::Vp9, *quality, field, fps)?,
         OutputConfig::Exr {
             precision,
             compression,
@@ -185,7 +202,33 @@ fn kind(ctx: &Context, config: &OutputConfig, field: &str, fps: f64) -> Result<O
                 precision: *precision,
                 compression: *compression,
                 passes: passes.clone(),
+                fps,
             })
         }
     })
+}
+
+/// A video output's settings, its quality checked against the codec's scale.
+fn video(
+    ctx: &Context,
+    codec: VideoCodec,
+    quality: Option<u8>,
+    field: &str,
+    fps: FrameRate,
+) -> Result<OutputKind> {
+    let quality = quality.unwrap_or(codec.default_quality());
+    ctx.require(
+        quality <= codec.worst_quality(),
+        &format!("{field}.quality"),
+        format!(
+            "is {}'s constant-quality scale (CRF), 0 (best) to {} (worst), got {quality}",
+            codec.encoder(),
+            codec.worst_quality()
+        ),
+    )?;
+    Ok(OutputKind::Video(VideoSettings {
+        codec,
+        quality,
+        fps,
+    }))
 }

@@ -87,6 +87,12 @@ impl Lensing {
         self
     }
 
+    /// Runs with the environment variable `key` set to `value`.
+    pub fn env(mut self, key: &str, value: impl AsRef<OsStr>) -> Lensing {
+        self.command.env(key, value);
+        self
+    }
+
     /// More arguments.
     pub fn args<S: AsRef<OsStr>>(self, args: impl IntoIterator<Item = S>) -> Lensing {
         args.into_iter().fold(self, Lensing::arg)

@@ -1,6 +1,7 @@
-//! Runs the Python test oracles in `tests/oracles/`: decoders this project did not write
-//! (Pillow for GIF, the OpenEXR bindings for EXR). When the Python modules are missing the
-//! calling test is skipped, unless `LENSING_REQUIRE_ORACLES=1`, when it fails.
+//! Runs the test oracles: the Python scripts in `tests/oracles/` (Pillow for GIF, the
+//! OpenEXR bindings for EXR) and programs such as ffprobe and oiiotool, decoders this
+//! project did not write. When one is missing the calling test's check is skipped, and says
+//! so, unless `LENSING_REQUIRE_ORACLES=1`, when it fails.
 
 use std::path::Path;
 use std::process::Command;
@@ -10,12 +11,9 @@ use std::process::Command;
 /// not required. Panics with the script's output if it fails.
 pub fn run_oracle(script: &str, modules: &[&str], args: &[&str]) -> Option<String> {
     if !modules_available(modules) {
-        let required = std::env::var("LENSING_REQUIRE_ORACLES").is_ok_and(|v| v == "1");
-        assert!(
-            !required,
-            "LENSING_REQUIRE_ORACLES=1 but python3 cannot import {modules:?}"
-        );
-        say_skipped(modules);
+        skip(&format!(
+            "python3 cannot import {modules:?} (pip install pillow numpy OpenEXR)"
+        ));
         return None;
     }
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -35,18 +33,39 @@ pub fn run_oracle(script: &str, modules: &[&str], args: &[&str]) -> Option<Strin
     Some(String::from_utf8_lossy(&output.stdout).into_owned())
 }
 
-/// Tells the person running the tests, past the test harness's output capture (which only
-/// takes `print!` and `eprint!`), which test skipped its oracle check and how to enable it.
-fn say_skipped(modules: &[&str]) {
+/// Runs the program `program` with `args` (`ffprobe`, `oiiotool`); returns its standard
+/// output, or `None` when it is not installed and oracles are not required. Panics with its
+/// output if it fails.
+pub fn run_tool(program: &str, args: &[&str]) -> Option<String> {
+    let output = match Command::new(program).args(args).output() {
+        Ok(output) => output,
+        Err(error) if error.kind() == std::io::ErrorKind::NotFound => {
+            skip(&format!("{program} is not installed"));
+            return None;
+        }
+        Err(error) => panic!("{program} does not run: {error}"),
+    };
+    assert!(
+        output.status.success(),
+        "{program} {args:?} failed:\n{}{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    Some(String::from_utf8_lossy(&output.stdout).into_owned())
+}
+
+/// Skips an oracle check because `why`: fails when oracles are required, and otherwise tells
+/// the person running the tests, past the test harness's output capture (which only takes
+/// `print!` and `eprint!`), which test skipped its check.
+fn skip(why: &str) {
     use std::io::Write;
+    let required = std::env::var("LENSING_REQUIRE_ORACLES").is_ok_and(|v| v == "1");
+    assert!(!required, "LENSING_REQUIRE_ORACLES=1 but {why}");
     let test = std::thread::current()
         .name()
         .unwrap_or("a test")
         .to_string();
-    let message = format!(
-        "SKIPPED oracle check in {test}: python3 cannot import {modules:?} \
-         (pip install pillow numpy OpenEXR)\n"
-    );
+    let message = format!("SKIPPED oracle check in {test}: {why}\n");
     // Best effort: a closed stderr must not fail the test.
     let _ = std::io::stderr().write_all(message.as_bytes());
 }

@@ -15,15 +15,23 @@ use crate::encode::{Output, OutputKind, gif};
 use crate::error::Error;
 use crate::render::{Film, Sampling, Settings, Stats, View, render_unless_stopped};
 use crate::sequence::{FrameSpec, Sequence};
-use crate::tracer::TracerCache;
+use crate::tracer::{TableBuild, TracerCache};
 
-/// How far a run has got, reported after every frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// How far a run has got, reported after every frame rendered.
+#[derive(Clone, Debug, PartialEq)]
 pub struct Progress {
     /// Frames finished (rendered or skipped) so far.
     pub done: u32,
     /// Rays traced per second so far.
     pub rays_per_second: f64,
+    /// The frame just rendered (numbered from 0).
+    pub index: u32,
+    /// Wall-clock seconds that frame took, its files written.
+    pub seconds: f64,
+    /// Rays traced for that frame.
+    pub rays: u64,
+    /// The ray tables built for that frame.
+    pub tables: Vec<TableBuild>,
 }
 
 /// What a run did.
@@ -99,6 +107,7 @@ pub fn run(
             summary.skipped += 1;
             continue;
         }
+        let frame_started = Instant::now();
         let Some(frame) = render_frame(sequence, index, &cache, &options.stop) else {
             return Err(Error::Interrupted {
                 frames: summary.frames,
@@ -141,6 +150,10 @@ pub fn run(
         progress(Progress {
             done: summary.frames + summary.skipped,
             rays_per_second: summary.stats.rays as f64 / started.elapsed().as_secs_f64(),
+            index,
+            seconds: frame_started.elapsed().as_secs_f64(),
+            rays: frame.stats.rays,
+            tables: cache.take_builds(),
         });
     }
     for gathered in gifs {

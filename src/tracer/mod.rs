@@ -12,6 +12,7 @@ pub mod runge_kutta;
 pub mod table;
 
 use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 use glam::DVec3;
 use serde::Deserialize;
@@ -80,6 +81,17 @@ pub enum TracerMode {
 /// How many tables [`TracerCache`] keeps (stereo eyes, and a few radii revisited).
 const CACHED_TABLES: usize = 4;
 
+/// A ray table [`TracerCache`] built: for which observer, and how long it took.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TableBuild {
+    /// The observer radius.
+    pub radius: f64,
+    /// The gravity strength.
+    pub strength: f64,
+    /// Wall-clock seconds the build took.
+    pub seconds: f64,
+}
+
 /// Chooses a back-end per observer, building ray tables as needed and keeping the last few
 /// so that a sequence at a fixed radius (an orbit) builds its table once.
 #[derive(Debug, Default)]
@@ -87,6 +99,8 @@ pub struct TracerCache {
     mode: TracerMode,
     integrator: Integrator,
     tables: Mutex<Vec<Arc<RayTable>>>,
+    /// The tables built since [`TracerCache::take_builds`] last emptied it.
+    builds: Mutex<Vec<TableBuild>>,
 }
 
 impl TracerCache {
@@ -96,6 +110,7 @@ impl TracerCache {
             mode,
             integrator,
             tables: Mutex::new(Vec::new()),
+            builds: Mutex::new(Vec::new()),
         }
     }
 
@@ -110,10 +125,7 @@ impl TracerCache {
         if !self.uses_table(radius, strength) {
             return Tracer::Integrate(self.integrator);
         }
-        let mut tables = self
-            .tables
-            .lock()
-            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        let mut tables = lock(&self.tables);
         // Radii equal to rounding (an orbit's |position| wobbles in its last bits) share a
         // table.
         let cached = tables.iter().position(|t| {
@@ -121,12 +133,67 @@ impl TracerCache {
         });
         let table = match cached {
             Some(i) => tables.remove(i),
-            None => Arc::new(RayTable::build(radius, strength)),
+            None => self.build(radius, strength),
         };
         tables.push(Arc::clone(&table));
         if tables.len() > CACHED_TABLES {
             tables.remove(0);
         }
         Tracer::Table(table)
+    }
+
+    /// A new table for an observer at `radius` in `strength`, its build noted.
+    fn build(&self, radius: f64, strength: f64) -> Arc<RayTable> {
+        let started = Instant::now();
+        let table = Arc::new(RayTable::build(radius, strength));
+        lock(&self.builds).push(TableBuild {
+            radius,
+            strength,
+            seconds: started.elapsed().as_secs_f64(),
+        });
+        table
+    }
+
+    /// The ray tables built since the last call (or since the cache was made), oldest
+    /// first, for reporting what a frame cost.
+    pub fn take_builds(&self) -> Vec<TableBuild> {
+        std::mem::take(&mut *lock(&self.builds))
+    }
+}
+
+/// Locks `mutex`, also when a panic elsewhere poisoned it (its data is still consistent:
+/// every change to it is a single push or remove).
+fn lock<T>(mutex: &Mutex<T>) -> std::sync::MutexGuard<'_, T> {
+    mutex
+        .lock()
+        .unwrap_or_else(std::sync::PoisonError::into_inner)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cache_reports_each_table_it_builds_once() {
+        let cache = TracerCache::new(TracerMode::Auto, Integrator::default());
+        let here = DVec3::new(0.0, 1.0, -20.0);
+        assert!(matches!(cache.for_observer(here, 1.0), Tracer::Table(_)));
+        assert!(matches!(cache.for_observer(here, 1.0), Tracer::Table(_)));
+        let builds = cache.take_builds();
+        assert_eq!(builds.len(), 1, "{builds:?}");
+        assert_eq!(builds[0].strength, 1.0);
+        assert!((builds[0].radius - here.length()).abs() < 1e-12);
+        assert!(builds[0].seconds > 0.0);
+        assert!(
+            cache.take_builds().is_empty(),
+            "a second call starts afresh"
+        );
+        // Inside the photon sphere the table cannot serve: nothing is built.
+        let near = DVec3::new(0.0, 0.0, -1.2);
+        assert!(matches!(
+            cache.for_observer(near, 1.0),
+            Tracer::Integrate(_)
+        ));
+        assert!(cache.take_builds().is_empty());
     }
 }

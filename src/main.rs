@@ -7,17 +7,27 @@ use std::process::ExitCode;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use clap::{Args, Parser, Subcommand};
+use clap::{Args, CommandFactory, Parser, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
 use lensing::error::{Error, with_causes};
 
 /// Prints a line to standard output, ignoring a closed pipe (as in `lensing check f | head`),
-/// which `println!` would turn into a panic.
+/// which `println!` would turn into a panic. Results go here: what `check` and `bench` find.
 macro_rules! say {
     ($($arg:tt)*) => {{
         use std::io::Write;
         let _ = writeln!(std::io::stdout(), $($arg)*);
+    }};
+}
+
+/// Prints a line to standard error, ignoring a closed pipe like [`say!`]. Messages about a
+/// run go here (the files written, timings), beside the progress bar, so that standard
+/// output keeps only results.
+macro_rules! tell {
+    ($($arg:tt)*) => {{
+        use std::io::Write;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
     }};
 }
 use lensing::encode::gif::playing_rate;
@@ -27,13 +37,33 @@ use lensing::run::{Progress, RunOptions, Summary, run};
 use lensing::sequence::camera_path::to_spherical;
 use lensing::sequence::schema::{AdaptiveConfig, SamplesConfig};
 use lensing::sequence::{Overrides, Sequence, ViewSet};
+use lensing::tracer::{Integrator, Scheme, TableBuild, TracerMode};
 
 /// Renders a Schwarzschild black hole by tracing light backwards along null geodesics.
 #[derive(Parser)]
 #[command(name = "lensing", version, about, long_about = None)]
 struct Cli {
+    /// Print errors only: no progress bar or summary, and nothing from `check` when the file
+    /// is valid.
+    #[arg(long, short, global = true, conflicts_with = "verbose")]
+    quiet: bool,
+    /// Print more: the tracer back-end, each ray table built with its time, and each frame's
+    /// time and rays per second.
+    #[arg(long, short, global = true)]
+    verbose: bool,
     #[command(subcommand)]
     command: Command,
+}
+
+/// How much a command prints besides its errors, which are always printed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+enum Verbosity {
+    /// Errors only.
+    Quiet,
+    /// Progress, the summary of a render, what `check` finds.
+    Normal,
+    /// Also the tracer's choices and each frame's timing.
+    Verbose,
 }
 
 #[derive(Subcommand)]
@@ -44,6 +74,10 @@ enum Command {
     Check {
         /// The RON sequence file.
         file: PathBuf,
+        /// Also print which files these frames (numbered from 0, as `render --frames` takes
+        /// them) write: A..B is A to B-1, A..=B includes B, a single number one frame.
+        #[arg(long, value_name = "RANGE", value_parser = parse_frames)]
+        frames: Option<Range<u32>>,
     },
     /// Render fixed standard scenes and print the speed of each tracer back-end on this
     /// machine (medians of several runs).
@@ -57,6 +91,12 @@ enum Command {
         /// Image size of the quality rows (1x1, adaptive and 4x4 samples against 16x16).
         #[arg(long, value_name = "WIDTHxHEIGHT", default_value = "320x240", value_parser = parse_resolution)]
         quality: (u32, u32),
+    },
+    /// Write a completion script for SHELL to standard output, e.g.
+    /// `lensing completions bash > ~/.local/share/bash-completion/completions/lensing`.
+    Completions {
+        /// The shell.
+        shell: clap_complete::Shell,
     },
 }
 
@@ -131,9 +171,21 @@ fn main() -> ExitCode {
         eprintln!("lensing: internal error (a bug, please report it): {info}");
     }));
     let cli = Cli::parse();
+    let verbosity = match (cli.quiet, cli.verbose) {
+        // clap finds the conflict only when both flags are given to the same (sub)command.
+        (true, true) => Cli::command()
+            .error(
+                clap::error::ErrorKind::ArgumentConflict,
+                "the argument '--quiet' cannot be used with '--verbose'",
+            )
+            .exit(),
+        (true, false) => Verbosity::Quiet,
+        (false, true) => Verbosity::Verbose,
+        (false, false) => Verbosity::Normal,
+    };
     let result = match cli.command {
-        Command::Render(args) => run_render(args),
-        Command::Check { file } => run_check(&file),
+        Command::Render(args) => run_render(args, verbosity),
+        Command::Check { file, frames } => run_check(&file, frames, verbosity),
         Command::Bench {
             runs,
             threads,
@@ -141,6 +193,10 @@ fn main() -> ExitCode {
         } => {
             set_threads(threads);
             run_bench(usize::from(runs), quality);
+            Ok(())
+        }
+        Command::Completions { shell } => {
+            print_completions(shell);
             Ok(())
         }
     };
@@ -153,7 +209,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn run_render(args: RenderArgs) -> Result<(), Error> {
+fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
     let overrides = Overrides {
         resolution: args.resolution,
         samples: args.samples,
@@ -161,19 +217,7 @@ fn run_render(args: RenderArgs) -> Result<(), Error> {
         preview: args.preview,
     };
     let sequence = Sequence::load(&args.file, &overrides)?;
-    let frames = args.frames.unwrap_or(0..sequence.frames());
-    if frames.end > sequence.frames() {
-        return Err(Error::Invalid {
-            file: args.file.clone(),
-            field: "--frames".into(),
-            rule: format!(
-                "the sequence has frames 0 to {}, got {}..{}",
-                sequence.frames() - 1,
-                frames.start,
-                frames.end
-            ),
-        });
-    }
+    let frames = frames_of(&args.file, &sequence, args.frames)?;
     set_threads(args.threads);
     let options = RunOptions {
         resume: args.resume,
@@ -183,14 +227,145 @@ fn run_render(args: RenderArgs) -> Result<(), Error> {
     // If no handler can be installed, Ctrl-C simply ends the process; no file is left
     // half-written under its final name either way.
     let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
-    let bar = progress_bar(frames.len() as u64);
+    let bar = if verbosity == Verbosity::Quiet {
+        ProgressBar::hidden()
+    } else {
+        progress_bar(frames.len() as u64)
+    };
+    if verbosity == Verbosity::Verbose {
+        tell!("tracer: {}", describe_tracer(&sequence));
+    }
     let summary = run(&sequence, frames, &options, |p: Progress| {
         bar.set_position(u64::from(p.done));
         bar.set_message(format!("{:.2} Mrays/s", p.rays_per_second / 1e6));
+        if verbosity == Verbosity::Verbose {
+            // Above the bar, which redraws below.
+            bar.suspend(|| report_frame(&sequence, &p));
+        }
     });
     bar.finish_and_clear();
-    report(&sequence, &summary?);
+    let summary = summary?;
+    if verbosity > Verbosity::Quiet {
+        report(&sequence, &summary);
+    }
     Ok(())
+}
+
+/// The frames `--frames` asks for (all of them without it), refused past the sequence's end.
+fn frames_of(
+    file: &Path,
+    sequence: &Sequence,
+    asked: Option<Range<u32>>,
+) -> Result<Range<u32>, Error> {
+    let frames = asked.unwrap_or(0..sequence.frames());
+    if frames.end > sequence.frames() {
+        return Err(Error::Invalid {
+            file: file.to_path_buf(),
+            field: "--frames".into(),
+            rule: format!(
+                "the sequence has frames 0 to {}, got {}..{}",
+                sequence.frames() - 1,
+                frames.start,
+                frames.end
+            ),
+        });
+    }
+    Ok(frames)
+}
+
+/// Which back-end a render uses, in words: the sequence's `tracer` and, where rays are
+/// integrated, how.
+fn describe_tracer(sequence: &Sequence) -> String {
+    let integrator = describe_integrator(sequence.integrator());
+    match sequence.tracer() {
+        TracerMode::Auto => format!(
+            "auto: a ray table per observer radius and gravity strength where a table can \
+             serve (outside the photon sphere), else integration ({integrator})"
+        ),
+        TracerMode::Integrate => format!("integrate every ray ({integrator})"),
+        TracerMode::Table => "table: a ray table per observer radius and gravity strength".into(),
+    }
+}
+
+/// The integrating back-end's scheme and step limit, in words.
+fn describe_integrator(integrator: &Integrator) -> String {
+    let scheme = match integrator.scheme {
+        Scheme::DormandPrince { tolerance } => {
+            format!("adaptive Dormand–Prince 5(4), tolerance {tolerance:e}")
+        }
+        Scheme::Rk4 { step } => format!("fixed-step RK4, step {step} of the radius"),
+    };
+    format!("{scheme}, at most {} steps per ray", integrator.max_steps)
+}
+
+/// `--verbose`'s lines for a frame just rendered: its time, its rays per second and the
+/// back-ends of its views, then the ray tables built for it (their time is part of the
+/// frame's).
+fn report_frame(sequence: &Sequence, progress: &Progress) {
+    // The back-ends at the frame's own time (motion blur's sub-frames lie close to it).
+    let cache = sequence.tracer_cache();
+    let mut backends: Vec<&str> = Vec::new();
+    for view in &sequence.frame(progress.index).views {
+        let backend = if cache.uses_table(view.camera.position.length(), view.gravity) {
+            "table"
+        } else {
+            "integrate"
+        };
+        if !backends.contains(&backend) {
+            backends.push(backend);
+        }
+    }
+    tell!(
+        "frame {}: {:.3} s, {:.2} Mrays/s ({})",
+        progress.index,
+        progress.seconds,
+        progress.rays as f64 / progress.seconds / 1e6,
+        backends.join(" and ")
+    );
+    if let Some(line) = describe_builds(&progress.tables) {
+        tell!("  {line}");
+    }
+}
+
+/// The ray tables of a frame in one line (motion blur's sub-frames may each need one).
+fn describe_builds(builds: &[TableBuild]) -> Option<String> {
+    let seconds: f64 = builds.iter().map(|b| b.seconds).sum();
+    let span = |value: fn(&TableBuild) -> f64, show: fn(f64) -> String| {
+        let least = builds.iter().map(value).fold(f64::INFINITY, f64::min);
+        let greatest = builds.iter().map(value).fold(f64::NEG_INFINITY, f64::max);
+        if least == greatest {
+            show(least)
+        } else {
+            format!("{} to {}", show(least), show(greatest))
+        }
+    };
+    let radius = span(|b| b.radius, |r| format!("{r:.4}"));
+    // Gravity is mostly 0 or 1: as short as it can be, to three decimals.
+    let gravity = span(
+        |b| b.strength,
+        |s| {
+            let text = format!("{s:.3}");
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        },
+    );
+    match builds.len() {
+        0 => None,
+        1 => Some(format!(
+            "built the ray table for r = {radius}, gravity {gravity} in {seconds:.3} s"
+        )),
+        n => Some(format!(
+            "built {n} ray tables for r = {radius}, gravity {gravity} in {seconds:.3} s"
+        )),
+    }
+}
+
+/// `lensing completions SHELL`: the completion script on standard output.
+fn print_completions(shell: clap_complete::Shell) {
+    use std::io::Write;
+    // Into memory first: the generator panics on a failed write, as to a closed pipe.
+    let mut script = Vec::new();
+    clap_complete::generate(shell, &mut Cli::command(), "lensing", &mut script);
+    let _ = std::io::stdout().write_all(&script);
 }
 
 /// Sizes the worker pool, if asked to.
@@ -208,7 +383,6 @@ fn run_bench(runs: usize, (width, height): (u32, u32)) {
     use lensing::benchmark::{
         blackbody_scene, default_scene, median, time_display, time_frame, time_table_build,
     };
-    use lensing::tracer::{Integrator, Scheme, TracerMode};
     type Scene = fn(u32, u32, TracerMode) -> lensing::sequence::Sequence;
     say!(
         "lensing bench: medians of {runs} runs on {} threads, 1 sample per pixel",
@@ -335,16 +509,16 @@ fn progress_bar(frames: u64) -> ProgressBar {
 
 fn report(sequence: &Sequence, summary: &Summary) {
     for path in &summary.written {
-        eprintln!("wrote {}", path.display());
+        tell!("wrote {}", path.display());
     }
     let s = sequence.settings();
     if summary.skipped > 0 {
-        eprintln!(
+        tell!(
             "skipped {} frames whose files exist (--resume)",
             summary.skipped
         );
     }
-    eprintln!(
+    tell!(
         "{} frames of {}x{} with {} samples per pixel in {:.2} s ({:.2} Mrays/s)",
         summary.frames,
         s.width,
@@ -355,7 +529,7 @@ fn report(sequence: &Sequence, summary: &Summary) {
     );
     let stats = &summary.stats;
     if s.sampling.refinement().is_some() && stats.pixels > 0 {
-        eprintln!(
+        tell!(
             "adaptive sampling refined {} of {} pixels rendered ({:.2}%)",
             stats.refined,
             stats.pixels,
@@ -363,17 +537,23 @@ fn report(sequence: &Sequence, summary: &Summary) {
         );
     }
     if stats.faults() > 0 {
-        eprintln!(
+        tell!(
             "warning: {} rays hit the step limit and {} became non-finite; they are drawn black \
              (raise tracer max_steps or loosen the tolerance)",
-            stats.step_limit, stats.non_finite
+            stats.step_limit,
+            stats.non_finite
         );
     }
 }
 
-fn run_check(file: &Path) -> Result<(), Error> {
+fn run_check(file: &Path, frames: Option<Range<u32>>, verbosity: Verbosity) -> Result<(), Error> {
     let sequence = Sequence::load(file, &Overrides::default())?;
     sequence.check_outputs_writable()?;
+    let print_range = frames.is_some();
+    let range = frames_of(file, &sequence, frames)?;
+    if verbosity == Verbosity::Quiet {
+        return Ok(());
+    }
     let s = sequence.settings();
     say!("{}: valid", file.display());
     say!(
@@ -422,8 +602,41 @@ fn run_check(file: &Path) -> Result<(), Error> {
                 say!("  output: {} … {}", first.display(), last.display());
             }
         }
+        if print_range {
+            print_range_files(output, &range);
+        }
+    }
+    if verbosity == Verbosity::Verbose {
+        say!("  tracer: {}", describe_tracer(&sequence));
     }
     Ok(())
+}
+
+/// `check --frames`: the files of `output` that frames `range` write (numbered from the
+/// output's `start_number`, while frames count from 0).
+fn print_range_files(output: &Output, range: &Range<u32>) {
+    let frames = if range.len() == 1 {
+        format!("frame {} writes", range.start)
+    } else {
+        format!("frames {}..{} write", range.start, range.end)
+    };
+    let first = output.files(range.start);
+    let last = output.files(range.end - 1);
+    for (first, last) in first.iter().zip(&last) {
+        if matches!(output.kind(), OutputKind::Gif(_)) {
+            let count = range.len();
+            let of = if count == 1 {
+                "that frame".to_string()
+            } else {
+                format!("those {count} frames")
+            };
+            say!("  {frames} {}, one GIF of {of}", first.display());
+        } else if first == last {
+            say!("  {frames} {}", first.display());
+        } else {
+            say!("  {frames} {} … {}", first.display(), last.display());
+        }
+    }
 }
 
 /// The ffmpeg command that makes an H.264 video of each numbered PNG sequence.

@@ -208,3 +208,120 @@ fn check_says_at_what_rate_a_gif_above_50_fps_really_plays() {
     let result = lensing(["check"]).arg(&file).ok();
     assert!(!String::from_utf8_lossy(&result.stdout).contains("plays at"));
 }
+
+/// A two-frame sequence at 32x24 writing a numbered PNG sequence into `dir`.
+fn tiny_sequence(dir: &Scratch) -> PathBuf {
+    dir.write(
+        "tiny.ron",
+        format!(
+            "(frames: 2, resolution: (32, 24), samples: 1,
+              camera: (orbit: (radius: 12.0, inclination: 10.0)),
+              scene: (disk: (inner: 3.0, outer: 9.0)),
+              outputs: [Png(path: {:?})])",
+            dir.join("t.####.png")
+        ),
+    )
+}
+
+#[test]
+fn quiet_prints_nothing_on_a_successful_render() {
+    let dir = Scratch::new("quiet");
+    let file = tiny_sequence(&dir);
+    let result = lensing(["render", "--quiet"]).arg(&file).ok();
+    assert!(result.stdout.is_empty() && result.stderr.is_empty());
+    assert!(dir.join("t.0001.png").is_file() && dir.join("t.0002.png").is_file());
+    // Without it, the summary names the files written.
+    let result = lensing(["render"]).arg(&file).ok();
+    assert!(String::from_utf8_lossy(&result.stderr).contains("wrote "));
+}
+
+#[test]
+fn quiet_check_prints_nothing_for_a_valid_file_and_still_refuses_a_bad_one() {
+    let result = lensing(["check", "sequences/default.ron", "-q"]).ok();
+    assert!(result.stdout.is_empty() && result.stderr.is_empty());
+    let dir = Scratch::new("quiet-bad");
+    let file = dir.write("bad.ron", "(frames: 0, outputs: [Png(path: \"x.png\")])");
+    lensing(["--quiet", "check"])
+        .arg(&file)
+        .refused(2, "frames");
+}
+
+#[test]
+fn verbose_prints_the_tracer_each_table_built_and_each_frame() {
+    let dir = Scratch::new("verbose");
+    let file = tiny_sequence(&dir);
+    let result = lensing(["render", "--verbose"]).arg(&file).ok();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    for expected in [
+        "tracer: auto",
+        "Dormand–Prince",
+        "built the ray table for r = 12.0000, gravity 1 in ",
+        "frame 0: ",
+        "frame 1: ",
+        "Mrays/s (table)",
+    ] {
+        assert!(stderr.contains(expected), "no {expected} in:\n{stderr}");
+    }
+    // An orbit keeps its radius: one table serves both frames.
+    assert_eq!(stderr.matches("built the ray table").count(), 1, "{stderr}");
+}
+
+#[test]
+fn quiet_and_verbose_together_are_a_usage_error() {
+    lensing(["render", "sequences/default.ron", "--quiet", "--verbose"])
+        .refused(2, "cannot be used with");
+    lensing(["--verbose", "check", "sequences/default.ron", "--quiet"])
+        .refused(2, "cannot be used with");
+}
+
+#[test]
+fn check_frames_names_the_files_a_range_writes_from_the_start_number() {
+    let dir = Scratch::new("check-frames");
+    let file = dir.write(
+        "shot.ron",
+        "(frames: 20, outputs: [Png(path: \"out/shot.####.png\", start_number: 1),
+                                Exr(path: \"out/pass_###.exr\", start_number: 100),
+                                Gif(path: \"out/shot.gif\")])",
+    );
+    let result = lensing(["check"])
+        .arg(&file)
+        .args(["--frames", "10..12"])
+        .ok();
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    for expected in [
+        "frames 10..12 write out/shot.0011.png … out/shot.0012.png",
+        "frames 10..12 write out/pass_110.exr … out/pass_111.exr",
+        "frames 10..12 write out/shot.gif, one GIF of those 2 frames",
+    ] {
+        assert!(stdout.contains(expected), "no {expected} in:\n{stdout}");
+    }
+    let result = lensing(["check"]).arg(&file).args(["--frames", "19"]).ok();
+    let stdout = String::from_utf8_lossy(&result.stdout);
+    assert!(
+        stdout.contains("frame 19 writes out/shot.0020.png\n"),
+        "{stdout}"
+    );
+    let stderr = lensing(["check"])
+        .arg(&file)
+        .args(["--frames", "15..=20"])
+        .refused(2, "the sequence has frames 0 to 19, got 15..21");
+    assert!(stderr.contains("--frames"), "{stderr}");
+}
+
+#[test]
+fn completions_write_a_script_for_each_shell_and_refuse_an_unknown_one() {
+    let result = lensing(["completions", "bash"]).ok();
+    let script = String::from_utf8_lossy(&result.stdout);
+    for word in ["render", "check", "--resume", "completions"] {
+        assert!(script.contains(word), "no {word} in the bash script");
+    }
+    // Fish spells long options `-l resume`.
+    for shell in ["zsh", "fish", "elvish", "powershell"] {
+        let result = lensing(["completions", shell]).ok();
+        assert!(
+            String::from_utf8_lossy(&result.stdout).contains("resume"),
+            "{shell}"
+        );
+    }
+    lensing(["completions", "tcsh"]).refused(2, "invalid value 'tcsh'");
+}

@@ -1,9 +1,35 @@
 //! Runs the Python test oracles in `tests/oracles/`: decoders this project did not write
 //! (Pillow for GIF, the OpenEXR bindings for EXR). When the Python modules are missing the
 //! calling test is skipped, unless `LENSING_REQUIRE_ORACLES=1`, when it fails.
+//!
+//! The interpreter is, in this order: the one `LENSING_PYTHON` names, the repository's
+//! virtual environment `.venv` if there is one, or `python3` from `PATH` (see [`python`]).
 
-use std::path::Path;
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
 use std::process::Command;
+
+/// The Python interpreter that runs the oracles (see [`choose_python`]).
+pub fn python() -> PathBuf {
+    choose_python(
+        std::env::var_os("LENSING_PYTHON"),
+        Path::new(env!("CARGO_MANIFEST_DIR")),
+    )
+}
+
+/// The interpreter named by `named` (the value of `LENSING_PYTHON`) unless it is empty; else
+/// the virtual environment's in `repository/.venv` (`bin/python3`, or `Scripts/python.exe`
+/// on Windows) if it exists; else `python3`, found on `PATH`.
+pub fn choose_python(named: Option<OsString>, repository: &Path) -> PathBuf {
+    if let Some(named) = named.filter(|n| !n.is_empty()) {
+        return PathBuf::from(named);
+    }
+    let venv = repository.join(".venv");
+    [venv.join("bin/python3"), venv.join("Scripts/python.exe")]
+        .into_iter()
+        .find(|p| p.is_file())
+        .unwrap_or_else(|| PathBuf::from("python3"))
+}
 
 /// Runs `tests/oracles/<script>` with `args`; returns its standard output, or `None` when
 /// the oracle's Python modules (`modules`, e.g. `["PIL"]`) are unavailable and oracles are
@@ -13,7 +39,8 @@ pub fn run_oracle(script: &str, modules: &[&str], args: &[&str]) -> Option<Strin
         let required = std::env::var("LENSING_REQUIRE_ORACLES").is_ok_and(|v| v == "1");
         assert!(
             !required,
-            "LENSING_REQUIRE_ORACLES=1 but python3 cannot import {modules:?}"
+            "LENSING_REQUIRE_ORACLES=1 but {} cannot import {modules:?}",
+            python().display()
         );
         say_skipped(modules);
         return None;
@@ -21,11 +48,12 @@ pub fn run_oracle(script: &str, modules: &[&str], args: &[&str]) -> Option<Strin
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("tests/oracles")
         .join(script);
-    let output = Command::new("python3")
+    let python = python();
+    let output = Command::new(&python)
         .arg(&path)
         .args(args)
         .output()
-        .expect("python3 runs");
+        .unwrap_or_else(|e| panic!("{} does not run: {e}", python.display()));
     assert!(
         output.status.success(),
         "oracle {script} failed:\n{}{}",
@@ -44,8 +72,10 @@ fn say_skipped(modules: &[&str]) {
         .unwrap_or("a test")
         .to_string();
     let message = format!(
-        "SKIPPED oracle check in {test}: python3 cannot import {modules:?} \
-         (pip install pillow numpy OpenEXR)\n"
+        "SKIPPED oracle check in {test}: {} cannot import {modules:?} \
+         (see the README's set-up: python3 -m venv .venv && .venv/bin/pip install pillow \
+         numpy OpenEXR)\n",
+        python().display()
     );
     // Best effort: a closed stderr must not fail the test.
     let _ = std::io::stderr().write_all(message.as_bytes());
@@ -57,8 +87,35 @@ fn modules_available(modules: &[&str]) -> bool {
         .map(|m| format!("import {m}"))
         .collect::<Vec<_>>()
         .join("; ");
-    Command::new("python3")
+    Command::new(python())
         .args(["-c", &imports])
         .output()
         .is_ok_and(|o| o.status.success())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::common::harness::Scratch;
+
+    #[test]
+    fn the_oracles_python_is_the_named_one_then_the_repositorys_venv_then_python3() {
+        let repository = Scratch::new("venv");
+        assert_eq!(
+            choose_python(None, repository.path()),
+            PathBuf::from("python3")
+        );
+        std::fs::create_dir_all(repository.join(".venv/bin")).unwrap();
+        let venv = repository.write(".venv/bin/python3", "");
+        assert_eq!(choose_python(None, repository.path()), venv);
+        assert_eq!(
+            choose_python(Some(OsString::new()), repository.path()),
+            venv,
+            "an empty LENSING_PYTHON counts as unset"
+        );
+        assert_eq!(
+            choose_python(Some("/opt/py/bin/python".into()), repository.path()),
+            PathBuf::from("/opt/py/bin/python")
+        );
+    }
 }

@@ -739,11 +739,16 @@ fn print_camera_path(sequence: &Sequence) {
     let path = sequence.camera_path();
     let start = path.at(0.0);
     let end = path.at(f64::from(sequence.frames() - 1));
-    say!(
-        "  camera: from {:.3} to {:.3}",
-        start.position,
-        end.position
-    );
+    if sequence.frames() == 1 {
+        say!("  camera: at {:.3}", start.position);
+    } else {
+        say!(
+            "  camera: from {:.3} (frame 0) to {:.3} (frame {})",
+            start.position,
+            end.position,
+            sequence.frames() - 1
+        );
+    }
     print_path_extent(sequence);
     say!("  field of view: {fov_min:.2} to {fov_max:.2} degrees");
     match sequence.view_set() {

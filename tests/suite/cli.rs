@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use lensing::sequence::{Overrides, Sequence};
 
 use crate::common::harness::{Scratch, lensing, ron_files};
+use crate::common::oracle::run_tool;
 
 fn example_files() -> Vec<PathBuf> {
     ron_files("sequences")
@@ -36,9 +37,34 @@ fn files_below(dir: &Path) -> Vec<PathBuf> {
     files
 }
 
+/// Whether the example `file` writes a video, which needs ffmpeg.
+fn writes_video(file: &Path) -> bool {
+    let text = std::fs::read_to_string(file).unwrap();
+    text.contains("Mp4(") || text.contains("Webm(")
+}
+
 /// Decodes a written file with a decoder this project did not write; returns its size.
 fn decoded_size(path: &Path) -> (u32, u32) {
     match path.extension().and_then(|e| e.to_str()) {
+        Some("mp4" | "webm") => {
+            let args = ["-v", "error", "-select_streams", "v:0", "-show_entries"];
+            let out = run_tool(
+                "ffprobe",
+                &[
+                    &args[..],
+                    &[
+                        "stream=width,height",
+                        "-of",
+                        "csv=p=0",
+                        path.to_str().unwrap(),
+                    ],
+                ]
+                .concat(),
+            )
+            .expect("ffprobe is installed where ffmpeg is");
+            let (w, h) = out.trim().split_once(',').expect("width,height");
+            (w.parse().unwrap(), h.parse().unwrap())
+        }
         Some("png") => {
             let image = image::open(path).expect("the PNG decodes");
             (image.width(), image.height())
@@ -63,6 +89,9 @@ fn decoded_size(path: &Path) -> (u32, u32) {
 fn every_example_renders_small_into_readable_files() {
     for file in example_files() {
         let stem = file.file_stem().unwrap().to_string_lossy().into_owned();
+        if writes_video(&file) && run_tool("ffmpeg", &["-hide_banner", "-version"]).is_none() {
+            continue;
+        }
         let dir = Scratch::new(&format!("example-{stem}"));
         lensing(["render"])
             .arg(&file)

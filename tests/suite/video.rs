@@ -207,3 +207,60 @@ fn check_prints_the_encoded_size_and_the_exact_rate() {
         assert!(stdout.contains(expected), "no \"{expected}\" in:\n{stdout}");
     }
 }
+
+#[cfg(unix)]
+#[test]
+fn ctrl_c_during_a_video_leaves_no_video_and_no_partial_file() {
+    if !ffmpeg_installed() {
+        return;
+    }
+    let dir = Scratch::new("video-interrupt");
+    let file = dir.write(
+        "slow.ron",
+        "(frames: 40, resolution: (160, 120), samples: 2,
+          camera: (turntable: (radius: 12.0, elevation: 12.0)),
+          scene: (disk: (inner: 3.0, outer: 9.0), dust: (strength: 0.05)),
+          tracer: Integrate,
+          outputs: [Mp4(path: \"out/slow.mp4\"), Png(path: \"out/f.png\")])",
+    );
+    let child = lensing(["render"])
+        .arg(&file)
+        .args(["--threads", "1"])
+        .dir(dir.path())
+        .spawn();
+    let out = dir.join("out");
+    let started = std::time::Instant::now();
+    let pngs = || {
+        std::fs::read_dir(&out).map_or(0, |entries| {
+            entries
+                .filter(|e| is_finished_png(&e.as_ref().unwrap().file_name()))
+                .count()
+        })
+    };
+    while pngs() < 2 {
+        assert!(
+            started.elapsed().as_secs() < 120,
+            "no frames after two minutes"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    let pid = child.id().to_string();
+    std::process::Command::new("kill")
+        .args(["-INT", &pid])
+        .status()
+        .unwrap();
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(pngs() < 40, "the premise: the render was still running");
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    let names: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names
+            .iter()
+            .all(|n| n.ends_with(".png") && !n.starts_with('.')),
+        "only finished PNG frames are left: {names:?}"
+    );
+}

@@ -253,14 +253,18 @@ fn ctrl_c_during_a_video_leaves_no_video_and_no_partial_file() {
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(pngs() < 40, "the premise: the render was still running");
     assert_eq!(output.status.code(), Some(1), "{stderr}");
-    let names: Vec<String> = std::fs::read_dir(&out)
+    let names: Vec<_> = std::fs::read_dir(&out)
         .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .map(|e| e.unwrap().file_name())
         .collect();
     assert!(
-        names
-            .iter()
-            .all(|n| n.ends_with(".png") && !n.starts_with('.')),
+        names.iter().all(|n| is_finished_png(n)),
         "only finished PNG frames are left: {names:?}"
     );
+}
+
+/// A finished PNG frame, not a hidden temporary file.
+fn is_finished_png(name: &std::ffi::OsStr) -> bool {
+    let name = Path::new(name);
+    name.extension().is_some_and(|e| e == "png") && !name.to_string_lossy().starts_with('.')
 }

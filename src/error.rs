@@ -44,14 +44,16 @@ pub enum Error {
         /// The rule and the offending value.
         rule: String,
     },
-    /// The run was interrupted (Ctrl-C); finished frames are kept.
-    #[error(
-        "interrupted after {frames} finished frames, which are kept; the frame in progress was \
-         discarded (render again with --resume to continue)"
-    )]
+    /// The run was interrupted (Ctrl-C): the files of its finished frames are kept, a GIF or
+    /// a video it had not finished is not written.
+    #[error("{}", describe_interruption(*frames, *files_kept, not_written))]
     Interrupted {
         /// Frames finished before the interruption.
         frames: u32,
+        /// Files written (and kept) before it.
+        files_kept: usize,
+        /// The GIFs and videos that were not written, since they need every frame.
+        not_written: Vec<PathBuf>,
     },
     /// An output file could not be written.
     #[error("{}: cannot write", path.display())]
@@ -103,4 +105,30 @@ pub fn with_causes(error: &dyn std::error::Error) -> String {
         cause = error.source();
     }
     message
+}
+
+/// What an interrupted run kept and what it did not, in words.
+fn describe_interruption(frames: u32, files_kept: usize, not_written: &[PathBuf]) -> String {
+    let kept = match files_kept {
+        0 => "no file was written".to_string(),
+        1 => "their 1 file is kept".to_string(),
+        n => format!("their {n} files are kept"),
+    };
+    let lost = if not_written.is_empty() {
+        String::new()
+    } else {
+        let names: Vec<String> = not_written
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect();
+        format!(
+            "; not written: {} (a GIF or a video needs every frame, so a resumed run renders \
+             those frames again)",
+            names.join(", ")
+        )
+    };
+    format!(
+        "interrupted after {frames} finished frames: {kept}{lost}; the frame in progress was \
+         discarded (render again with --resume to continue)"
+    )
 }

@@ -18,6 +18,8 @@ pub mod camera;
 pub mod color;
 pub mod encode;
 pub mod error;
+pub mod fingerprint;
+pub mod input;
 pub mod render;
 pub mod run;
 pub mod scene;

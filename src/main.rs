@@ -192,7 +192,7 @@ fn main() -> ExitCode {
             threads,
             quality,
         } => {
-            set_threads(threads);
+            set_threads(threads, verbosity);
             run_bench(usize::from(runs), quality);
             Ok(())
         }
@@ -219,7 +219,7 @@ fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
     };
     let sequence = Sequence::load(&args.file, &overrides)?;
     let frames = frames_of(&args.file, &sequence, args.frames)?;
-    set_threads(args.threads);
+    set_threads(args.threads, verbosity);
     let options = RunOptions {
         resume: args.resume,
         stop: Arc::new(AtomicBool::new(false)),
@@ -236,6 +236,9 @@ fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
     if verbosity == Verbosity::Verbose {
         tell!("tracer: {}", describe_tracer(&sequence));
     }
+    if verbosity > Verbosity::Quiet {
+        note_part_names(&sequence, &frames);
+    }
     let summary = run(&sequence, frames, &options, |p: Progress| {
         bar.set_position(u64::from(p.done));
         bar.set_message(format!("{:.2} Mrays/s", p.rays_per_second / 1e6));
@@ -250,6 +253,21 @@ fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
         report(&sequence, &summary);
     }
     Ok(())
+}
+
+/// Says which GIFs and videos a run of part of the frames writes under a name of their own.
+fn note_part_names(sequence: &Sequence, frames: &Range<u32>) {
+    for (output, part) in sequence.outputs().iter().zip(sequence.outputs_for(frames)) {
+        if output != &part {
+            tell!(
+                "note: frames {}..{} are part of the sequence, so {} is written as {}",
+                frames.start,
+                frames.end,
+                output.pattern(),
+                part.pattern()
+            );
+        }
+    }
 }
 
 /// The frames `--frames` asks for (all of them without it), refused past the sequence's end.
@@ -370,12 +388,39 @@ fn print_completions(shell: clap_complete::Shell) {
 }
 
 /// Sizes the worker pool, if asked to.
-fn set_threads(threads: Option<u16>) {
+/// Starts the worker pool with `threads` threads if given, at most
+/// [`MAX_THREADS_PER_CORE`] × the cores: more only cost memory and switching, so a larger
+/// number is lowered to that with a warning (unless quiet).
+fn set_threads(threads: Option<u16>, verbosity: Verbosity) {
     if let Some(threads) = threads {
+        let cores = std::thread::available_parallelism().map_or(1, std::num::NonZero::get);
+        let threads = clamp_threads(usize::from(threads), cores, |asked, limit| {
+            if verbosity > Verbosity::Quiet {
+                tell!(
+                    "warning: --threads {asked} is more than {MAX_THREADS_PER_CORE}× the \
+                     {cores} cores of this machine; using {limit} threads"
+                );
+            }
+        });
         // Only fails if a pool already exists, which cannot happen this early.
         let _ = rayon::ThreadPoolBuilder::new()
-            .num_threads(usize::from(threads))
+            .num_threads(threads)
             .build_global();
+    }
+}
+
+/// Most worker threads per core `--threads` may ask for.
+const MAX_THREADS_PER_CORE: usize = 4;
+
+/// `asked` threads, at most [`MAX_THREADS_PER_CORE`] × `cores`; `warn(asked, limit)` is
+/// called when that lowers it.
+fn clamp_threads(asked: usize, cores: usize, warn: impl FnOnce(usize, usize)) -> usize {
+    let limit = MAX_THREADS_PER_CORE * cores.max(1);
+    if asked > limit {
+        warn(asked, limit);
+        limit
+    } else {
+        asked
     }
 }
 
@@ -508,6 +553,22 @@ fn progress_bar(frames: u64) -> ProgressBar {
     ProgressBar::new(frames).with_style(style)
 }
 
+/// Most files `--resume` names as rendered again; the rest are counted.
+const RENDERED_AGAIN_SHOWN: usize = 10;
+
+/// The files a resumed run found but rendered again, and why.
+fn report_rendered_again(files: &[(PathBuf, &str)]) {
+    for (path, reason) in files.iter().take(RENDERED_AGAIN_SHOWN) {
+        tell!("rendered again: {} {reason}", path.display());
+    }
+    if files.len() > RENDERED_AGAIN_SHOWN {
+        tell!(
+            "rendered again: {} more files",
+            files.len() - RENDERED_AGAIN_SHOWN
+        );
+    }
+}
+
 fn report(sequence: &Sequence, summary: &Summary) {
     for path in &summary.written {
         tell!("wrote {}", path.display());
@@ -515,10 +576,12 @@ fn report(sequence: &Sequence, summary: &Summary) {
     let s = sequence.settings();
     if summary.skipped > 0 {
         tell!(
-            "skipped {} frames whose files exist (--resume)",
+            "skipped {} frames whose files are complete and were rendered from these settings \
+             (--resume)",
             summary.skipped
         );
     }
+    report_rendered_again(&summary.rendered_again);
     tell!(
         "{} frames of {}x{} with {} samples per pixel in {:.2} s ({:.2} Mrays/s)",
         summary.frames,
@@ -549,9 +612,9 @@ fn report(sequence: &Sequence, summary: &Summary) {
 
 fn run_check(file: &Path, frames: Option<Range<u32>>, verbosity: Verbosity) -> Result<(), Error> {
     let sequence = Sequence::load(file, &Overrides::default())?;
-    sequence.check_outputs_writable()?;
     let print_range = frames.is_some();
     let range = frames_of(file, &sequence, frames)?;
+    sequence.check_outputs_writable(&range)?;
     if verbosity == Verbosity::Quiet {
         return Ok(());
     }
@@ -603,7 +666,7 @@ fn run_check(file: &Path, frames: Option<Range<u32>>, verbosity: Verbosity) -> R
             }
         }
         if print_range {
-            print_range_files(output, &range);
+            print_range_files(&output.for_frames(&range, sequence.frames()), &range);
         }
     }
     if verbosity == Verbosity::Verbose {
@@ -850,5 +913,17 @@ mod tests {
         assert_eq!(parse_frames("7"), Ok(7..8));
         assert!(parse_frames("5..5").is_err());
         assert!(parse_frames("a..b").is_err());
+    }
+
+    #[test]
+    fn threads_are_clamped_to_four_per_core_with_a_warning() {
+        let mut warned = None;
+        assert_eq!(clamp_threads(10_000, 2, |a, l| warned = Some((a, l))), 8);
+        assert_eq!(warned, Some((10_000, 8)));
+        for (asked, cores) in [(8, 2), (1, 1), (3, 0)] {
+            let expected = asked.min(4 * cores.max(1));
+            let clamped = clamp_threads(asked, cores, |_, _| panic!("no warning for {asked}"));
+            assert_eq!(clamped, expected);
+        }
     }
 }

@@ -5,9 +5,10 @@
 use std::fs::{self, File};
 use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Writes the file `path` atomically: creates missing parent folders, lets `write` fill a
-/// temporary file beside it (open for reading too, so that `write` may revisit what it
+/// new temporary file beside it (open for reading too, so that `write` may revisit what it
 /// wrote), flushes it to disk, and renames it over `path`. On any error the temporary file
 /// is removed and `path` is untouched.
 pub fn write_atomically(
@@ -22,8 +23,7 @@ pub fn write_atomically(
         let file = File::options()
             .read(true)
             .write(true)
-            .create(true)
-            .truncate(true)
+            .create_new(true)
             .open(&temporary)?;
         let mut writer = BufWriter::new(file);
         write(&mut writer)?;
@@ -39,13 +39,27 @@ pub fn write_atomically(
     result
 }
 
-/// `folder/.name.partial` beside `path`: hidden, and never mistaken for a finished frame.
+/// The longest file name most file systems take, in bytes.
+pub const MAX_NAME_BYTES: usize = 255;
+
+/// How many bytes a temporary name adds to a file's name: a dot before it and
+/// `.PPPPPPPPNNNNNNNN.partial` after it.
+pub const TEMPORARY_EXTRA_BYTES: usize = 1 + 1 + 16 + ".partial".len();
+
+/// `folder/.name.PPPPPPPPNNNNNNNN.partial` beside `path`: hidden, never mistaken for a
+/// finished frame, and unique to this process (P, its id) and this call (N, a counter), so
+/// that two runs writing the same output never share a temporary file.
 pub(crate) fn temporary_path(path: &Path) -> PathBuf {
+    static COUNTER: AtomicU32 = AtomicU32::new(0);
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_default();
-    path.with_file_name(format!(".{name}.partial"))
+    let count = COUNTER.fetch_add(1, Ordering::Relaxed);
+    path.with_file_name(format!(
+        ".{name}.{:08x}{count:08x}.partial",
+        std::process::id()
+    ))
 }
 
 #[cfg(test)]
@@ -75,5 +89,15 @@ mod tests {
         assert!(err.is_err());
         assert_eq!(fs::read(&path).unwrap(), b"old");
         assert_eq!(fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn temporary_names_are_unique_and_as_long_as_said() {
+        let path = Path::new("out/frame.0001.png");
+        let (a, b) = (temporary_path(path), temporary_path(path));
+        assert_ne!(a, b);
+        let extra = a.file_name().unwrap().len() - "frame.0001.png".len();
+        assert_eq!(extra, TEMPORARY_EXTRA_BYTES);
+        assert_eq!(a.parent(), path.parent());
     }
 }

@@ -41,7 +41,8 @@ use canonical::sort_header_attributes;
 /// Data channels (disk radius and azimuth, sky coordinates and directions) are always f32.
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq, Hash)]
 pub enum ExrPrecision {
-    /// 16-bit half floats: ample for light, half the size. Values above 65504 become +∞.
+    /// 16-bit half floats: ample for light, half the size. Values beyond ±65504, the largest
+    /// finite half, are written as ±65504 (never as infinities), and NaN as 0.
     #[default]
     Half,
     /// 32-bit floats.
@@ -60,7 +61,9 @@ pub enum ExrCompression {
     Piz,
     /// Lossy DCT compression in blocks of 32 lines (DWAA, default level 45). Only RGB channels
     /// (`R G B` and `*.R *.G *.B`) are compressed lossily; alpha and every data channel are
-    /// stored losslessly.
+    /// stored losslessly. DWA codes the colour channels as half floats, so with either
+    /// precision their values are clipped at ±32768 (its rounding could take values near
+    /// the largest half, 65504, to infinity).
     Dwaa,
 }
 
@@ -407,9 +410,13 @@ fn encode(
         true,
         |meta, chunks| {
             let list = &meta.headers[0].channels;
+            let lossy = matches!(
+                meta.headers[0].compression,
+                Compression::DWAA(_) | Compression::DWAB(_)
+            );
             let blocks = meta.collect_ordered_blocks(|index: BlockIndex| {
                 UncompressedBlock::from_lines(list, index, |line| {
-                    fill_line(views, channels, list, line.location, line.value);
+                    fill_line(views, channels, (list, lossy), line.location, line.value);
                 })
             });
             let mut compressor = chunks.sequential_blocks_compressor(&meta);
@@ -423,11 +430,12 @@ fn encode(
 
 /// Fills the `bytes` of the line `at` of one channel with its film's values, in native
 /// byte order, as the sample type the header `list` gives that channel. (`channels` is in
-/// the header's order.)
+/// the header's order; `lossy` if the file's compression is DWA, which stores its colour
+/// channels as half floats whatever their sample type.)
 fn fill_line(
     views: &[&Film],
     channels: &[FileChannel],
-    list: &ChannelList,
+    (list, lossy): (&ChannelList, bool),
     at: LineIndex,
     bytes: &mut [u8],
 ) {
@@ -438,28 +446,70 @@ fn fill_line(
     let Some(film) = views.get(channel.view) else {
         return;
     };
+    let largest = if lossy && channel.channel.kind == Kind::Light {
+        DWA_LARGEST
+    } else {
+        f32::MAX
+    };
     let start = at.position.y() * film.width as usize + at.position.x();
     let range = start..start + at.sample_count;
     match channel.channel.source {
         Source::Beauty(value) => {
             if let Some(pixels) = film.beauty.get(range) {
-                put_line(bytes, pixels, value, description.sample_type);
+                put_line(bytes, pixels, value, description.sample_type, largest);
             }
         }
         Source::Passes(value) => {
             if let Some(pixels) = film.passes.get(range) {
-                put_line(bytes, pixels, value, description.sample_type);
+                put_line(bytes, pixels, value, description.sample_type, largest);
             }
         }
     }
 }
 
-/// Writes `value` of each pixel into `bytes` as samples of `sample_type`.
-fn put_line<P>(bytes: &mut [u8], pixels: &[P], value: fn(&P) -> f32, sample_type: SampleType) {
+/// The largest colour value written with DWA compression: half of the largest half float,
+/// since its lossy coding (in half floats, on a logarithmic curve above 1) may round a value
+/// near 65504 up to infinity.
+const DWA_LARGEST: f32 = 32_768.0;
+
+/// Writes `value` of each pixel into `bytes` as samples of `sample_type`, always finite
+/// (see [`finite_f32`] and [`finite_f16`]) and at most ±`largest`.
+fn put_line<P>(
+    bytes: &mut [u8],
+    pixels: &[P],
+    value: fn(&P) -> f32,
+    sample_type: SampleType,
+    largest: f32,
+) {
     match sample_type {
-        SampleType::F32 => put_samples(bytes, pixels, |p| value(p).to_ne_bytes()),
-        SampleType::F16 => put_samples(bytes, pixels, |p| f16::from_f32(value(p)).to_ne_bytes()),
+        SampleType::F32 => put_samples(bytes, pixels, |p| {
+            finite_f32(value(p), largest).to_ne_bytes()
+        }),
+        SampleType::F16 => put_samples(bytes, pixels, |p| {
+            finite_f16(value(p).clamp(-largest, largest)).to_ne_bytes()
+        }),
         SampleType::U32 => {}
+    }
+}
+
+/// `x` as a finite f32 of at most ±`largest`: infinities become ±`largest`, NaN becomes 0.
+fn finite_f32(x: f32, largest: f32) -> f32 {
+    if x.is_nan() {
+        0.0
+    } else {
+        x.clamp(-largest, largest)
+    }
+}
+
+/// `x` as a finite half: values beyond ±65504 (the largest finite half, `f16::MAX`) become
+/// ±65504 instead of ±∞, NaN becomes 0. (Values just below 65504 round to the nearest half
+/// as usual; the clamp only keeps the rounding from overflowing.)
+fn finite_f16(x: f32) -> f16 {
+    let max = f16::MAX.to_f32();
+    if x.is_nan() {
+        f16::ZERO
+    } else {
+        f16::from_f32(x.clamp(-max, max))
     }
 }
 

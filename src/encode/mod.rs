@@ -13,6 +13,7 @@ pub mod png;
 pub mod video;
 pub mod writer;
 
+use std::ops::Range;
 use std::path::PathBuf;
 
 pub use frame_rate::FrameRate;
@@ -106,6 +107,47 @@ impl Output {
         self.images
             .iter()
             .map(|image| self.names.file(number, *image))
+            .collect()
+    }
+
+    /// This output for a run of only `range` of the sequence's `frames`: a GIF or video of
+    /// a part is not the whole, so it is named `NAME.frames-A-B.EXT` (frames A to B − 1);
+    /// outputs of a file a frame stay as they are.
+    #[must_use]
+    pub fn for_frames(&self, range: &Range<u32>, frames: u32) -> Output {
+        if !self.kind.is_sequence_wide() || *range == (0..frames) {
+            return self.clone();
+        }
+        let extra = format!(".frames-{}-{}", range.start, range.end);
+        Output {
+            names: self.names.with_stem_suffix(&extra),
+            ..self.clone()
+        }
+    }
+
+    /// The output's file names with the frame number as a run of `#`
+    /// (`out/shot.####.png`), or its one file's name.
+    pub fn pattern(&self) -> String {
+        self.names.pattern()
+    }
+
+    /// A hidden file beside the output's files for a run's own records (`lock`,
+    /// `manifest`): `.NAME.SUFFIX`, NAME the output's file name as written.
+    pub fn sidecar(&self, suffix: &str) -> PathBuf {
+        self.names.sidecar(suffix)
+    }
+
+    /// The file names of each image of a frame, with the file numbers of `frames` (all
+    /// frames of a GIF or video go into one file, number 0).
+    pub(crate) fn file_sets(&self, frames: &Range<u32>) -> Vec<(FileNames, Range<u32>)> {
+        let numbers = if self.kind.is_sequence_wide() {
+            0..1
+        } else {
+            self.number(frames.start)..self.number(frames.end - 1) + 1
+        };
+        self.images
+            .iter()
+            .map(|image| (self.names.of_image(*image), numbers.clone()))
             .collect()
     }
 

@@ -3,7 +3,7 @@
 //! frame written as separate files (the `Separate` layout) put their name before the number
 //! (`shot.left.0001.exr`).
 
-use std::path::PathBuf;
+use std::path::{Component, Path, PathBuf};
 
 /// Frame-number padding of multi-frame outputs whose path has no `#`.
 pub const DEFAULT_PADDING: usize = 4;
@@ -70,6 +70,146 @@ impl FileNames {
     }
 }
 
+impl FileNames {
+    /// The names as written in a file, with the frame number as a run of `#`
+    /// (`out/shot.####.png`), or the one name of a single file.
+    pub fn pattern(&self) -> String {
+        format!("{}{}{}", self.prefix, "#".repeat(self.padding), self.suffix)
+    }
+
+    /// A hidden file beside the files, for a run's own records: `.NAME.SUFFIX` in their
+    /// folder, NAME being the last part of [`FileNames::pattern`].
+    pub fn sidecar(&self, suffix: &str) -> PathBuf {
+        let pattern = PathBuf::from(self.pattern());
+        let name = pattern
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        pattern.with_file_name(format!(".{name}.{suffix}"))
+    }
+
+    /// The names of one image of a layout whose two images go to separate files (`view`
+    /// `left` or `right`, as [`FileNames::file`] names them); these names for `None`.
+    pub fn of_image(&self, view: Option<&str>) -> FileNames {
+        let prefix = match (view, self.padding) {
+            (None, _) => self.prefix.clone(),
+            (Some(view), 0) => format!("{}.{view}", self.prefix),
+            (Some(view), _) => format!("{}{view}.", self.prefix),
+        };
+        FileNames {
+            prefix,
+            ..self.clone()
+        }
+    }
+
+    /// The names with `extra` after the stem: `out/orbit.gif` with `.frames-10-12` is
+    /// `out/orbit.frames-10-12.gif`.
+    pub fn with_stem_suffix(&self, extra: &str) -> FileNames {
+        FileNames {
+            prefix: format!("{}{extra}", self.prefix),
+            ..self.clone()
+        }
+    }
+
+    /// The longest file name (last path component) of frame numbers up to `last`, in
+    /// bytes, for either image of a layout.
+    pub fn longest_name(&self, last: u32) -> usize {
+        let widest = self
+            .file(last, Some("right"))
+            .max(self.file(last, Some("left")));
+        [widest, self.file(last, None)]
+            .iter()
+            .filter_map(|p| p.file_name().map(std::ffi::OsStr::len))
+            .max()
+            .unwrap_or(0)
+    }
+
+    /// A file that both these names for frame numbers `numbers` and `other` for
+    /// `other_numbers` would write, if there is one. Single files are compared whole;
+    /// numbered ones when their names around the number are the same.
+    pub fn shared_file(
+        &self,
+        numbers: &std::ops::Range<u32>,
+        other: &FileNames,
+        other_numbers: &std::ops::Range<u32>,
+    ) -> Option<PathBuf> {
+        match (self.padding, other.padding) {
+            (0, 0) => (self.pattern() == other.pattern()).then(|| self.file(0, None)),
+            (0, _) => other
+                .number_of(&self.pattern(), other_numbers)
+                .map(|n| other.file(n, None)),
+            (_, 0) => self
+                .number_of(&other.pattern(), numbers)
+                .map(|n| self.file(n, None)),
+            (a, b) => {
+                if (&self.prefix, &self.suffix) != (&other.prefix, &other.suffix) {
+                    return None;
+                }
+                // Numbers written alike with both paddings: all of them when the paddings
+                // agree, else those with at least the wider padding's digits.
+                let alike_from = if a == b {
+                    0
+                } else {
+                    10_u32.saturating_pow((a.max(b) - 1) as u32)
+                };
+                let from = numbers.start.max(other_numbers.start).max(alike_from);
+                (from < numbers.end.min(other_numbers.end)).then(|| self.file(from, None))
+            }
+        }
+    }
+
+    /// These names with the folder made absolute (from `cwd`) and without `.` components or
+    /// doubled separators, so that `out/b.png` and `./out/b.png` compare equal.
+    pub fn normalised(&self, cwd: &Path) -> FileNames {
+        let mut path = PathBuf::new();
+        for part in cwd.join(self.pattern()).components() {
+            match part {
+                Component::CurDir => {}
+                other => path.push(other),
+            }
+        }
+        FileNames::new(&path.to_string_lossy(), self.padding > 0)
+    }
+
+    /// The first of these files for frame numbers `numbers` that is an existing folder, if
+    /// any: found by listing the folder they are in once, not by looking up every name.
+    pub fn existing_folder(&self, numbers: &std::ops::Range<u32>) -> Option<PathBuf> {
+        let pattern = PathBuf::from(self.pattern());
+        let parent = pattern.parent().filter(|p| !p.as_os_str().is_empty());
+        let entries = std::fs::read_dir(parent.unwrap_or(Path::new("."))).ok()?;
+        let mut found: Vec<(u32, PathBuf)> = entries
+            .filter_map(|entry| {
+                let entry = entry.ok()?;
+                if !entry.file_type().ok()?.is_dir() {
+                    return None;
+                }
+                let path = parent.map_or_else(
+                    || PathBuf::from(entry.file_name()),
+                    |p| p.join(entry.file_name()),
+                );
+                let number = if self.padding == 0 {
+                    (path == self.file(0, None)).then_some(0)?
+                } else {
+                    self.number_of(&path.to_string_lossy(), numbers)?
+                };
+                Some((number, path))
+            })
+            .collect();
+        found.sort();
+        found.into_iter().next().map(|(_, path)| path)
+    }
+
+    /// The frame number in `numbers` whose file is `name`, if `name` is one of these.
+    fn number_of(&self, name: &str, numbers: &std::ops::Range<u32>) -> Option<u32> {
+        let digits = name
+            .strip_prefix(&self.prefix)?
+            .strip_suffix(&self.suffix)?;
+        let number: u32 = digits.parse().ok()?;
+        let written = format!("{number:0width$}", width = self.padding);
+        (written == digits && numbers.contains(&number)).then_some(number)
+    }
+}
+
 /// ("dir/name", ".ext") of a path; the extension is empty when there is none.
 fn split_extension(path: &str) -> (&str, &str) {
     let name_start = path.rfind('/').map_or(0, |i| i + 1);
@@ -96,6 +236,82 @@ mod tests {
             FileNames::new("still.png", false)
                 .printf_pattern(None)
                 .is_none()
+        );
+    }
+
+    #[test]
+    fn shared_files_are_found_across_numbers_paddings_and_single_files() {
+        let a = FileNames::new("out/a.####.png", true);
+        let shared =
+            |x: &FileNames, r: std::ops::Range<u32>, y: &FileNames, s| x.shared_file(&r, y, &s);
+        // start_number 1 and 2 over 10 frames share 2..=10.
+        assert_eq!(
+            shared(&a, 1..11, &a, 2..12),
+            Some(PathBuf::from("out/a.0002.png"))
+        );
+        assert_eq!(shared(&a, 1..11, &a, 11..21), None);
+        // Padding 4 and 5 agree only from 10000 on.
+        let five = FileNames::new("out/a.#####.png", true);
+        assert_eq!(
+            shared(&a, 1..20_000, &five, 1..20_000),
+            Some(PathBuf::from("out/a.10000.png"))
+        );
+        assert_eq!(shared(&a, 1..9_000, &five, 1..9_000), None);
+        // A still named like one of the frames.
+        let still = FileNames::new("out/a.0007.png", false);
+        assert_eq!(
+            shared(&still, 0..1, &a, 1..11),
+            Some(PathBuf::from("out/a.0007.png"))
+        );
+        assert_eq!(shared(&a, 8..11, &still, 0..1), None);
+        let other = FileNames::new("out/b.png", false);
+        assert_eq!(shared(&other, 0..1, &still, 0..1), None);
+        assert_eq!(
+            shared(&other, 0..1, &other, 0..1),
+            Some(PathBuf::from("out/b.png"))
+        );
+    }
+
+    #[test]
+    fn an_images_names_are_the_files_of_that_image() {
+        for names in [
+            FileNames::new("out/s.####.png", true),
+            FileNames::new("p.png", false),
+        ] {
+            for view in [None, Some("left"), Some("right")] {
+                assert_eq!(names.of_image(view).file(12, None), names.file(12, view));
+            }
+        }
+    }
+
+    #[test]
+    fn sidecars_and_subsets_keep_the_folder() {
+        let names = FileNames::new("out/shot.####.png", true);
+        assert_eq!(
+            names.sidecar("lock"),
+            PathBuf::from("out/.shot.####.png.lock")
+        );
+        let gif = FileNames::new("out/orbit.gif", false);
+        assert_eq!(
+            gif.with_stem_suffix(".frames-10-12").file(0, None),
+            PathBuf::from("out/orbit.frames-10-12.gif")
+        );
+        assert_eq!(names.longest_name(12345), "shot.right.12345.png".len());
+    }
+
+    #[test]
+    fn normalised_names_compare_equal_however_the_path_is_written() {
+        let cwd = Path::new("/work/shot");
+        let a = FileNames::new("out/b.png", false).normalised(cwd);
+        let b = FileNames::new("./out//b.png", false).normalised(cwd);
+        let c = FileNames::new("/work/shot/out/./b.png", false).normalised(cwd);
+        assert_eq!(a, b);
+        assert_eq!(a, c);
+        assert_eq!(a.file(0, None), PathBuf::from("/work/shot/out/b.png"));
+        let numbered = FileNames::new("./out/f.####.png", true).normalised(cwd);
+        assert_eq!(
+            numbered.file(3, None),
+            PathBuf::from("/work/shot/out/f.0003.png")
         );
     }
 

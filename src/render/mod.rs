@@ -180,6 +180,17 @@ impl Stats {
     }
 }
 
+/// The most memory the traced samples of one view's render hold at once, in bytes: the
+/// window of sample rows a chunk of pixel rows needs (its rows, `k` sample rows each, and
+/// one above and below), each `width·k` samples, and as many spare rows kept for reuse.
+/// It grows with the samples per pixel, k².
+pub fn sample_window_bytes(settings: &Settings) -> u64 {
+    let k = u64::from(settings.sampling.first_pass());
+    let rows_per_chunk = (u64::from(CHUNK_SAMPLE_ROWS) / k).max(1);
+    let rows = rows_per_chunk * k + 2;
+    2 * rows * u64::from(settings.width) * k * std::mem::size_of::<samples::Sample>() as u64
+}
+
 /// Renders one view, its rays traced by `tracer`.
 pub fn render(view: &View, tracer: &Tracer, settings: &Settings) -> (Film, Stats) {
     render_unless_stopped(view, tracer, settings, &AtomicBool::new(false))

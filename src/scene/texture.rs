@@ -10,7 +10,7 @@ use std::io::ErrorKind;
 use std::path::{Path, PathBuf};
 
 use glam::{Vec2, Vec3};
-use image::{ColorType, DynamicImage, ImageError, ImageReader, Limits};
+use image::{ColorType, DynamicImage, ImageDecoder, ImageError, ImageReader, Limits};
 
 use crate::color::srgb::srgb_to_linear;
 
@@ -19,6 +19,11 @@ const MAX_DIMENSION: u32 = 32_768;
 
 /// Largest accepted size of the decoder's pixel buffer, in bytes (1 GiB).
 const MAX_DECODE_BYTES: u64 = 1 << 30;
+
+/// Largest accepted memory of one texture while it is built, in bytes (2 GiB): the
+/// decoder's buffer, the RGB conversion, the `f32` copy and the mip levels, at their peak
+/// (see [`memory_estimate`]).
+pub const MAX_TEXTURE_BYTES: u64 = 2 << 30;
 
 /// Why a texture could not be loaded or built.
 ///
@@ -61,6 +66,28 @@ pub enum TextureError {
         /// The image's width and height, if its header could be read.
         dimensions: Option<(u32, u32)>,
     },
+    /// The image's header declares more pixels than fit in [`MAX_TEXTURE_BYTES`] once the
+    /// texture and its derived buffers are built. Found from the header, before any pixel
+    /// is decoded.
+    #[error(
+        "texture file {} ({width}×{height} pixels, {colour}) would need about {} of memory \
+         with its decoded pixels, float copy and mip levels; the limit is {} a texture",
+        path.display(),
+        describe_bytes(*bytes),
+        describe_bytes(MAX_TEXTURE_BYTES)
+    )]
+    TooMuchMemory {
+        /// The file that was being loaded.
+        path: PathBuf,
+        /// The image's width.
+        width: u32,
+        /// The image's height.
+        height: u32,
+        /// The image's pixel format as decoded, e.g. "8-bit grey".
+        colour: &'static str,
+        /// The estimated peak memory of building the texture, in bytes.
+        bytes: u64,
+    },
     /// The image decoded to zero pixels.
     #[error("texture file {} holds an empty image", path.display())]
     Empty {
@@ -85,6 +112,15 @@ fn describe_dimensions(dimensions: Option<(u32, u32)>) -> String {
     dimensions.map_or_else(String::new, |(width, height)| {
         format!(" ({width}×{height} pixels)")
     })
+}
+
+/// A number of bytes in GiB (or MiB below 1 GiB), with one decimal.
+fn describe_bytes(bytes: u64) -> String {
+    if bytes >= 1 << 30 {
+        format!("{:.1} GiB", bytes as f64 / f64::from(1u32 << 30))
+    } else {
+        format!("{:.1} MiB", bytes as f64 / f64::from(1u32 << 20))
+    }
 }
 
 /// Most taps [`Texture::sample_footprint`] takes along a long footprint.
@@ -126,10 +162,15 @@ impl Texture {
     /// are already linear and are kept as they are. Grey images become grey
     /// RGB. Any alpha channel is dropped (not composited).
     ///
+    /// Only regular files are read: a FIFO or a device is a [`TextureError::Io`]
+    /// error, found before the file is opened.
     /// Images wider or taller than 32768 pixels, or whose decoded pixel data
-    /// would exceed 1 GiB, are rejected with [`TextureError::TooLarge`] before
-    /// their pixels are allocated. The texture itself then takes about
-    /// 16 bytes per pixel (12 for the `f32` RGB, a third more for the mips).
+    /// would exceed 1 GiB, are rejected with [`TextureError::TooLarge`], and
+    /// images whose texture would take more than [`MAX_TEXTURE_BYTES`] while
+    /// it is built (see [`memory_estimate`]) with
+    /// [`TextureError::TooMuchMemory`], all before their pixels are allocated.
+    /// The texture itself then takes about 16 bytes per pixel (12 for the
+    /// `f32` RGB, a third more for the mips).
     pub fn load(path: &Path) -> Result<Texture, TextureError> {
         let image = decode(path)?;
         let (width, height) = (image.width(), image.height());
@@ -283,10 +324,13 @@ impl Level {
         }
         let columns = halving_weights(self.width);
         let rows = halving_weights(self.height);
-        let texels = rows
-            .iter()
-            .flat_map(|row| columns.iter().map(move |column| self.box_mean(row, column)))
-            .collect();
+        // Exactly sized (a collected `flat_map` would grow by doubling, up to twice the
+        // memory `memory_estimate` counts).
+        let mut texels = Vec::with_capacity(rows.len() * columns.len());
+        texels.extend(
+            rows.iter()
+                .flat_map(|row| columns.iter().map(move |column| self.box_mean(row, column))),
+        );
         Some(Level {
             width: columns.len() as u32,
             height: rows.len() as u32,
@@ -343,16 +387,101 @@ fn halving_weights(size: u32) -> Vec<Vec<(usize, f32)>> {
         .collect()
 }
 
-/// Decodes the image at `path` within the decoding limits.
+/// Decodes the image at `path` within the decoding and memory limits, which are checked
+/// against its header before any pixel is decoded.
 fn decode(path: &Path) -> Result<DynamicImage, TextureError> {
+    let io_error = |source| TextureError::Io {
+        path: path.to_owned(),
+        source,
+    };
+    crate::input::require_regular_file(path).map_err(io_error)?;
     let mut reader = ImageReader::open(path)
         .and_then(ImageReader::with_guessed_format)
-        .map_err(|source| TextureError::Io {
-            path: path.to_owned(),
-            source,
-        })?;
+        .map_err(io_error)?;
     reader.limits(decode_limits(Some(MAX_DIMENSION)));
-    reader.decode().map_err(|error| classify(path, error))
+    let decoder = reader
+        .into_decoder()
+        .map_err(|error| classify(path, error))?;
+    let (width, height) = decoder.dimensions();
+    let colour = decoder.color_type();
+    let bytes = memory_estimate(width, height, colour);
+    if bytes > MAX_TEXTURE_BYTES {
+        return Err(TextureError::TooMuchMemory {
+            path: path.to_owned(),
+            width,
+            height,
+            colour: describe_colour(colour),
+            bytes,
+        });
+    }
+    if decoder.total_bytes() > MAX_DECODE_BYTES {
+        return Err(TextureError::TooLarge {
+            path: path.to_owned(),
+            dimensions: Some((width, height)),
+        });
+    }
+    DynamicImage::from_decoder(decoder).map_err(|error| classify(path, error))
+}
+
+/// The peak memory, in bytes, of building a texture from a `width`×`height` image that
+/// decodes as `colour`: the largest of the three stages [`Texture::load`] goes through,
+///
+/// 1. the decoder's buffer and its conversion to RGB of the same depth (8-bit, 16-bit or
+///    `f32`; none when it already is),
+/// 2. that RGB buffer and the `f32` RGB copy of level 0 (12 bytes a pixel),
+/// 3. the `f32` level 0 and every mip level above it (about a third more).
+///
+/// For 8-bit images that is 16 bytes a pixel, for 16-bit ones 18, for HDR ones 24.
+pub fn memory_estimate(width: u32, height: u32, colour: ColorType) -> u64 {
+    const TEXEL: u64 = 12;
+    let pixels = u64::from(width) * u64::from(height);
+    let decoded = u64::from(colour.bytes_per_pixel());
+    let rgb_type = match colour {
+        ColorType::Rgb32F | ColorType::Rgba32F => ColorType::Rgb32F,
+        ColorType::L16 | ColorType::La16 | ColorType::Rgb16 | ColorType::Rgba16 => ColorType::Rgb16,
+        _ => ColorType::Rgb8,
+    };
+    let rgb = u64::from(rgb_type.bytes_per_pixel());
+    // Converting to RGB keeps the decoded buffer until the copy is made; an RGB image is
+    // taken over as it is.
+    let conversion = if rgb_type == colour {
+        pixels * decoded
+    } else {
+        pixels * (decoded + rgb)
+    };
+    let copy = pixels * (rgb + TEXEL);
+    let mips = TEXEL * mip_texels(width, height);
+    conversion.max(copy).max(mips)
+}
+
+/// Texels of a `width`×`height` level and every mip level above it, as
+/// [`Level::halved`] makes them.
+fn mip_texels(width: u32, height: u32) -> u64 {
+    let (mut width, mut height) = (u64::from(width.max(1)), u64::from(height.max(1)));
+    let mut total = width * height;
+    while width > 1 || height > 1 {
+        width = (width / 2).max(1);
+        height = (height / 2).max(1);
+        total += width * height;
+    }
+    total
+}
+
+/// A decoder's pixel format in words.
+fn describe_colour(colour: ColorType) -> &'static str {
+    match colour {
+        ColorType::L8 => "8-bit grey",
+        ColorType::La8 => "8-bit grey and alpha",
+        ColorType::Rgb8 => "8-bit RGB",
+        ColorType::Rgba8 => "8-bit RGBA",
+        ColorType::L16 => "16-bit grey",
+        ColorType::La16 => "16-bit grey and alpha",
+        ColorType::Rgb16 => "16-bit RGB",
+        ColorType::Rgba16 => "16-bit RGBA",
+        ColorType::Rgb32F => "32-bit float RGB",
+        ColorType::Rgba32F => "32-bit float RGBA",
+        _ => "an unusual pixel format",
+    }
 }
 
 /// The decoding limits, with the given maximum width and height.

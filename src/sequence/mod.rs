@@ -14,6 +14,7 @@ pub mod keys;
 pub(crate) mod parse;
 pub mod schema;
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
@@ -21,6 +22,7 @@ use glam::DVec3;
 use crate::camera::{Camera, CameraError, StereoRig};
 use crate::encode::{FrameRate, Output};
 use crate::error::Error;
+use crate::fingerprint::Fingerprint;
 use crate::render::display::Display;
 use crate::render::{Settings, View};
 use crate::scene::Scene;
@@ -115,6 +117,8 @@ pub struct Sequence {
     integrator: Integrator,
     display: Display,
     outputs: Vec<Output>,
+    /// What every frame depends on beyond its camera and animated parameters.
+    fingerprint: Fingerprint,
 }
 
 /// Everything one frame needs.
@@ -128,12 +132,15 @@ pub struct FrameSpec {
 }
 
 impl Sequence {
-    /// Reads, parses and validates the RON file at `path`, with `overrides` applied.
+    /// Reads, parses and validates the RON file at `path`, with `overrides` applied. Only a
+    /// regular file is read: a FIFO or a device is refused before it is opened.
     pub fn load(path: &Path, overrides: &Overrides) -> Result<Sequence, Error> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Read {
-            path: path.to_path_buf(),
-            source,
-        })?;
+        let text = crate::input::require_regular_file(path)
+            .and_then(|()| std::fs::read_to_string(path))
+            .map_err(|source| Error::Read {
+                path: path.to_path_buf(),
+                source,
+            })?;
         Sequence::from_ron(&text, path, overrides)
     }
 
@@ -142,7 +149,7 @@ impl Sequence {
     pub fn from_ron(text: &str, file: &Path, overrides: &Overrides) -> Result<Sequence, Error> {
         let mut config = parse::parse(text, file)?;
         apply(&mut config, overrides, file)?;
-        let ctx = Context { file };
+        let ctx = Context::new(file);
         let (frames, fps) = build::timing(&ctx, &config)?;
         let stereo = build::stereo(&ctx, &config.camera)?;
         let scene = build::scene(&ctx, &config.scene)?;
@@ -173,6 +180,7 @@ impl Sequence {
             display,
             outputs: build::outputs(&ctx, &config.outputs, frames, fps, &view_set)?,
             view_set,
+            fingerprint: static_fingerprint(&config, &ctx.textures()),
         };
         sequence.checked()
     }
@@ -270,9 +278,19 @@ impl Sequence {
         &self.outputs
     }
 
-    /// Checks, without creating anything, that every output can be written.
-    pub fn check_outputs_writable(&self) -> Result<(), Error> {
-        build::check_writable(&self.context(), &self.outputs)
+    /// The outputs of a run of `frames`: a GIF or a video of part of the sequence is named
+    /// for its frames ([`Output::for_frames`]), every other output is as written.
+    pub fn outputs_for(&self, frames: &Range<u32>) -> Vec<Output> {
+        self.outputs
+            .iter()
+            .map(|output| output.for_frames(frames, self.frames))
+            .collect()
+    }
+
+    /// Checks, without creating anything, that every file of a run of `frames` can be
+    /// written.
+    pub fn check_outputs_writable(&self, frames: &Range<u32>) -> Result<(), Error> {
+        build::check_writable(&self.context(), &self.outputs_for(frames), frames)
     }
 
     /// The tracer back-ends of a run of this sequence.
@@ -294,8 +312,34 @@ impl Sequence {
         self.frame_with(cameras, time)
     }
 
+    /// The fingerprint of everything frame `index` depends on: the program's version, the
+    /// file's settings but its camera path and animation, the texture files read (their size
+    /// and modification time), and the frame's own cameras and animated parameters at each
+    /// time it is seen (every sub-frame with motion blur). Two frames with the same
+    /// fingerprint render to the same films.
+    pub fn frame_fingerprint(&self, index: u32) -> u64 {
+        let mut hash = self
+            .fingerprint
+            .debug(&self.settings)
+            .debug(&self.tracer)
+            .debug(&self.integrator)
+            .debug(&self.display)
+            .debug(&self.motion_blur);
+        let mut times = vec![f64::from(index)];
+        times.extend(self.exposure_times(index));
+        for time in times {
+            hash = hash
+                .debug(&self.cameras(time).ok())
+                .debug(&self.animation.at(time));
+            if let ViewSet::Comparison(comparison) = &self.view_set {
+                hash = hash.debug(&comparison.animation.at(time));
+            }
+        }
+        hash.value()
+    }
+
     fn context(&self) -> Context<'_> {
-        Context { file: &self.file }
+        Context::new(&self.file)
     }
 
     /// This sequence, after checking what the renderer needs of all its frames together
@@ -401,6 +445,24 @@ impl Sequence {
     }
 }
 
+/// The fingerprint of what all frames share beyond what a [`Sequence`] keeps itself (its
+/// settings, tracer, display, and per frame the cameras and animated parameters): the
+/// program's version, the file's scenes as written, and each texture file's name, size and
+/// modification time.
+fn static_fingerprint(config: &SequenceFile, textures: &[PathBuf]) -> Fingerprint {
+    let mut hash = Fingerprint::default()
+        .debug(&env!("CARGO_PKG_VERSION"))
+        .debug(&config.scene)
+        .debug(&config.compare);
+    for texture in textures {
+        let stamp = std::fs::metadata(texture)
+            .ok()
+            .map(|m| (m.len(), m.modified().ok()));
+        hash = hash.debug(texture).debug(&stamp);
+    }
+    hash
+}
+
 /// The comparison scene and its tracks; refused together with a stereo camera.
 fn comparison(
     ctx: &Context,
@@ -449,7 +511,7 @@ fn scene_at(base: &Scene, params: &SceneParams) -> Scene {
 }
 
 fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Result<(), Error> {
-    let ctx = Context { file };
+    let ctx = Context::new(file);
     if let Some((width, height)) = overrides.resolution {
         let max = build::MAX_SIDE;
         ctx.require(

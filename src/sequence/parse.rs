@@ -24,6 +24,10 @@ fn syntax_error(text: &str, file: &Path, error: &SpannedError) -> Error {
     let (line, column) = (position.line.max(1), position.col.max(1));
     let mut message = describe(&error.code);
     if matches!(error.code, ron::Error::ExpectedComma)
+        && let Some(fraction) = fraction_of_whole_number(text, line, column)
+    {
+        message = fraction;
+    } else if matches!(error.code, ron::Error::ExpectedComma)
         && let Some(name) = variant_before_parenthesis(text, line, column)
     {
         message = format!("{message}; `{name}` takes no settings in parentheses here");
@@ -39,6 +43,50 @@ fn syntax_error(text: &str, file: &Path, error: &SpannedError) -> Error {
         message,
         excerpt: excerpt(text, line, column),
     }
+}
+
+/// Where the parser stopped at the `.` of a number such as `2.5` written for a whole number
+/// (it read `2` and expected a comma), the message saying so: naming the field when the
+/// number is a field's value (`frames is a whole number, got 2.5`).
+fn fraction_of_whole_number(text: &str, line: usize, column: usize) -> Option<String> {
+    let chars: Vec<char> = text.lines().nth(line - 1)?.chars().collect();
+    let at = column - 1;
+    if chars.get(at) != Some(&'.') || !chars.get(at + 1).is_some_and(char::is_ascii_digit) {
+        return None;
+    }
+    let start = at
+        - chars[..at]
+            .iter()
+            .rev()
+            .take_while(|c| c.is_ascii_digit())
+            .count();
+    let end = at
+        + 1
+        + chars[at + 1..]
+            .iter()
+            .take_while(|c| c.is_ascii_alphanumeric() || **c == '.')
+            .count();
+    if start == at {
+        return None;
+    }
+    let number: String = chars[start..end].iter().collect();
+    let before: String = chars[..start].iter().collect();
+    let field = before
+        .trim_end()
+        .strip_suffix(':')
+        .map(|b| {
+            b.trim_end()
+                .chars()
+                .rev()
+                .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                .collect::<Vec<_>>()
+        })
+        .filter(|name| !name.is_empty())
+        .map(|name| name.into_iter().rev().collect::<String>());
+    Some(match field {
+        Some(field) => format!("`{field}` is a whole number, got {number}"),
+        None => format!("a whole number is expected here, got {number}"),
+    })
 }
 
 /// Whether `name` is a unit variant of `T` as the format writes it.
@@ -115,11 +163,35 @@ fn edit_distance(a: &str, b: &str) -> usize {
     previous[b.len()]
 }
 
-/// The 1-based `line` of `text` with a caret under `column`.
+/// Most characters of the offending line an excerpt quotes.
+const EXCERPT_WIDTH: usize = 200;
+
+/// The 1-based `line` of `text` with a caret under the 1-based character `column`. A line
+/// longer than [`EXCERPT_WIDTH`] characters is cut to a window of that many around the
+/// column, with `…` where it was cut. (Tabs before the column are kept under the line, so
+/// the caret lines up however wide a terminal shows them.)
 fn excerpt(text: &str, line: usize, column: usize) -> String {
-    let source = text.lines().nth(line - 1).unwrap_or("");
-    let caret_at: usize = source.chars().take(column - 1).map(|_| 1).sum();
-    format!("  {source}\n  {}^", " ".repeat(caret_at))
+    let source: Vec<char> = text.lines().nth(line - 1).unwrap_or("").chars().collect();
+    let at = (column - 1).min(source.len());
+    let (start, end) = if source.len() <= EXCERPT_WIDTH {
+        (0, source.len())
+    } else {
+        let start = at
+            .saturating_sub(EXCERPT_WIDTH / 2)
+            .min(source.len() - EXCERPT_WIDTH);
+        (start, start + EXCERPT_WIDTH)
+    };
+    let (before, after) = (
+        if start > 0 { "…" } else { "" },
+        if end < source.len() { "…" } else { "" },
+    );
+    let shown: String = source[start..end].iter().collect();
+    let pad: String = source[start..at]
+        .iter()
+        .map(|&c| if c == '\t' { '\t' } else { ' ' })
+        .collect();
+    let lead = if start > 0 { " " } else { "" };
+    format!("  {before}{shown}{after}\n  {lead}{pad}^")
 }
 
 #[cfg(test)]
@@ -164,6 +236,83 @@ mod tests {
             error.contains("`Integrate` takes no settings") && error.contains("integrator:"),
             "{error}"
         );
+    }
+
+    /// The excerpt's quoted line and the character its caret is under.
+    fn quoted_and_caret(excerpt: &str) -> (String, Option<char>) {
+        let (quoted, caret) = excerpt.split_once('\n').unwrap();
+        let quoted: Vec<char> = quoted.chars().collect();
+        let at = caret.chars().position(|c| c == '^').unwrap();
+        (quoted.iter().collect(), quoted.get(at).copied())
+    }
+
+    #[test]
+    fn a_long_line_is_quoted_in_a_window_around_the_column() {
+        // 10,000 characters, the bad one (`%`) at column 6001.
+        let mut line = "x".repeat(10_000);
+        line.replace_range(6000..6001, "%");
+        let (quoted, under) = excerpt_of(&line, 6001);
+        assert_eq!(under, Some('%'), "{quoted}");
+        assert!(
+            quoted.starts_with("  …x") && quoted.ends_with("x…"),
+            "{quoted}"
+        );
+        let count = quoted.chars().count();
+        assert!((200..=205).contains(&count), "{count} characters quoted");
+        // Near either end the window stops at the end, and only the other side is cut.
+        let start = excerpt_of(&line, 3);
+        assert!(start.0.starts_with("  xxx") && start.0.ends_with('…'));
+        assert_eq!(start.1, Some('x'));
+        let end = excerpt_of(&line, 10_001);
+        assert!(
+            end.0.starts_with("  …") && end.0.ends_with('x'),
+            "{}",
+            end.0
+        );
+        assert_eq!(end.1, None, "the caret just after the last character");
+        // A short line is quoted whole.
+        assert_eq!(excerpt("(a: 1,,)", 1, 7), "  (a: 1,,)\n        ^");
+    }
+
+    fn excerpt_of(line: &str, column: usize) -> (String, Option<char>) {
+        quoted_and_caret(&excerpt(line, 1, column))
+    }
+
+    #[test]
+    fn excerpts_count_characters_not_bytes() {
+        // Multi-byte characters before and around the column, on a long line and a short.
+        let long: String = "é°→😀".repeat(1_000) + "%" + &"ü".repeat(5_000);
+        let column = 4_000 + 1;
+        let (quoted, under) = excerpt_of(&long, column);
+        assert_eq!(under, Some('%'), "{quoted}");
+        assert!(quoted.chars().count() <= 205);
+        let (quoted, under) = excerpt_of("(name: \"φ→ψ\", x: %)", 18);
+        assert_eq!(under, Some('%'), "{quoted}");
+        let text = "(\n\tfov: 4°0,\n)";
+        let (_, under) = quoted_and_caret(&excerpt(text, 2, 8));
+        assert_eq!(under, Some('°'));
+        let whole = parse(&format!("({}%)", "é".repeat(300)), Path::new("u.ron"))
+            .unwrap_err()
+            .to_string();
+        assert!(whole.contains('…') && whole.contains('^'), "{whole}");
+    }
+
+    #[test]
+    fn a_fraction_where_a_whole_number_belongs_says_so() {
+        let message = |text: &str| parse(text, Path::new("f.ron")).unwrap_err().to_string();
+        let frames = message("(frames: 2.5, outputs: [])");
+        assert!(
+            frames.contains("`frames` is a whole number, got 2.5"),
+            "{frames}"
+        );
+        let side = message("(resolution: (64.5, 48))");
+        assert!(
+            side.contains("a whole number is expected here, got 64.5"),
+            "{side}"
+        );
+        // Other missing commas keep the parser's message.
+        let comma = message("(frames: 2 samples: 1)");
+        assert!(comma.contains("Expected comma"), "{comma}");
     }
 
     #[test]

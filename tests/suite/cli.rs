@@ -23,14 +23,17 @@ fn every_example_file_parses_and_validates() {
     }
 }
 
-/// Every file below `dir`, recursively.
+/// Every file below `dir`, recursively, but the hidden lock and manifest files of a render.
 fn files_below(dir: &Path) -> Vec<PathBuf> {
     let mut files = Vec::new();
     for entry in std::fs::read_dir(dir).unwrap() {
         let path = entry.unwrap().path();
+        let hidden = path
+            .file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with('.'));
         if path.is_dir() {
             files.extend(files_below(&path));
-        } else {
+        } else if !hidden {
             files.push(path);
         }
     }
@@ -320,7 +323,7 @@ fn check_frames_names_the_files_a_range_writes_from_the_start_number() {
     for expected in [
         "frames 10..12 write out/shot.0011.png … out/shot.0012.png",
         "frames 10..12 write out/pass_110.exr … out/pass_111.exr",
-        "frames 10..12 write out/shot.gif, one GIF of those 2 frames",
+        "frames 10..12 write out/shot.frames-10-12.gif, one GIF of those 2 frames",
     ] {
         assert!(stdout.contains(expected), "no {expected} in:\n{stdout}");
     }

@@ -54,10 +54,11 @@ fn is_png(name: &str) -> bool {
     Path::new(name).extension().is_some_and(|e| e == "png")
 }
 
-/// Waits until `dir` holds at least `count` finished frame files, or a few seconds pass.
+/// Waits until `dir` holds at least `count` finished PNG frames; fails the test if they do
+/// not come within a minute.
 fn wait_for_files(dir: &Path, count: usize) {
     let started = Instant::now();
-    while started.elapsed() < Duration::from_secs(60) {
+    loop {
         let done = contents(dir)
             .iter()
             .filter(|(name, _)| is_png(name))
@@ -65,8 +66,21 @@ fn wait_for_files(dir: &Path, count: usize) {
         if done >= count {
             return;
         }
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "only {done} of {count} frames in {} after a minute",
+            dir.display()
+        );
         std::thread::sleep(Duration::from_millis(5));
     }
+}
+
+/// The finished output files of `files`: the run's hidden lock and manifest files left out.
+fn visible(files: Vec<(String, Vec<u8>)>) -> Vec<(String, Vec<u8>)> {
+    files
+        .into_iter()
+        .filter(|(n, _)| !n.starts_with('.'))
+        .collect()
 }
 
 #[test]
@@ -82,22 +96,16 @@ fn a_killed_render_resumes_to_the_same_bytes_as_an_uninterrupted_one() {
     wait_for_files(&dir.join("resumed"), 2);
     child.kill().unwrap();
     child.wait().unwrap();
-    let finished_before = contents(&dir.join("resumed"))
-        .iter()
-        .filter(|(n, _)| !n.starts_with('.'))
-        .count();
+    let finished_before = visible(contents(&dir.join("resumed"))).len();
+    assert!(
+        (1..12).contains(&finished_before),
+        "{finished_before} of 12 files were there when the render was killed: it should have \
+         been stopped part-way"
+    );
     let result = lensing(["render"]).arg(&resumed).arg("--resume").output();
     let stderr = String::from_utf8_lossy(&result.stderr);
     assert!(result.status.success(), "{stderr}");
-    if finished_before > 0 && finished_before < 12 {
-        assert!(stderr.contains("skipped"), "{stderr}");
-    }
-    let visible = |files: Vec<(String, Vec<u8>)>| -> Vec<(String, Vec<u8>)> {
-        files
-            .into_iter()
-            .filter(|(n, _)| !n.starts_with('.'))
-            .collect()
-    };
+    assert!(stderr.contains("skipped"), "{stderr}");
     let (a, b) = (
         visible(contents(&dir.join("whole"))),
         visible(contents(&dir.join("resumed"))),
@@ -124,17 +132,23 @@ fn ctrl_c_stops_cleanly_keeping_finished_frames() {
     let output = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     let files = contents(&dir.join("out"));
-    if files.len() == 12 {
-        return; // the render finished before the signal arrived
-    }
-    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert_eq!(
+        output.status.code(),
+        Some(1),
+        "the render should have been interrupted part-way:\n{stderr}"
+    );
+    assert!(
+        visible(files.clone()).len() < 12,
+        "every frame was finished"
+    );
     assert!(
         stderr.contains("interrupted") && stderr.contains("--resume"),
         "{stderr}"
     );
+    let names: Vec<&String> = files.iter().map(|(name, _)| name).collect();
     assert!(
-        files.iter().all(|(name, _)| !name.starts_with('.')),
-        "temporary files left: {files:?}"
+        names.iter().all(|name| !name.ends_with(".partial")),
+        "temporary files left: {names:?}"
     );
     for (name, bytes) in &files {
         if is_png(name) {

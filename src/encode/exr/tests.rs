@@ -130,8 +130,8 @@ fn check_channels(image: &FlatImage, film: &Film, settings: &ExrSettings, tolera
         let lossy = settings.compression == ExrCompression::Dwaa && plan.kind == Kind::Light;
         for (i, (&got, want)) in values.iter().zip(expected(film, &name)).enumerate() {
             let want = match sample_type {
-                SampleType::F16 => f16::from_f32(want).to_f32(),
-                _ => want,
+                SampleType::F16 => finite_f16(want).to_f32(),
+                _ => finite_f32(want, f32::MAX),
             };
             if lossy {
                 let error = (got - want).abs() / (want.abs() + 1.0);
@@ -227,6 +227,104 @@ fn unclipped_values_survive_in_float() {
             _ => panic!("{name} is not f32"),
         };
     assert_eq!([value("R"), value("G"), value("B")], [37.5, 1e-4, 70000.0]);
+}
+
+/// Every sample of every channel of `image`, as f32.
+fn all_samples(image: &FlatImage) -> Vec<(String, Vec<f32>)> {
+    image
+        .layer_data
+        .channel_data
+        .list
+        .iter()
+        .map(|channel| {
+            let values = match &channel.sample_data {
+                FlatSamples::F16(v) => v.iter().map(|h| h.to_f32()).collect(),
+                FlatSamples::F32(v) => v.clone(),
+                FlatSamples::U32(v) => v.iter().map(|&u| u as f32).collect(),
+            };
+            (channel.name.to_string(), values)
+        })
+        .collect()
+}
+
+#[test]
+fn half_never_holds_infinities_or_nan() {
+    // A Solid(colour: (100000.0, 1.0, 1.0)) disk: red beyond the largest half, and
+    // worse: infinities and NaN in colour and data channels alike.
+    let mut film = film(5, 4);
+    for (i, (beauty, passes)) in film.beauty.iter_mut().zip(&mut film.passes).enumerate() {
+        beauty.rgb = Vec3::new(100_000.0, 1.0, 1.0);
+        passes.disk = Vec3::new(100_000.0, -1e9, 65_519.0);
+        if i == 3 {
+            beauty.rgb = Vec3::new(f32::INFINITY, f32::NEG_INFINITY, f32::NAN);
+            beauty.alpha = f32::NAN;
+            passes.data.disk_radius = f32::INFINITY;
+            passes.data.sky_uv = V2::new(f32::NAN, f32::NEG_INFINITY);
+        }
+    }
+    for compression in [
+        ExrCompression::None,
+        ExrCompression::Zip,
+        ExrCompression::Piz,
+        ExrCompression::Dwaa,
+    ] {
+        for precision in [ExrPrecision::Half, ExrPrecision::Float] {
+            let dir = Scratch::new(&format!("finite-{precision:?}-{compression:?}"));
+            let path = dir.join("frame.exr");
+            let settings = settings(precision, compression);
+            write_exr(&film, &settings, &path).unwrap();
+            let image = read_back(&path);
+            for (name, values) in all_samples(&image) {
+                let bad: Vec<_> = values.iter().filter(|v| !v.is_finite()).collect();
+                assert!(
+                    bad.is_empty(),
+                    "{precision:?} {compression:?} {name}: {bad:?}"
+                );
+            }
+            if compression == ExrCompression::Dwaa {
+                // Clipped at 32768 before its lossy coding, within its 2% error.
+                let samples = all_samples(&image);
+                let red = &samples.iter().find(|(n, _)| n == "R").unwrap().1;
+                assert!(
+                    (red[0] - 32_768.0).abs() < 0.02 * 32_768.0,
+                    "{precision:?} {red:?}"
+                );
+            } else {
+                check_channels(&image, &film, &settings, 0.0);
+                let samples = all_samples(&image);
+                let red = &samples.iter().find(|(n, _)| n == "R").unwrap().1;
+                let disk_g = &samples.iter().find(|(n, _)| n == "disk.G").unwrap().1;
+                let radius = &samples.iter().find(|(n, _)| n == "disk.radius").unwrap().1;
+                let alpha = &samples.iter().find(|(n, _)| n == "A").unwrap().1;
+                let (top, low) = match precision {
+                    ExrPrecision::Half => (65_504.0, -65_504.0),
+                    ExrPrecision::Float => (100_000.0, -1e9),
+                };
+                assert_eq!(red[0], top, "{precision:?} {compression:?}");
+                assert_eq!(disk_g[0], low, "{precision:?} {compression:?}");
+                assert_eq!(alpha[3], 0.0, "NaN is written as 0");
+                assert_eq!(radius[3], f32::MAX, "data channels are always f32");
+                if precision == ExrPrecision::Half {
+                    assert_eq!(red[3], 65_504.0);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn finite_conversions_clamp_to_the_largest_finite_values() {
+    assert_eq!(finite_f16(100_000.0).to_f32(), 65_504.0);
+    assert_eq!(finite_f16(65_519.0).to_f32(), 65_504.0);
+    assert_eq!(finite_f16(65_520.0).to_f32(), 65_504.0);
+    assert_eq!(finite_f16(-1e30).to_f32(), -65_504.0);
+    assert_eq!(finite_f16(f32::INFINITY).to_f32(), 65_504.0);
+    assert_eq!(finite_f16(f32::NAN).to_f32(), 0.0);
+    assert_eq!(finite_f16(1.5).to_f32(), 1.5);
+    assert_eq!(finite_f32(f32::INFINITY, f32::MAX), f32::MAX);
+    assert_eq!(finite_f32(f32::NEG_INFINITY, f32::MAX), -f32::MAX);
+    assert_eq!(finite_f32(f32::NAN, f32::MAX), 0.0);
+    assert_eq!(finite_f32(-2.25, f32::MAX), -2.25);
 }
 
 #[test]

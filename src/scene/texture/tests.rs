@@ -371,22 +371,50 @@ fn oversized_png_is_rejected_with_its_dimensions() {
 }
 
 #[test]
-fn png_over_the_allocation_limit_is_rejected_before_decoding() {
-    // 20000×20000 RGB8 is 1.2 GB: within the dimension limit, over 1 GiB.
+fn png_over_the_memory_limit_is_rejected_from_its_header() {
+    // 20000×20000 RGB8: a 1.2 GB decoder buffer, and about 16 bytes a pixel (6.4 GB) with
+    // the float copy and its mips, over the 2 GiB a texture may take.
     let dir = Scratch::new("heavy");
     let path = dir.join("heavy.png");
     fs::write(&path, png_claiming(20_000, 20_000)).unwrap();
     let error = Texture::load(&path).unwrap_err();
-    assert!(
-        matches!(
-            error,
-            TextureError::TooLarge {
-                dimensions: Some((20_000, 20_000)),
-                ..
-            }
-        ),
-        "{error:?}"
-    );
+    let TextureError::TooMuchMemory {
+        width,
+        height,
+        bytes,
+        ..
+    } = error
+    else {
+        panic!("expected a memory error, got {error:?}");
+    };
+    assert_eq!((width, height), (20_000, 20_000));
+    // The f32 RGB level 0 (12 bytes a pixel) and its mips, a geometric series of ratio 1/4:
+    // 12 × 4/3 = 16 bytes a pixel, less the series' missing tail.
+    let pixels = 20_000.0_f64 * 20_000.0;
+    let ratio = bytes as f64 / pixels;
+    assert!((15.99..=16.0).contains(&ratio), "{ratio} bytes a pixel");
+}
+
+#[test]
+fn memory_estimates_follow_the_pixel_format() {
+    use image::ColorType;
+    let per_pixel = |colour| memory_estimate(4096, 4096, colour) as f64 / (4096.0 * 4096.0);
+    // Mips dominate for 8-bit (12 × 4/3 = 16 B/px); 16-bit keeps its RGB16 copy beside
+    // the f32 one (6 + 12); float RGB (HDR) likewise (12 + 12); float RGBA keeps its
+    // 16-byte buffer beside the 12-byte RGB conversion (16 + 12).
+    for (colour, bytes) in [
+        (ColorType::L8, 16.0),
+        (ColorType::Rgb8, 16.0),
+        (ColorType::Rgb16, 18.0),
+        (ColorType::Rgb32F, 24.0),
+        (ColorType::Rgba32F, 28.0),
+    ] {
+        let got = per_pixel(colour);
+        assert!(
+            (got - bytes).abs() < 0.01,
+            "{colour:?}: {got} bytes a pixel"
+        );
+    }
 }
 
 #[test]

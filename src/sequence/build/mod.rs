@@ -23,7 +23,7 @@ use super::schema::{AdaptiveConfig, Colour, SamplesConfig, SequenceFile, Vector}
 use crate::encode::{FrameRate, Output, OutputKind};
 use crate::error::{Error, with_causes};
 use crate::render::display::Display;
-use crate::render::{Adaptive, PixelValue, Sampling, Settings};
+use crate::render::{Adaptive, PixelValue, Sampling, Settings, sample_window_bytes};
 use crate::scene::texture::Texture;
 use crate::sequence::MotionBlur;
 
@@ -36,15 +36,34 @@ pub const MAX_FRAMES: u32 = 1_000_000;
 /// Most memory a render may plan to use for its films, in bytes.
 pub const MAX_FILM_BYTES: u64 = 8 << 30;
 
-/// The file being built: for error messages and relative paths.
+/// Memory of one file's record in a run's manifest, its name included (a generous bound).
+pub const MANIFEST_RECORD_BYTES: u64 = 400;
+
+/// The file being built: for error messages and relative paths, and the texture files it
+/// reads (for fingerprints).
 pub struct Context<'a> {
     /// The RON file.
     pub file: &'a Path,
+    /// The texture files read so far.
+    textures: std::cell::RefCell<Vec<PathBuf>>,
 }
 
 pub(super) type Result<T> = std::result::Result<T, Error>;
 
-impl Context<'_> {
+impl<'a> Context<'a> {
+    /// A context for building from `file`.
+    pub fn new(file: &'a Path) -> Context<'a> {
+        Context {
+            file,
+            textures: std::cell::RefCell::default(),
+        }
+    }
+
+    /// The texture files read so far.
+    pub fn textures(&self) -> Vec<PathBuf> {
+        self.textures.borrow().clone()
+    }
+
     pub(super) fn invalid(&self, field: &str, rule: impl fmt::Display) -> Error {
         Error::Invalid {
             file: self.file.to_path_buf(),
@@ -97,7 +116,9 @@ impl Context<'_> {
     }
 
     pub(super) fn texture(&self, path: &str, field: &str) -> Result<Arc<Texture>> {
-        Texture::load(&self.input_path(path))
+        let path = self.input_path(path);
+        self.textures.borrow_mut().push(path.clone());
+        Texture::load(&path)
             .map(Arc::new)
             .map_err(|e| self.invalid(field, with_causes(&e)))
     }
@@ -223,9 +244,10 @@ pub fn timing(ctx: &Context, file: &SequenceFile) -> Result<(u32, FrameRate)> {
     Ok((frames, file.fps))
 }
 
-/// Checks that the films a render holds at once fit in [`MAX_FILM_BYTES`]: per view the
-/// film and its arranged copy, bloom's working images, and every frame of every GIF
-/// (8-bit RGB per pixel).
+/// Checks that what a render holds at once fits in [`MAX_FILM_BYTES`]: per view the film
+/// and its arranged copy, bloom's working images, the window of traced samples (which
+/// grows with the samples per pixel), every frame of every GIF (8-bit RGB per pixel), and
+/// the manifest's record of every file ([`MANIFEST_RECORD_BYTES`] each).
 pub fn check_memory(
     ctx: &Context,
     settings: &Settings,
@@ -242,16 +264,25 @@ pub fn check_memory(
         .iter()
         .filter(|o| matches!(o.kind(), OutputKind::Gif(_)))
         .count() as u64;
-    let needed = films + gifs * pixels * 3 * u64::from(frames);
+    let files: u64 = outputs
+        .iter()
+        .map(|o| o.files(0).len() as u64 * u64::from(frames))
+        .sum();
+    let window = sample_window_bytes(settings);
+    let needed =
+        films + window + gifs * pixels * 3 * u64::from(frames) + files * MANIFEST_RECORD_BYTES;
     ctx.require(
         needed <= MAX_FILM_BYTES,
         "resolution",
         format!(
-            "{}x{} would need about {:.1} GB of memory for its images, more than the {} GB allowed; \
-             lower the resolution (or the GIF's frame count)",
+            "{}x{} with {} samples per pixel would need about {:.1} GB of memory for its \
+             images ({:.1} GB of it for the traced samples), more than the {} GB allowed; \
+             lower the resolution or the samples (or the GIF's frame count)",
             settings.width,
             settings.height,
+            settings.sampling,
             needed as f64 / 1e9,
+            window as f64 / 1e9,
             MAX_FILM_BYTES >> 30
         ),
     )

@@ -1,18 +1,21 @@
 //! The outputs: their kinds, file names and the layouts of frames with two images.
 
-use std::path::Path;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
 
 use super::{Context, Result};
+use crate::encode::atomic::{MAX_NAME_BYTES, TEMPORARY_EXTRA_BYTES};
 use crate::encode::exr::ExrSettings;
 use crate::encode::gif::GifSettings;
 use crate::encode::layout::Layout;
+use crate::encode::naming::FileNames;
 use crate::encode::video::{VideoCodec, VideoSettings, find_ffmpeg};
 use crate::encode::{FrameRate, Output, OutputKind};
 use crate::sequence::ViewSet;
 use crate::sequence::schema::OutputConfig;
 
-/// The outputs: at least one, each with a path of the right extension, no two writing the
-/// same files.
+/// The outputs: at least one, each with a path of the right extension (that no two write
+/// the same files is checked with the names of a run, in [`check_writable`]).
 pub fn outputs(
     ctx: &Context,
     configs: &[OutputConfig],
@@ -25,34 +28,20 @@ pub fn outputs(
         "outputs",
         "must list at least one output",
     )?;
-    let outputs: Vec<Output> = configs
+    configs
         .iter()
         .enumerate()
         .map(|(i, config)| output(ctx, config, &format!("outputs[{i}]"), (frames, fps), views))
-        .collect::<Result<_>>()?;
-    for (i, output) in outputs.iter().enumerate() {
-        let first = output.files(0)[0].clone();
-        if let Some(j) = outputs[..i]
-            .iter()
-            .position(|o| o.files(0).contains(&first))
-        {
-            return Err(ctx.invalid(
-                &format!("outputs[{i}].path"),
-                format!(
-                    "writes the same files as outputs[{j}] ({})",
-                    first.display()
-                ),
-            ));
-        }
-    }
-    Ok(outputs)
+        .collect()
 }
 
-/// Checks, before anything is rendered and without creating anything, that every output
-/// can be written: the nearest existing folder on its path must be a folder in which a file
-/// can be created (tried with a probe file, removed at once), and a video needs ffmpeg with
-/// its encoder. Missing folders below it are created when the first file is written.
-pub fn check_writable(ctx: &Context, outputs: &[Output]) -> Result<()> {
+/// Checks, before anything is rendered and without creating anything, that every file a
+/// run of `frames` writes can be written ([`check_names`]), and that every output's folder
+/// can take files: the nearest existing folder on its path must be a folder in which a file
+/// can be created (tried with a probe file, removed at once). A video needs ffmpeg with its
+/// encoder. Missing folders below it are created when the first file is written.
+pub fn check_writable(ctx: &Context, outputs: &[Output], frames: &Range<u32>) -> Result<()> {
+    check_names(ctx, outputs, frames)?;
     for (i, output) in outputs.iter().enumerate() {
         if let OutputKind::Video(settings) = output.kind() {
             find_ffmpeg(settings.codec).map_err(|rule| {
@@ -79,6 +68,88 @@ pub fn check_writable(ctx: &Context, outputs: &[Output]) -> Result<()> {
                     existing.display()
                 ),
             ));
+        }
+    }
+    Ok(())
+}
+
+/// The hidden files a run keeps beside an output (see `run::lock` and `run::manifest`),
+/// with the longest suffix a range's lock takes.
+fn sidecars(output: &Output, frames: &Range<u32>) -> [PathBuf; 3] {
+    [
+        output.sidecar("lock"),
+        output.sidecar(&format!("frames-{}-{}.lock", frames.start, frames.end)),
+        output.sidecar("manifest"),
+    ]
+}
+
+/// Checks every name a run of `frames` writes, over all its frames at once (ranges of
+/// frame numbers, never lists of files): no file name so long that its temporary name is
+/// longer than file systems take, no final name that is an existing folder, and no file
+/// (nor the run's hidden lock and manifest files) written by two outputs, comparing the
+/// paths made absolute and without `.` components.
+fn check_names(ctx: &Context, outputs: &[Output], frames: &Range<u32>) -> Result<()> {
+    let cwd = std::env::current_dir().unwrap_or_default();
+    let mut seen: Vec<(usize, FileNames, Range<u32>)> = Vec::new();
+    for (i, output) in outputs.iter().enumerate() {
+        let field = format!("outputs[{i}].path");
+        for (names, numbers) in output.file_sets(frames) {
+            let longest = names.longest_name(numbers.end - 1);
+            ctx.require(
+                longest + TEMPORARY_EXTRA_BYTES <= MAX_NAME_BYTES,
+                &field,
+                format!(
+                    "makes file names of up to {longest} bytes, and their temporary names \
+                     while they are written add {TEMPORARY_EXTRA_BYTES}: more than the \
+                     {MAX_NAME_BYTES} bytes file systems take; shorten the name"
+                ),
+            )?;
+            if let Some(folder) = names.existing_folder(&numbers) {
+                return Err(ctx.invalid(
+                    &field,
+                    format!(
+                        "would write the file {}, which is an existing folder",
+                        folder.display()
+                    ),
+                ));
+            }
+            let normalised = names.normalised(&cwd);
+            for (j, other, other_numbers) in &seen {
+                if let Some(file) = normalised.shared_file(&numbers, other, other_numbers) {
+                    return Err(ctx.invalid(
+                        &field,
+                        format!("writes the same files as outputs[{j}] ({})", file.display()),
+                    ));
+                }
+            }
+            seen.push((i, normalised, numbers));
+        }
+        for sidecar in sidecars(output, frames) {
+            let name = sidecar.file_name().map_or(0, std::ffi::OsStr::len);
+            ctx.require(
+                name + TEMPORARY_EXTRA_BYTES <= MAX_NAME_BYTES,
+                &field,
+                format!(
+                    "is too long for the run's record file {} (with its temporary name, more \
+                     than the {MAX_NAME_BYTES} bytes file systems take); shorten the name",
+                    sidecar.display()
+                ),
+            )?;
+        }
+        let lock =
+            FileNames::new(&output.sidecar("lock").to_string_lossy(), false).normalised(&cwd);
+        for (j, other) in outputs[..i].iter().enumerate() {
+            let other_lock =
+                FileNames::new(&other.sidecar("lock").to_string_lossy(), false).normalised(&cwd);
+            ctx.require(
+                lock != other_lock,
+                &field,
+                format!(
+                    "is the same path as outputs[{j}]'s ({}), so they would share the run's \
+                     lock and manifest files; give each output its own path",
+                    output.pattern()
+                ),
+            )?;
         }
     }
     Ok(())
@@ -140,6 +211,18 @@ fn output(
         &format!("{field}.path"),
         "a GIF or a video is one file for the whole sequence, so its path takes no # frame \
          number",
+    )?;
+    let number_runs = path
+        .split(|c| c != '#')
+        .filter(|run| !run.is_empty())
+        .count();
+    ctx.require(
+        number_runs <= 1,
+        &format!("{field}.path"),
+        format!(
+            "has {number_runs} runs of #, but one run marks the frame number (shot.####.png); \
+             a second would be left in the names as it is, got \"{path}\""
+        ),
     )?;
     ctx.require(
         start_number.checked_add(frames - 1).is_some(),

@@ -1,0 +1,246 @@
+//! One run at a time per output: an advisory lock on a hidden file beside each output's
+//! files (`.NAME.lock`), which the kernel releases when the process ends however it ends.
+//!
+//! A run of every frame holds the output's lock exclusively. A run of part of the frames
+//! (`--frames`) of an output with a file per frame holds it shared, together with an
+//! exclusive lock on `.NAME.frames-A-B.lock` of its own range, so that the tasks of a job
+//! array, each rendering its own range, run side by side while a second run of the whole
+//! output, or of the same range, is refused. The holder of an exclusive lock writes
+//! `pid P on host H since T` into its lock file; the message of a refused run quotes it.
+//! Lock files stay after a run (removing them would let two runs lock different files of
+//! the same name).
+
+use std::fs::{File, TryLockError};
+use std::io::{self, Read, Seek, Write};
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use std::time::SystemTime;
+
+use crate::encode::Output;
+use crate::error::Error;
+
+/// The locks a run holds on its outputs, released when dropped.
+#[derive(Debug)]
+pub struct OutputLocks {
+    _files: Vec<File>,
+}
+
+/// Locks every output of a run of `frames` of a sequence of `total` frames, read from
+/// `file`; refuses, naming the run that holds a lock, if any output is being rendered.
+/// Creates the outputs' folders when missing.
+pub fn lock_outputs(
+    file: &Path,
+    outputs: &[Output],
+    frames: &Range<u32>,
+    total: u32,
+) -> Result<OutputLocks, Error> {
+    let mut files = Vec::new();
+    for (i, output) in outputs.iter().enumerate() {
+        let refuse = |holder: String| Error::Invalid {
+            file: file.to_path_buf(),
+            field: format!("outputs[{i}].path"),
+            rule: format!(
+                "{} is being rendered by another run ({holder}); wait for it to finish or \
+                 render to another path",
+                output.pattern()
+            ),
+        };
+        let whole = output.sidecar("lock");
+        let part_of_frames = !output.kind().is_sequence_wide() && *frames != (0..total);
+        if part_of_frames {
+            let range = output.sidecar(&format!("frames-{}-{}.lock", frames.start, frames.end));
+            files.push(lock(&whole, Mode::Shared).map_err(|e| lock_error(&whole, e, &refuse))?);
+            files.push(lock(&range, Mode::Exclusive).map_err(|e| lock_error(&range, e, &refuse))?);
+        } else {
+            let locked = lock(&whole, Mode::Exclusive).map_err(|e| match e {
+                Failure::Held => refuse(holders_of_parts(&whole).unwrap_or_else(|| holder(&whole))),
+                other @ Failure::Io(_) => lock_error(&whole, other, &refuse),
+            })?;
+            files.push(locked);
+        }
+    }
+    Ok(OutputLocks { _files: files })
+}
+
+/// How a lock is held.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    Shared,
+    Exclusive,
+}
+
+/// Why a lock was not taken.
+enum Failure {
+    /// Another process holds it.
+    Held,
+    /// The lock file could not be made or opened.
+    Io(io::Error),
+}
+
+/// The error for `failure` to lock `path`.
+fn lock_error(path: &Path, failure: Failure, refuse: &impl Fn(String) -> Error) -> Error {
+    match failure {
+        Failure::Held => refuse(holder(path)),
+        Failure::Io(source) => Error::Write {
+            path: path.to_path_buf(),
+            source,
+        },
+    }
+}
+
+/// Opens (creating it and its folder if need be) and locks `path` without waiting; an
+/// exclusive holder records itself in the file.
+fn lock(path: &Path, mode: Mode) -> Result<File, Failure> {
+    if let Some(folder) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(folder).map_err(Failure::Io)?;
+    }
+    let mut file = File::options()
+        .read(true)
+        .write(true)
+        .create(true)
+        .truncate(false)
+        .open(path)
+        .map_err(Failure::Io)?;
+    let taken = match mode {
+        Mode::Shared => file.try_lock_shared(),
+        Mode::Exclusive => file.try_lock(),
+    };
+    match taken {
+        Ok(()) => {}
+        Err(TryLockError::WouldBlock) => return Err(Failure::Held),
+        Err(TryLockError::Error(e)) => return Err(Failure::Io(e)),
+    }
+    if mode == Mode::Exclusive {
+        record_holder(&mut file).map_err(Failure::Io)?;
+    }
+    Ok(file)
+}
+
+/// Writes this process's id, host and start time into its lock file.
+fn record_holder(file: &mut File) -> io::Result<()> {
+    file.set_len(0)?;
+    file.rewind()?;
+    let text = format!(
+        "pid {} on host {} since {}\n",
+        std::process::id(),
+        host_name(),
+        utc_now()
+    );
+    file.write_all(text.as_bytes())?;
+    file.flush()
+}
+
+/// What the lock file at `path` says of its holder.
+fn holder(path: &Path) -> String {
+    let mut text = String::new();
+    let said = File::open(path).and_then(|mut f| f.read_to_string(&mut text));
+    match said.ok().map(|_| text.trim()).filter(|t| !t.is_empty()) {
+        Some(text) => format!("{text}; lock file {}", path.display()),
+        None => format!("lock file {}", path.display()),
+    }
+}
+
+/// The runs of part of the frames that hold their range locks beside the lock `whole`, if
+/// any do: who they are, for the message of a run of every frame they keep out.
+fn holders_of_parts(whole: &Path) -> Option<String> {
+    let name = whole.file_name()?.to_string_lossy().into_owned();
+    let stem = name.strip_suffix(".lock")?;
+    let folder = whole
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let mut held: Vec<PathBuf> = std::fs::read_dir(folder)
+        .ok()?
+        .filter_map(|entry| Some(entry.ok()?.path()))
+        .filter(|path| {
+            path.file_name().is_some_and(|n| {
+                let n = n.to_string_lossy();
+                n.starts_with(&format!("{stem}.frames-")) && n.ends_with(".lock")
+            })
+        })
+        .filter(|path| File::open(path).is_ok_and(|f| f.try_lock_shared().is_err()))
+        .collect();
+    held.sort();
+    let holders: Vec<String> = held.iter().map(|path| holder(path)).collect();
+    (!holders.is_empty()).then(|| format!("--frames runs: {}", holders.join("; ")))
+}
+
+/// This machine's name, as the kernel knows it.
+fn host_name() -> String {
+    ["/proc/sys/kernel/hostname", "/etc/hostname"]
+        .iter()
+        .find_map(|path| std::fs::read_to_string(path).ok())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .map(|name| name.trim().to_string())
+        .filter(|name| !name.is_empty())
+        .unwrap_or_else(|| "unknown".to_string())
+}
+
+/// The time now as `YYYY-MM-DD HH:MM:SS UTC`.
+fn utc_now() -> String {
+    let seconds = SystemTime::now()
+        .duration_since(SystemTime::UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs());
+    let (days, second_of_day) = (seconds / 86_400, seconds % 86_400);
+    let (year, month, day) = civil_date(days);
+    format!(
+        "{year:04}-{month:02}-{day:02} {:02}:{:02}:{:02} UTC",
+        second_of_day / 3600,
+        second_of_day / 60 % 60,
+        second_of_day % 60
+    )
+}
+
+/// The proleptic Gregorian date `days` after 1970-01-01 (the "civil from days" algorithm
+/// of H. Hinnant's date algorithms, in 400-year eras of 146097 days).
+fn civil_date(days: u64) -> (u64, u64, u64) {
+    let z = days + 719_468;
+    let era = z / 146_097;
+    let day_of_era = z % 146_097;
+    let year_of_era =
+        (day_of_era - day_of_era / 1460 + day_of_era / 36_524 - day_of_era / 146_096) / 365;
+    let day_of_year = day_of_era - (365 * year_of_era + year_of_era / 4 - year_of_era / 100);
+    let shifted_month = (5 * day_of_year + 2) / 153;
+    let day = day_of_year - (153 * shifted_month + 2) / 5 + 1;
+    let month = if shifted_month < 10 {
+        shifted_month + 3
+    } else {
+        shifted_month - 9
+    };
+    let year = year_of_era + era * 400 + u64::from(month <= 2);
+    (year, month, day)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scratch::Scratch;
+
+    #[test]
+    fn civil_dates_match_known_days() {
+        assert_eq!(civil_date(0), (1970, 1, 1));
+        assert_eq!(civil_date(59), (1970, 3, 1));
+        assert_eq!(civil_date(10_957), (2000, 1, 1));
+        assert_eq!(civil_date(11_016), (2000, 2, 29));
+        assert_eq!(civil_date(20_805), (2026, 12, 18));
+    }
+
+    #[test]
+    fn an_exclusive_lock_keeps_out_every_other_and_a_shared_one_only_exclusive_ones() {
+        let dir = Scratch::new("locks");
+        let path = dir.join("out/.a.png.lock");
+        let held = lock(&path, Mode::Exclusive).unwrap_or_else(|_| panic!("first lock"));
+        assert!(matches!(lock(&path, Mode::Exclusive), Err(Failure::Held)));
+        assert!(matches!(lock(&path, Mode::Shared), Err(Failure::Held)));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(
+            text.starts_with(&format!("pid {} on host ", std::process::id())),
+            "{text}"
+        );
+        drop(held);
+        let shared = lock(&path, Mode::Shared).unwrap_or_else(|_| panic!("shared"));
+        assert!(lock(&path, Mode::Shared).is_ok(), "shared locks share");
+        assert!(matches!(lock(&path, Mode::Exclusive), Err(Failure::Held)));
+        drop(shared);
+    }
+}

@@ -1,0 +1,371 @@
+//! Renders the frames of a sequence through the one shared tracer and drives every output's
+//! writer (begin, add each frame, finish), holding a lock on the outputs
+//! ([`lock`]) and recording what each file was rendered from ([`manifest`]).
+
+pub mod lock;
+pub mod manifest;
+
+use std::borrow::Cow;
+use std::ops::Range;
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::Instant;
+
+use crate::camera::Camera;
+use crate::color::tone::DisplayTransform;
+use crate::encode::Output;
+use crate::encode::layout::arrange;
+use crate::encode::writer::{FrameImages, Writer};
+use crate::error::Error;
+use crate::fingerprint::Fingerprint;
+use crate::render::{Film, Sampling, Settings, Stats, View, render_unless_stopped};
+use crate::sequence::{FrameSpec, Sequence};
+use crate::tracer::{TableBuild, TracerCache};
+use lock::lock_outputs;
+use manifest::{Manifest, Verdict};
+
+/// How far a run has got, reported after every frame rendered.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Progress {
+    /// Frames finished (rendered or skipped) so far.
+    pub done: u32,
+    /// Rays traced per second so far.
+    pub rays_per_second: f64,
+    /// The frame just rendered (numbered from 0).
+    pub index: u32,
+    /// Wall-clock seconds that frame took, its files written.
+    pub seconds: f64,
+    /// Rays traced for that frame.
+    pub rays: u64,
+    /// The ray tables built for that frame.
+    pub tables: Vec<TableBuild>,
+}
+
+/// What a run did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Summary {
+    /// Frames rendered.
+    pub frames: u32,
+    /// Frames skipped because their files were complete and current (`--resume`).
+    pub skipped: u32,
+    /// Files a resumed run found but rendered again, each with the reason
+    /// ([`Verdict::reason`]).
+    pub rendered_again: Vec<(PathBuf, &'static str)>,
+    /// Counts over all frames.
+    pub stats: Stats,
+    /// Wall-clock seconds.
+    pub seconds: f64,
+    /// Files written.
+    pub written: Vec<PathBuf>,
+}
+
+/// How a run goes about its frames.
+#[derive(Debug, Default)]
+pub struct RunOptions {
+    /// Skip frames whose files are complete and were rendered from the current settings, as
+    /// their outputs' manifests record them ([`manifest`]).
+    pub resume: bool,
+    /// Set (by a Ctrl-C handler) to stop: the frame in progress is discarded.
+    pub stop: Arc<AtomicBool>,
+}
+
+/// One output of a run, with its writer and its record of what it wrote.
+struct Target<'a> {
+    output: &'a Output,
+    /// `None` for a GIF or a video that a resumed run found complete.
+    writer: Option<Box<dyn Writer + 'a>>,
+    manifest: Manifest,
+    /// The settings fingerprint of a GIF or a video (all the run's frames); unused for
+    /// outputs of a file a frame.
+    whole: u64,
+}
+
+/// The settings fingerprint of `output`'s files of frame `index`.
+fn frame_settings(sequence: &Sequence, output: &Output, index: u32) -> u64 {
+    Fingerprint::default()
+        .debug(output)
+        .debug(&sequence.frame_fingerprint(index))
+        .value()
+}
+
+/// The settings fingerprint of a GIF or a video of `frames`.
+fn whole_settings(sequence: &Sequence, output: &Output, frames: &Range<u32>) -> u64 {
+    frames
+        .clone()
+        .fold(Fingerprint::default().debug(output), |hash, index| {
+            hash.debug(&sequence.frame_fingerprint(index))
+        })
+        .value()
+}
+
+/// Whether all `files` are complete for `settings`; the reasons of those that are there
+/// but are not go into `again`.
+fn all_complete(
+    manifest: &Manifest,
+    files: &[PathBuf],
+    settings: u64,
+    again: &mut Vec<(PathBuf, &'static str)>,
+) -> bool {
+    let mut complete = true;
+    for file in files {
+        let verdict = manifest.verdict(file, settings);
+        if let Some(reason) = verdict.reason() {
+            again.push((file.clone(), reason));
+        }
+        complete &= verdict == Verdict::Complete;
+    }
+    complete
+}
+
+/// Starts the targets of a run of `frames`: reads (and for a run of every frame compacts)
+/// each output's manifest and, resuming, leaves out the writers of GIFs and videos that
+/// are complete.
+fn targets<'a>(
+    sequence: &Sequence,
+    outputs: &'a [Output],
+    frames: &Range<u32>,
+    options: &RunOptions,
+    summary: &mut Summary,
+) -> Result<Vec<Target<'a>>, Error> {
+    let whole_run = *frames == (0..sequence.frames());
+    outputs
+        .iter()
+        .map(|output| {
+            let path = output.sidecar("manifest");
+            let manifest = Manifest::open(path.clone(), whole_run)
+                .map_err(|source| Error::Write { path, source })?;
+            let sequence_wide = output.kind().is_sequence_wide();
+            let whole = if sequence_wide {
+                whole_settings(sequence, output, frames)
+            } else {
+                0
+            };
+            let done = options.resume
+                && sequence_wide
+                && all_complete(
+                    &manifest,
+                    &output.files(0),
+                    whole,
+                    &mut summary.rendered_again,
+                );
+            Ok(Target {
+                output,
+                writer: (!done).then(|| output.begin()),
+                manifest,
+                whole,
+            })
+        })
+        .collect()
+}
+
+/// Whether a resumed run may skip frame `index`: every GIF and video is complete already,
+/// and every file of the frame is complete and current. The reasons of files found but
+/// not current go into `again`.
+fn frame_is_done(
+    sequence: &Sequence,
+    targets: &[Target],
+    index: u32,
+    again: &mut Vec<(PathBuf, &'static str)>,
+) -> bool {
+    let mut done = true;
+    for target in targets {
+        if target.output.kind().is_sequence_wide() {
+            done &= target.writer.is_none();
+        } else {
+            let settings = frame_settings(sequence, target.output, index);
+            done &= all_complete(
+                &target.manifest,
+                &target.output.files(index),
+                settings,
+                again,
+            );
+        }
+    }
+    done
+}
+
+/// Records `files`, just written by `target`, in its manifest.
+fn record(target: &mut Target, files: &[PathBuf], settings: u64) -> Result<(), Error> {
+    for file in files {
+        target
+            .manifest
+            .record(file, settings)
+            .map_err(|source| Error::Write {
+                path: target.output.sidecar("manifest"),
+                source,
+            })?;
+    }
+    Ok(())
+}
+
+/// Renders `frames` of `sequence` into its outputs (a GIF or video of part of the frames
+/// named for them, [`Sequence::outputs_for`]), calling `progress` after each frame. Holds
+/// the outputs' locks while it runs, and records every file it writes in its output's
+/// manifest.
+pub fn run(
+    sequence: &Sequence,
+    frames: Range<u32>,
+    options: &RunOptions,
+    mut progress: impl FnMut(Progress),
+) -> Result<Summary, Error> {
+    sequence.check_outputs_writable(&frames)?;
+    let outputs = sequence.outputs_for(&frames);
+    let _locks = lock_outputs(sequence.file(), &outputs, &frames, sequence.frames())?;
+    let started = Instant::now();
+    let mut summary = Summary::default();
+    let mut targets = targets(sequence, &outputs, &frames, options, &mut summary)?;
+    let cache = sequence.tracer_cache();
+    let display_referred = outputs.iter().any(Output::is_display_referred);
+    for index in frames.clone() {
+        if options.resume && frame_is_done(sequence, &targets, index, &mut summary.rendered_again) {
+            summary.skipped += 1;
+            continue;
+        }
+        let frame_started = Instant::now();
+        let Some(frame) = render_frame(sequence, index, &cache, &options.stop) else {
+            return Err(interrupted(&summary, &targets));
+        };
+        summary.stats.add(&frame.stats);
+        let films = frame.films;
+        let raw: Vec<Cow<Film>> = films.iter().map(Cow::Borrowed).collect();
+        // Bloom and metering only for outputs that show them.
+        let (display, transform) = if display_referred {
+            sequence.display().prepare(&films, frame.exposure)
+        } else {
+            (raw.clone(), DisplayTransform::exposure(frame.exposure))
+        };
+        for target in &mut targets {
+            let Some(writer) = &mut target.writer else {
+                continue;
+            };
+            let shown = if target.output.is_display_referred() {
+                &display
+            } else {
+                &raw
+            };
+            let images = images_for(target.output, shown);
+            let written = writer.add_frame(&FrameImages {
+                index,
+                images: &images,
+                transform: &transform,
+                cameras: &frame.cameras,
+            })?;
+            let settings = frame_settings(sequence, target.output, index);
+            record(target, &written, settings)?;
+            summary.written.extend(written);
+        }
+        summary.frames += 1;
+        progress(Progress {
+            done: summary.frames + summary.skipped,
+            rays_per_second: summary.stats.rays as f64 / started.elapsed().as_secs_f64(),
+            index,
+            seconds: frame_started.elapsed().as_secs_f64(),
+            rays: frame.stats.rays,
+            tables: cache.take_builds(),
+        });
+    }
+    for mut target in targets {
+        if let Some(writer) = target.writer.take() {
+            let written = writer.finish()?;
+            let whole = target.whole;
+            record(&mut target, &written, whole)?;
+            summary.written.extend(written);
+        }
+    }
+    summary.seconds = started.elapsed().as_secs_f64();
+    Ok(summary)
+}
+
+/// The error of a run stopped after `summary`'s frames: which files it kept, and which GIFs
+/// and videos it could not write.
+fn interrupted(summary: &Summary, targets: &[Target]) -> Error {
+    Error::Interrupted {
+        frames: summary.frames,
+        files_kept: summary.written.len(),
+        not_written: targets
+            .iter()
+            .filter(|t| t.writer.is_some() && t.output.kind().is_sequence_wide())
+            .flat_map(|t| t.output.files(0))
+            .collect(),
+    }
+}
+
+/// One frame rendered: a film per view, and what showing them needs.
+#[derive(Clone, Debug)]
+pub struct RenderedFrame {
+    /// A film per view (one, or the two of a stereo camera or a comparison).
+    pub films: Vec<Film>,
+    /// The camera of each view, at the frame's own time.
+    pub cameras: Vec<Camera>,
+    /// Exposure of 8-bit outputs in stops, at the frame's own time.
+    pub exposure: f32,
+    /// Counts over its renders.
+    pub stats: Stats,
+}
+
+/// Renders frame `index` of `sequence` with the back-ends of `cache`, or gives up once
+/// `stop` is set. Without motion blur each view is rendered at the frame's time; with it,
+/// each view is the mean of its renders at the sub-frame times
+/// ([`Sequence::exposure_times`]), and its data passes (disk coordinates, sky directions)
+/// come from a ray through each pixel's centre at the frame's own time.
+pub fn render_frame(
+    sequence: &Sequence,
+    index: u32,
+    cache: &TracerCache,
+    stop: &AtomicBool,
+) -> Option<RenderedFrame> {
+    let settings = sequence.settings();
+    let own = sequence.frame(index);
+    let mut stats = Stats::default();
+    let mut render = |view: &View, settings: &Settings| {
+        let (film, counts) = render_unless_stopped(view, &view.tracer(cache), settings, stop)?;
+        stats.add(&counts);
+        Some(film)
+    };
+    let films = if sequence.motion_blur().is_none() {
+        own.views
+            .iter()
+            .map(|view| render(view, settings))
+            .collect::<Option<Vec<Film>>>()?
+    } else {
+        let sub_frames: Vec<FrameSpec> = sequence
+            .exposure_times(index)
+            .into_iter()
+            .map(|time| sequence.frame_at(time))
+            .collect();
+        let centre = Settings {
+            sampling: Sampling::Grid(1),
+            ..*settings
+        };
+        (0..own.views.len())
+            .map(|v| {
+                let films = sub_frames
+                    .iter()
+                    .map(|frame| render(&frame.views[v], settings))
+                    .collect::<Option<Vec<Film>>>()?;
+                let data = if settings.passes {
+                    Some(render(&own.views[v], &centre)?)
+                } else {
+                    None
+                };
+                Some(Film::mean(&films, data.as_ref()))
+            })
+            .collect::<Option<Vec<Film>>>()?
+    };
+    Some(RenderedFrame {
+        films,
+        cameras: own.views.iter().map(|view| view.camera).collect(),
+        exposure: own.exposure,
+        stats,
+    })
+}
+
+/// The images an output writes for one frame: the single film, or the two arranged by the
+/// output's layout.
+fn images_for<'a>(output: &Output, films: &'a [Cow<'a, Film>]) -> Vec<Cow<'a, Film>> {
+    match films {
+        [left, right] => arrange(left, right, output.layout()),
+        _ => vec![Cow::Borrowed(films[0].as_ref())],
+    }
+}

@@ -1,0 +1,260 @@
+//! Inputs that are valid in form but unbounded in effect: light beyond what half floats hold,
+//! a small file that decodes to gigabytes, a FIFO or a device where a file belongs, and a
+//! thread count far above the cores. Each is bounded or refused at once, never left to
+//! write infinities, exhaust memory or hang.
+
+use std::path::Path;
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+use exr::prelude::{ReadChannels, ReadLayers, read};
+
+use crate::common::harness::{Scratch, lensing};
+use crate::common::oracle::run_oracle;
+
+/// A tiny still of a disk brighter than the largest half float (65504) in red.
+const BRIGHT_DISK: &str = "(resolution: (24, 16), samples: 1,
+    camera: (position: (0.0, 3.0, -15.0), look_at: (0.0, 0.0, 0.0), fov: 50.0),
+    scene: (sky: Black, disk: (shading: Solid(colour: (100000.0, 1.0, 1.0)))),
+    outputs: [Exr(path: \"out/bright.exr\", precision: Half, passes: [Beauty, Emission])])";
+
+#[test]
+fn a_disk_brighter_than_half_floats_hold_is_written_finite_at_65504() {
+    let dir = Scratch::new("bright-disk");
+    let file = dir.write("bright.ron", BRIGHT_DISK);
+    lensing(["render"]).arg(&file).dir(dir.path()).ok();
+    let path = dir.join("out/bright.exr");
+    // Read back with the exr crate: every sample finite, and the clipped red at 65504.
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(&path)
+        .unwrap();
+    let mut red_max = 0.0_f32;
+    for channel in &image.layer_data.channel_data.list {
+        let name = channel.name.to_string();
+        let values: Vec<f32> = channel.sample_data.values_as_f32().collect();
+        let bad = values.iter().filter(|v| !v.is_finite()).count();
+        assert_eq!(bad, 0, "{name}: {bad} non-finite samples");
+        if name == "R" || name == "disk.R" {
+            red_max = red_max.max(values.iter().copied().fold(0.0, f32::max));
+        }
+    }
+    assert_eq!(red_max, 65504.0, "the disk's red clips at the largest half");
+    // And with the reference OpenEXR library.
+    if let Some(out) = run_oracle(
+        "finite_exr.py",
+        &["numpy", "OpenEXR"],
+        &[path.to_str().unwrap()],
+    ) {
+        assert!(out.contains("ok"), "{out}");
+        assert!(out.contains("\nR half 0.0 65504.0\n"), "{out}");
+    }
+}
+
+/// Writes a valid `width`×`height` 8-bit grey PNG, all black, row by row: a few hundred
+/// kilobytes on disk whatever its size, and no image buffer in this process.
+fn write_black_grey_png(path: &Path, width: u32, height: u32) {
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut encoder = png::Encoder::new(file, width, height);
+    encoder.set_color(png::ColorType::Grayscale);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    let mut writer = encoder.write_header().unwrap();
+    let mut stream = writer.stream_writer().unwrap();
+    let row = vec![0_u8; width as usize];
+    for _ in 0..height {
+        std::io::Write::write_all(&mut stream, &row).unwrap();
+    }
+    stream.finish().unwrap();
+}
+
+/// Waits for `child` at most `limit`; kills it and fails the test if it is still running.
+fn finish_within(mut child: Child, limit: Duration, what: &str) -> (Output, Duration) {
+    let start = Instant::now();
+    while child.try_wait().unwrap().is_none() {
+        if start.elapsed() > limit {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{what} still running after {limit:?}: it hangs");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    (child.wait_with_output().unwrap(), start.elapsed())
+}
+
+/// The exit code and standard error of a finished run, which must not have panicked.
+fn refusal(output: &Output) -> (Option<i32>, String) {
+    let stderr = String::from_utf8_lossy(&output.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    (output.status.code(), stderr)
+}
+
+#[cfg(unix)]
+#[test]
+fn a_small_png_that_would_decode_to_gigabytes_is_refused_from_its_header() {
+    let dir = Scratch::new("huge-texture");
+    let texture = dir.join("huge.png");
+    write_black_grey_png(&texture, 32_768, 32_768);
+    let size = std::fs::metadata(&texture).unwrap().len();
+    assert!(size < 8 << 20, "the PNG is {size} bytes");
+    let file = dir.write(
+        "huge.ron",
+        "(resolution: (8, 8), scene: (disk: (shading: Image(path: \"huge.png\"))),
+          outputs: [Png(path: \"out/x.png\")])",
+    );
+    for command in ["check", "render"] {
+        // Under a 1 GiB address-space limit: decoding even the 1 GiB grey buffer would fail.
+        let child = Command::new("sh")
+            .args(["-c", "ulimit -v 1048576 && exec \"$0\" \"$@\""])
+            .args([env!("CARGO_BIN_EXE_lensing"), command, "huge.ron"])
+            .current_dir(dir.path())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("sh runs");
+        let (output, took) = finish_within(child, Duration::from_secs(20), command);
+        let (code, stderr) = refusal(&output);
+        assert_eq!(code, Some(2), "{command}:\n{stderr}");
+        for words in [
+            file.file_name().unwrap().to_str().unwrap(),
+            "scene.disk.shading.path",
+            "huge.png (32768×32768 pixels, 8-bit grey)",
+            "about 16.0 GiB",
+            "the limit is 2.0 GiB a texture",
+        ] {
+            assert!(
+                stderr.contains(words),
+                "{command}: no \"{words}\" in:\n{stderr}"
+            );
+        }
+        assert!(took < Duration::from_secs(10), "{command} took {took:?}");
+        assert!(!dir.join("out").exists(), "{command} wrote output");
+    }
+}
+
+#[cfg(unix)]
+mod special_files {
+    use super::*;
+
+    /// Makes a FIFO at `path` with `mkfifo`.
+    fn mkfifo(path: &Path) {
+        let status = std::process::Command::new("mkfifo")
+            .arg(path)
+            .status()
+            .expect("mkfifo runs");
+        assert!(status.success(), "mkfifo {path:?}");
+    }
+
+    /// Runs `lensing COMMAND FILE` in `dir`, which must be refused within 10 s with exit
+    /// code 2 and `words` on standard error.
+    fn refused_at_once(dir: &Path, command: &str, file: &str, words: &[&str]) {
+        let child = lensing([command, file]).dir(dir).spawn();
+        let (output, _) = finish_within(child, Duration::from_secs(10), file);
+        let (code, stderr) = refusal(&output);
+        assert_eq!(code, Some(2), "{command} {file}:\n{stderr}");
+        for words in words {
+            assert!(
+                stderr.contains(words),
+                "{command} {file}: no \"{words}\" in:\n{stderr}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_fifo_as_the_sequence_file_is_refused_instead_of_waiting() {
+        let dir = Scratch::new("fifo-ron");
+        mkfifo(&dir.join("shot.ron"));
+        for command in ["check", "render"] {
+            refused_at_once(
+                dir.path(),
+                command,
+                "shot.ron",
+                &[
+                    "shot.ron: cannot read",
+                    "is not a regular file (it is a FIFO)",
+                ],
+            );
+        }
+    }
+
+    #[test]
+    fn a_fifo_or_a_device_as_a_texture_is_refused_instead_of_hanging() {
+        let dir = Scratch::new("fifo-texture");
+        mkfifo(&dir.join("sky.png"));
+        let sky = dir.write(
+            "fifo.ron",
+            "(resolution: (8, 8), scene: (sky: Image(path: \"sky.png\")),
+              outputs: [Png(path: \"out/x.png\")])",
+        );
+        let device = dir.write(
+            "zero.ron",
+            "(resolution: (8, 8), scene: (disk: (shading: Image(path: \"/dev/zero\"))),
+              outputs: [Png(path: \"out/x.png\")])",
+        );
+        for command in ["check", "render"] {
+            refused_at_once(
+                dir.path(),
+                command,
+                sky.to_str().unwrap(),
+                &[
+                    "scene.sky.path",
+                    "sky.png",
+                    "is not a regular file (it is a FIFO)",
+                ],
+            );
+            refused_at_once(
+                dir.path(),
+                command,
+                device.to_str().unwrap(),
+                &[
+                    "scene.disk.shading.path",
+                    "/dev/zero",
+                    "is not a regular file (it is a character device)",
+                ],
+            );
+        }
+        assert!(!dir.join("out").exists());
+    }
+}
+
+#[test]
+fn threads_far_above_the_cores_are_lowered_with_a_warning() {
+    let dir = Scratch::new("threads");
+    let file = dir.write(
+        "tiny.ron",
+        "(resolution: (8, 6), samples: 1, outputs: [Png(path: \"out/tiny.png\")])",
+    );
+    let cores = std::thread::available_parallelism().unwrap().get();
+    let output = lensing(["render"])
+        .arg(&file)
+        .args(["--threads", "10000"])
+        .dir(dir.path())
+        .ok();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    let warning = format!(
+        "warning: --threads 10000 is more than 4× the {cores} cores of this machine; using {} \
+         threads",
+        4 * cores
+    );
+    assert!(stderr.contains(&warning), "no \"{warning}\" in:\n{stderr}");
+    assert!(dir.join("out/tiny.png").is_file());
+    // Quiet runs say nothing; a number within the bound is taken as it is.
+    let quiet = lensing(["render", "-q", "--threads", "10000"])
+        .arg(&file)
+        .dir(dir.path())
+        .ok();
+    assert!(
+        quiet.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&quiet.stderr)
+    );
+    let within = lensing(["render", "--threads", "2"])
+        .arg(&file)
+        .dir(dir.path())
+        .ok();
+    assert!(!String::from_utf8_lossy(&within.stderr).contains("warning"));
+}

@@ -111,17 +111,12 @@ impl FileNames {
         }
     }
 
-    /// The longest file name (last path component) of frame numbers up to `last`, in
-    /// bytes, for either image of a layout.
-    pub fn longest_name(&self, last: u32) -> usize {
-        let widest = self
-            .file(last, Some("right"))
-            .max(self.file(last, Some("left")));
-        [widest, self.file(last, None)]
-            .iter()
-            .filter_map(|p| p.file_name().map(std::ffi::OsStr::len))
-            .max()
-            .unwrap_or(0)
+    /// The length in bytes of the file name (the last path component) of frame number
+    /// `number`: the longest of numbers up to it.
+    pub fn name_length(&self, number: u32) -> usize {
+        self.file(number, None)
+            .file_name()
+            .map_or(0, std::ffi::OsStr::len)
     }
 
     /// A file that both these names for frame numbers `numbers` and `other` for
@@ -160,15 +155,23 @@ impl FileNames {
 
     /// These names with the folder made absolute (from `cwd`) and without `.` components or
     /// doubled separators, so that `out/b.png` and `./out/b.png` compare equal.
+    /// Only the folder part of the prefix changes: a `#` in `cwd` is not taken for a frame
+    /// number.
     pub fn normalised(&self, cwd: &Path) -> FileNames {
+        let (folder, start) = match self.prefix.rfind('/') {
+            Some(slash) => (&self.prefix[..=slash], &self.prefix[slash + 1..]),
+            None => ("", self.prefix.as_str()),
+        };
         let mut path = PathBuf::new();
-        for part in cwd.join(self.pattern()).components() {
-            match part {
-                Component::CurDir => {}
-                other => path.push(other),
+        for part in cwd.join(folder).components() {
+            if part != Component::CurDir {
+                path.push(part);
             }
         }
-        FileNames::new(&path.to_string_lossy(), self.padding > 0)
+        FileNames {
+            prefix: format!("{}/{start}", path.to_string_lossy().trim_end_matches('/')),
+            ..self.clone()
+        }
     }
 
     /// The first of these files for frame numbers `numbers` that is an existing folder, if
@@ -296,7 +299,11 @@ mod tests {
             gif.with_stem_suffix(".frames-10-12").file(0, None),
             PathBuf::from("out/orbit.frames-10-12.gif")
         );
-        assert_eq!(names.longest_name(12345), "shot.right.12345.png".len());
+        assert_eq!(names.name_length(12345), "shot.12345.png".len());
+        assert_eq!(
+            names.of_image(Some("right")).name_length(12345),
+            "shot.right.12345.png".len()
+        );
     }
 
     #[test]
@@ -312,6 +319,21 @@ mod tests {
         assert_eq!(
             numbered.file(3, None),
             PathBuf::from("/work/shot/out/f.0003.png")
+        );
+        // A `#` in the current folder stays in the folder.
+        let hashed = FileNames::new("####.png", true).normalised(Path::new("/home/C#/x"));
+        assert_eq!(hashed.file(5, None), PathBuf::from("/home/C#/x/0005.png"));
+        let still = FileNames::new("a.0005.png", false).normalised(Path::new("/home/C#/x"));
+        assert_eq!(still.file(0, None), PathBuf::from("/home/C#/x/a.0005.png"));
+        assert_eq!(
+            hashed.shared_file(&(1..10), &still, &(0..1)),
+            None,
+            "different names"
+        );
+        let seq = FileNames::new("a.####.png", true).normalised(Path::new("/home/C#/x"));
+        assert_eq!(
+            seq.shared_file(&(1..10), &still, &(0..1)),
+            Some(PathBuf::from("/home/C#/x/a.0005.png"))
         );
     }
 

@@ -50,7 +50,13 @@ pub fn lock_outputs(
         if part_of_frames {
             let range = output.sidecar(&format!("frames-{}-{}.lock", frames.start, frames.end));
             files.push(lock(&whole, Mode::Shared).map_err(|e| lock_error(&whole, e, &refuse))?);
-            files.push(lock(&range, Mode::Exclusive).map_err(|e| lock_error(&range, e, &refuse))?);
+            files.push(lock_range(&range).map_err(|e| lock_error(&range, e, &refuse))?);
+            if let Some(other) = overlapping_range_held(&whole, frames) {
+                return Err(refuse(format!(
+                    "an overlapping --frames run: {}",
+                    holder(&other)
+                )));
+            }
         } else {
             let locked = lock(&whole, Mode::Exclusive).map_err(|e| match e {
                 Failure::Held => refuse(holders_of_parts(&whole).unwrap_or_else(|| holder(&whole))),
@@ -140,28 +146,75 @@ fn holder(path: &Path) -> String {
     }
 }
 
-/// The runs of part of the frames that hold their range locks beside the lock `whole`, if
-/// any do: who they are, for the message of a run of every frame they keep out.
-fn holders_of_parts(whole: &Path) -> Option<String> {
-    let name = whole.file_name()?.to_string_lossy().into_owned();
-    let stem = name.strip_suffix(".lock")?;
+/// Takes the exclusive lock of a run's own range, trying a second time a moment later if
+/// it is held: another run's check for overlapping ranges holds it for an instant.
+fn lock_range(range: &Path) -> Result<File, Failure> {
+    match lock(range, Mode::Exclusive) {
+        Err(Failure::Held) => {
+            std::thread::sleep(std::time::Duration::from_millis(50));
+            lock(range, Mode::Exclusive)
+        }
+        taken => taken,
+    }
+}
+
+/// Whether `lock` is held by another process (a shared probe, let go at once).
+fn is_held(lock: &Path) -> bool {
+    File::open(lock).is_ok_and(|f| matches!(f.try_lock_shared(), Err(TryLockError::WouldBlock)))
+}
+
+/// The range locks beside the output lock `whole` (`.NAME.frames-A-B.lock`), with the
+/// frames each names, sorted.
+fn range_locks(whole: &Path) -> Vec<(Range<u32>, PathBuf)> {
+    let Some(stem) = whole
+        .file_name()
+        .and_then(|n| n.to_str())
+        .and_then(|n| n.strip_suffix(".lock"))
+    else {
+        return Vec::new();
+    };
     let folder = whole
         .parent()
         .filter(|p| !p.as_os_str().is_empty())
         .unwrap_or(Path::new("."));
-    let mut held: Vec<PathBuf> = std::fs::read_dir(folder)
-        .ok()?
-        .filter_map(|entry| Some(entry.ok()?.path()))
-        .filter(|path| {
-            path.file_name().is_some_and(|n| {
-                let n = n.to_string_lossy();
-                n.starts_with(&format!("{stem}.frames-")) && n.ends_with(".lock")
-            })
+    let prefix = format!("{stem}.frames-");
+    let mut locks: Vec<(Range<u32>, PathBuf)> = std::fs::read_dir(folder)
+        .into_iter()
+        .flatten()
+        .filter_map(|entry| {
+            let path = entry.ok()?.path();
+            let name = path.file_name()?.to_str()?;
+            let (start, end) = name
+                .strip_prefix(&prefix)?
+                .strip_suffix(".lock")?
+                .split_once('-')?;
+            Some((start.parse().ok()?..end.parse().ok()?, path))
         })
-        .filter(|path| File::open(path).is_ok_and(|f| f.try_lock_shared().is_err()))
         .collect();
-    held.sort();
-    let holders: Vec<String> = held.iter().map(|path| holder(path)).collect();
+    locks.sort_by_key(|(range, _)| (range.start, range.end));
+    locks
+}
+
+/// A range lock beside `whole` of frames that overlap `frames` (but are not `frames`
+/// itself), held by another run, if there is one.
+fn overlapping_range_held(whole: &Path, frames: &Range<u32>) -> Option<PathBuf> {
+    range_locks(whole)
+        .into_iter()
+        .filter(|(range, _)| {
+            range != frames && range.start < frames.end && frames.start < range.end
+        })
+        .map(|(_, path)| path)
+        .find(|path| is_held(path))
+}
+
+/// The runs of part of the frames that hold their range locks beside the lock `whole`, if
+/// any do: who they are, for the message of a run of every frame they keep out.
+fn holders_of_parts(whole: &Path) -> Option<String> {
+    let holders: Vec<String> = range_locks(whole)
+        .into_iter()
+        .filter(|(_, path)| is_held(path))
+        .map(|(_, path)| holder(&path))
+        .collect();
     (!holders.is_empty()).then(|| format!("--frames runs: {}", holders.join("; ")))
 }
 

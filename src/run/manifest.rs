@@ -1,17 +1,20 @@
 //! What each file of an output was rendered from, so that `--resume` skips only what is
 //! complete and current: a hidden text file beside the output (`.NAME.manifest`) with a
 //! line per file written, `SETTINGS CONTENTS NAME` (two 16-digit hex fingerprints and the
-//! file's path), the last line of a name being the one that counts.
+//! file's name; the files are in the manifest's folder), the last line of a name being the
+//! one that counts, so that the output's path may be written another way
+//! (`./out/f.png`) and still find its records.
 //!
-//! SETTINGS is the fingerprint of everything the file was rendered from (the program's
-//! version, the frame's settings, cameras and animated parameters, the output's own
-//! settings: [`crate::sequence::Sequence::frame_fingerprint`]); CONTENTS that of the file's
+//! SETTINGS is the fingerprint of everything the file was rendered from (the program,
+//! the frame's settings, cameras and animated parameters, the output's own settings:
+//! [`crate::sequence::Sequence::frame_fingerprint`]); CONTENTS that of the file's
 //! bytes once written. A line is appended as each file is finished, so a killed run leaves
 //! the record of every file it finished; a torn last line is ignored.
 
 use std::collections::HashMap;
+use std::ffi::{OsStr, OsString};
 use std::fs::File;
-use std::io::{self, BufRead, BufReader, Write};
+use std::io::{self, BufRead, BufReader, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use crate::encode::atomic::write_atomically;
@@ -21,7 +24,8 @@ use crate::fingerprint::Fingerprint;
 #[derive(Debug)]
 pub struct Manifest {
     path: PathBuf,
-    records: HashMap<PathBuf, Record>,
+    /// By file name.
+    records: HashMap<OsString, Record>,
     /// Open for appending, once the first record is added.
     appending: Option<File>,
 }
@@ -77,19 +81,31 @@ impl Manifest {
             appending: None,
         };
         if compact && !manifest.records.is_empty() {
-            manifest.records.retain(|file, _| file.is_file());
+            let folder = manifest.folder();
+            manifest
+                .records
+                .retain(|name, _| folder.join(name).is_file());
             manifest.rewrite()?;
         }
         Ok(manifest)
     }
 
-    /// Whether `file` is complete for a frame whose settings fingerprint is `settings`.
-    /// Reads the whole file to compare its contents with the record.
+    /// The folder of the manifest and its files.
+    fn folder(&self) -> PathBuf {
+        self.path
+            .parent()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf)
+    }
+
+    /// Whether `file` (in the manifest's folder) is complete for a frame whose settings
+    /// fingerprint is `settings`. Reads the whole file to compare its contents with the
+    /// record.
     pub fn verdict(&self, file: &Path, settings: u64) -> Verdict {
         if !file.is_file() {
             return Verdict::Missing;
         }
-        let Some(record) = self.records.get(file) else {
+        let Some(record) = file.file_name().and_then(|name| self.records.get(name)) else {
             return Verdict::Unrecorded;
         };
         if record.settings != settings {
@@ -101,30 +117,50 @@ impl Manifest {
         }
     }
 
-    /// Records that `file`, just written, was rendered from `settings`: fingerprints its
-    /// contents and appends the line.
+    /// Records that `file` (in the manifest's folder), just written, was rendered from
+    /// `settings`: fingerprints its contents and appends the line.
     pub fn record(&mut self, file: &Path, settings: u64) -> io::Result<()> {
+        let Some(name) = file.file_name() else {
+            return Ok(());
+        };
         let record = Record {
             settings,
             contents: Fingerprint::of_file(file)?,
         };
         if self.appending.is_none() {
-            if let Some(folder) = self.path.parent().filter(|p| !p.as_os_str().is_empty()) {
-                std::fs::create_dir_all(folder)?;
-            }
-            let file = File::options().create(true).append(true).open(&self.path)?;
-            self.appending = Some(file);
+            self.appending = Some(self.open_for_appending()?);
         }
-        if let (Some(out), Some(line)) = (&mut self.appending, line(file, record)) {
+        if let (Some(out), Some(line)) = (&mut self.appending, line(name, record)) {
             out.write_all(line.as_bytes())?;
         }
-        self.records.insert(file.to_path_buf(), record);
+        self.records.insert(name.to_os_string(), record);
         Ok(())
+    }
+
+    /// The manifest file opened to append to, its folder made if need be, and a line break
+    /// written first if a killed run left its last line torn.
+    fn open_for_appending(&self) -> io::Result<File> {
+        std::fs::create_dir_all(self.folder())?;
+        let mut file = File::options()
+            .create(true)
+            .read(true)
+            .append(true)
+            .open(&self.path)?;
+        let length = file.metadata()?.len();
+        if length > 0 {
+            let mut last = [0];
+            file.seek(SeekFrom::Start(length - 1))?;
+            file.read_exact(&mut last)?;
+            if last != *b"\n" {
+                file.write_all(b"\n")?;
+            }
+        }
+        Ok(file)
     }
 
     /// Writes the file anew with one line per record.
     fn rewrite(&self) -> io::Result<()> {
-        let mut records: Vec<(&PathBuf, &Record)> = self.records.iter().collect();
+        let mut records: Vec<(&OsString, &Record)> = self.records.iter().collect();
         records.sort();
         let text: String = records
             .into_iter()
@@ -134,10 +170,10 @@ impl Manifest {
     }
 }
 
-/// The manifest line of `record` for `file`; `None` for a name that a line cannot hold
-/// (one with a line break), which is then never skipped.
-fn line(file: &Path, record: Record) -> Option<String> {
-    let name = file.to_str().filter(|name| !name.contains(['\n', '\r']))?;
+/// The manifest line of `record` for the file `name`; `None` for a name that a line cannot
+/// hold (one with a line break, or not UTF-8), which is then never skipped.
+fn line(name: &OsStr, record: Record) -> Option<String> {
+    let name = name.to_str().filter(|name| !name.contains(['\n', '\r']))?;
     Some(format!(
         "{:016x} {:016x} {name}\n",
         record.settings, record.contents
@@ -146,7 +182,7 @@ fn line(file: &Path, record: Record) -> Option<String> {
 
 /// The records of a manifest's lines, the last of each name winning; lines that do not
 /// parse (a torn last line) are left out.
-fn read_records(reader: impl BufRead) -> io::Result<HashMap<PathBuf, Record>> {
+fn read_records(reader: impl BufRead) -> io::Result<HashMap<OsString, Record>> {
     let mut records = HashMap::new();
     for line in reader.split(b'\n') {
         let line = line?;
@@ -167,7 +203,7 @@ fn read_records(reader: impl BufRead) -> io::Result<HashMap<PathBuf, Record>> {
         if let (Some(settings), Some(contents)) = (hex(settings), hex(contents))
             && !name.is_empty()
         {
-            records.insert(PathBuf::from(name), Record { settings, contents });
+            records.insert(OsString::from(name), Record { settings, contents });
         }
     }
     Ok(records)
@@ -214,6 +250,12 @@ mod tests {
         assert_eq!(compacted.verdict(&frame, 10), Verdict::Complete);
         let text = std::fs::read_to_string(&path).unwrap();
         assert_eq!(text.lines().count(), 1, "{text}");
-        assert!(text.ends_with(&format!("{}\n", frame.display())), "{text}");
+        assert!(text.ends_with(" f.0001.png\n"), "{text}");
+        // A record appended after a torn line is kept.
+        std::fs::write(&path, b"0123").unwrap();
+        let mut manifest = Manifest::open(path.clone(), false).unwrap();
+        manifest.record(&frame, 11).unwrap();
+        let reread = Manifest::open(path.clone(), false).unwrap();
+        assert_eq!(reread.verdict(&frame, 11), Verdict::Complete);
     }
 }

@@ -8,8 +8,8 @@ pub mod manifest;
 use std::borrow::Cow;
 use std::ops::Range;
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, OnceLock};
 use std::time::Instant;
 
 use crate::camera::Camera;
@@ -81,10 +81,29 @@ struct Target<'a> {
     whole: u64,
 }
 
+/// The fingerprint of this program: its version and the bytes of its executable (read once),
+/// so that a rebuilt program with other code does not take files of the old one as current.
+fn program_fingerprint() -> Fingerprint {
+    static EXECUTABLE: OnceLock<Option<u64>> = OnceLock::new();
+    let executable =
+        EXECUTABLE.get_or_init(|| Fingerprint::of_file(&std::env::current_exe().ok()?).ok());
+    Fingerprint::default()
+        .debug(&env!("CARGO_PKG_VERSION"))
+        .debug(executable)
+}
+
+/// The fingerprint of the program and of `output`'s own settings (its kind's settings,
+/// layout and frame numbers, but not its path, which may be written in other ways).
+fn output_fingerprint(output: &Output) -> Fingerprint {
+    program_fingerprint()
+        .debug(output.kind())
+        .debug(&output.layout())
+        .debug(&output.start_number())
+}
+
 /// The settings fingerprint of `output`'s files of frame `index`.
 fn frame_settings(sequence: &Sequence, output: &Output, index: u32) -> u64 {
-    Fingerprint::default()
-        .debug(output)
+    output_fingerprint(output)
         .debug(&sequence.frame_fingerprint(index))
         .value()
 }
@@ -93,7 +112,7 @@ fn frame_settings(sequence: &Sequence, output: &Output, index: u32) -> u64 {
 fn whole_settings(sequence: &Sequence, output: &Output, frames: &Range<u32>) -> u64 {
     frames
         .clone()
-        .fold(Fingerprint::default().debug(output), |hash, index| {
+        .fold(output_fingerprint(output).debug(frames), |hash, index| {
             hash.debug(&sequence.frame_fingerprint(index))
         })
         .value()

@@ -290,7 +290,12 @@ impl Sequence {
     /// Checks, without creating anything, that every file of a run of `frames` can be
     /// written.
     pub fn check_outputs_writable(&self, frames: &Range<u32>) -> Result<(), Error> {
-        build::check_writable(&self.context(), &self.outputs_for(frames), frames)
+        build::check_writable(
+            &self.context(),
+            &self.outputs_for(frames),
+            frames,
+            self.frames,
+        )
     }
 
     /// The tracer back-ends of a run of this sequence.
@@ -312,11 +317,11 @@ impl Sequence {
         self.frame_with(cameras, time)
     }
 
-    /// The fingerprint of everything frame `index` depends on: the program's version, the
-    /// file's settings but its camera path and animation, the texture files read (their size
-    /// and modification time), and the frame's own cameras and animated parameters at each
-    /// time it is seen (every sub-frame with motion blur). Two frames with the same
-    /// fingerprint render to the same films.
+    /// The fingerprint of everything frame `index` depends on in the file: its settings but
+    /// its camera path and animation, the contents of the texture files read, and the
+    /// frame's own cameras and animated parameters at each time it is seen (every sub-frame
+    /// with motion blur). With the same program, two frames with the same fingerprint render
+    /// to the same films.
     pub fn frame_fingerprint(&self, index: u32) -> u64 {
         let mut hash = self
             .fingerprint
@@ -447,20 +452,15 @@ impl Sequence {
 
 /// The fingerprint of what all frames share beyond what a [`Sequence`] keeps itself (its
 /// settings, tracer, display, and per frame the cameras and animated parameters): the
-/// program's version, the file's scenes as written, and each texture file's name, size and
-/// modification time.
+/// file's scenes as written (texture paths as the file gives them) and the contents of each
+/// texture file.
 fn static_fingerprint(config: &SequenceFile, textures: &[PathBuf]) -> Fingerprint {
-    let mut hash = Fingerprint::default()
-        .debug(&env!("CARGO_PKG_VERSION"))
+    let hash = Fingerprint::default()
         .debug(&config.scene)
         .debug(&config.compare);
-    for texture in textures {
-        let stamp = std::fs::metadata(texture)
-            .ok()
-            .map(|m| (m.len(), m.modified().ok()));
-        hash = hash.debug(texture).debug(&stamp);
-    }
-    hash
+    textures.iter().fold(hash, |hash, texture| {
+        hash.debug(&Fingerprint::of_file(texture).ok())
+    })
 }
 
 /// The comparison scene and its tracks; refused together with a stereo camera.

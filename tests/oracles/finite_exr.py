@@ -28,7 +28,7 @@ def main():
         bad = int(np.count_nonzero(~np.isfinite(values.astype(np.float64))))
         if bad:
             problems.append(f"{name}: {bad} non-finite samples")
-        print(f"{name} {kind} {values.min()!r} {values.max()!r}")
+        print(f"{name} {kind} {float(values.min())!r} {float(values.max())!r}")
     for problem in problems:
         print(problem)
     if problems:

@@ -152,6 +152,15 @@ fn renders_of_different_ranges_run_side_by_side_but_not_beside_a_whole_one() {
         part.try_wait().unwrap().is_none(),
         "the first range finished before the second: nothing ran side by side"
     );
+    // An overlapping range is refused, naming the run that holds it.
+    let stderr = lensing(["render", "shot.ron", "--frames", "8..12"])
+        .dir(dir.path())
+        .refused(2, "being rendered by another run");
+    assert!(
+        stderr.contains("an overlapping --frames run: pid")
+            && stderr.contains(".f.####.png.frames-0-10.lock"),
+        "{stderr}"
+    );
     let stderr = lensing(["render", "shot.ron"])
         .dir(dir.path())
         .refused(2, "being rendered by another run");
@@ -255,6 +264,22 @@ fn resume_renders_again_what_is_truncated_empty_unrecorded_or_from_other_setting
         );
     }
     assert_eq!(std::fs::read(file(3, "exr")).unwrap(), exr);
+    // The same outputs named another way (./out//f.####.png) find their records.
+    let respelled = dir.write(
+        "respelled.ron",
+        std::fs::read_to_string(dir.join("shot.ron"))
+            .unwrap()
+            .replace("\"out/", "\"./out//"),
+    );
+    let same = lensing(["render", "--resume"])
+        .arg(&respelled)
+        .dir(dir.path())
+        .ok();
+    let said = String::from_utf8_lossy(&same.stderr);
+    assert!(
+        said.contains("skipped 4 frames") && said.contains("0 frames of"),
+        "{said}"
+    );
     // Other settings: every frame again.
     let other = lensing(["render", "shot.ron", "--resume", "--resolution", "16x12"])
         .dir(dir.path())
@@ -348,4 +373,47 @@ fn a_final_name_that_is_a_folder_is_refused_before_the_first_frame() {
         );
     }
     assert!(!dir.join("out/f.0001.png").exists(), "a frame was rendered");
+}
+
+#[test]
+fn resume_renders_again_when_a_texture_changes_even_with_its_size_and_time_kept() {
+    let dir = Scratch::new("resume-texture");
+    let texture = dir.join("sky.png");
+    let write_sky = |colour: [u8; 3]| {
+        image::RgbImage::from_pixel(16, 8, image::Rgb(colour))
+            .save(&texture)
+            .unwrap();
+    };
+    write_sky([200, 40, 40]);
+    dir.write(
+        "shot.ron",
+        "(frames: 2, resolution: (16, 12), samples: 1,
+          scene: (sky: Image(path: \"sky.png\")),
+          outputs: [Png(path: \"out/f.####.png\")])",
+    );
+    lensing(["render", "shot.ron"]).dir(dir.path()).ok();
+    let first = std::fs::read(dir.join("out/f.0001.png")).unwrap();
+    // Another colour, the same size on disk and the same modification time.
+    let (size, time) = {
+        let meta = std::fs::metadata(&texture).unwrap();
+        (meta.len(), meta.modified().unwrap())
+    };
+    write_sky([40, 40, 200]);
+    assert_eq!(std::fs::metadata(&texture).unwrap().len(), size);
+    std::fs::File::options()
+        .write(true)
+        .open(&texture)
+        .unwrap()
+        .set_modified(time)
+        .unwrap();
+    let resumed = lensing(["render", "shot.ron", "--resume"])
+        .dir(dir.path())
+        .ok();
+    let said = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        said.contains("out/f.0001.png was rendered with other settings")
+            && said.contains("2 frames of"),
+        "{said}"
+    );
+    assert_ne!(std::fs::read(dir.join("out/f.0001.png")).unwrap(), first);
 }

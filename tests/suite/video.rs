@@ -257,9 +257,13 @@ fn ctrl_c_during_a_video_leaves_no_video_and_no_partial_file() {
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
+    let is_record = |n: &std::ffi::OsString| {
+        let n = n.to_string_lossy();
+        n.starts_with('.') && (n.ends_with(".lock") || n.ends_with(".manifest"))
+    };
     assert!(
-        names.iter().all(|n| is_finished_png(n)),
-        "only finished PNG frames are left: {names:?}"
+        names.iter().all(|n| is_finished_png(n) || is_record(n)),
+        "only finished PNG frames (and the run's lock and manifest files) are left: {names:?}"
     );
 }
 

@@ -36,12 +36,17 @@ pub fn outputs(
 }
 
 /// Checks, before anything is rendered and without creating anything, that every file a
-/// run of `frames` writes can be written ([`check_names`]), and that every output's folder
+/// run of `frames` (of `total`) writes can be written ([`check_names`]), and that every output's folder
 /// can take files: the nearest existing folder on its path must be a folder in which a file
 /// can be created (tried with a probe file, removed at once). A video needs ffmpeg with its
 /// encoder. Missing folders below it are created when the first file is written.
-pub fn check_writable(ctx: &Context, outputs: &[Output], frames: &Range<u32>) -> Result<()> {
-    check_names(ctx, outputs, frames)?;
+pub fn check_writable(
+    ctx: &Context,
+    outputs: &[Output],
+    frames: &Range<u32>,
+    total: u32,
+) -> Result<()> {
+    check_names(ctx, outputs, frames, total)?;
     for (i, output) in outputs.iter().enumerate() {
         if let OutputKind::Video(settings) = output.kind() {
             find_ffmpeg(settings.codec).map_err(|rule| {
@@ -73,14 +78,19 @@ pub fn check_writable(ctx: &Context, outputs: &[Output], frames: &Range<u32>) ->
     Ok(())
 }
 
-/// The hidden files a run keeps beside an output (see `run::lock` and `run::manifest`),
-/// with the longest suffix a range's lock takes.
-fn sidecars(output: &Output, frames: &Range<u32>) -> [PathBuf; 3] {
-    [
-        output.sidecar("lock"),
-        output.sidecar(&format!("frames-{}-{}.lock", frames.start, frames.end)),
-        output.sidecar("manifest"),
-    ]
+/// The hidden files a run of `frames` of `total` keeps beside an output (see `run::lock`
+/// and `run::manifest`), each with the bytes its temporary name adds to its name while it
+/// is written (none for lock files, which are never renamed).
+fn sidecars(output: &Output, frames: &Range<u32>, total: u32) -> Vec<(PathBuf, usize)> {
+    let mut files = vec![
+        (output.sidecar("lock"), 0),
+        (output.sidecar("manifest"), TEMPORARY_EXTRA_BYTES),
+    ];
+    if !output.kind().is_sequence_wide() && *frames != (0..total) {
+        let range = format!("frames-{}-{}.lock", frames.start, frames.end);
+        files.push((output.sidecar(&range), 0));
+    }
+    files
 }
 
 /// Checks every name a run of `frames` writes, over all its frames at once (ranges of
@@ -88,13 +98,13 @@ fn sidecars(output: &Output, frames: &Range<u32>) -> [PathBuf; 3] {
 /// longer than file systems take, no final name that is an existing folder, and no file
 /// (nor the run's hidden lock and manifest files) written by two outputs, comparing the
 /// paths made absolute and without `.` components.
-fn check_names(ctx: &Context, outputs: &[Output], frames: &Range<u32>) -> Result<()> {
+fn check_names(ctx: &Context, outputs: &[Output], frames: &Range<u32>, total: u32) -> Result<()> {
     let cwd = std::env::current_dir().unwrap_or_default();
     let mut seen: Vec<(usize, FileNames, Range<u32>)> = Vec::new();
     for (i, output) in outputs.iter().enumerate() {
         let field = format!("outputs[{i}].path");
         for (names, numbers) in output.file_sets(frames) {
-            let longest = names.longest_name(numbers.end - 1);
+            let longest = names.name_length(numbers.end - 1);
             ctx.require(
                 longest + TEMPORARY_EXTRA_BYTES <= MAX_NAME_BYTES,
                 &field,
@@ -124,10 +134,10 @@ fn check_names(ctx: &Context, outputs: &[Output], frames: &Range<u32>) -> Result
             }
             seen.push((i, normalised, numbers));
         }
-        for sidecar in sidecars(output, frames) {
+        for (sidecar, extra) in sidecars(output, frames, total) {
             let name = sidecar.file_name().map_or(0, std::ffi::OsStr::len);
             ctx.require(
-                name + TEMPORARY_EXTRA_BYTES <= MAX_NAME_BYTES,
+                name + extra <= MAX_NAME_BYTES,
                 &field,
                 format!(
                     "is too long for the run's record file {} (with its temporary name, more \
@@ -225,7 +235,7 @@ fn output(
         ),
     )?;
     ctx.require(
-        start_number.checked_add(frames - 1).is_some(),
+        start_number.checked_add(frames).is_some(),
         &format!("{field}.start_number"),
         format!("{start_number} + {frames} frames overflows the frame numbers"),
     )?;

@@ -44,9 +44,10 @@ pub enum Error {
         /// The rule and the offending value.
         rule: String,
     },
-    /// The run was interrupted (Ctrl-C): the files of its finished frames are kept, a GIF or
-    /// a video it had not finished is not written.
-    #[error("{}", describe_interruption(*frames, *files_kept, not_written))]
+    /// The run was interrupted (Ctrl-C): the files of its finished frames are kept; a GIF or
+    /// a video it had not finished is not written, but the frames rendered for it are kept
+    /// for a resumed run.
+    #[error("{}", describe_interruption(*frames, *files_kept, not_written, frames_kept_in))]
     Interrupted {
         /// Frames finished before the interruption.
         frames: u32,
@@ -54,6 +55,8 @@ pub enum Error {
         files_kept: usize,
         /// The GIFs and videos that were not written, since they need every frame.
         not_written: Vec<PathBuf>,
+        /// The folders that keep their frames.
+        frames_kept_in: Vec<PathBuf>,
     },
     /// An output file could not be written.
     #[error("{}: cannot write", path.display())]
@@ -108,7 +111,12 @@ pub fn with_causes(error: &dyn std::error::Error) -> String {
 }
 
 /// What an interrupted run kept and what it did not, in words.
-fn describe_interruption(frames: u32, files_kept: usize, not_written: &[PathBuf]) -> String {
+fn describe_interruption(
+    frames: u32,
+    files_kept: usize,
+    not_written: &[PathBuf],
+    frames_kept_in: &[PathBuf],
+) -> String {
     let kept = match files_kept {
         0 => "no file was written".to_string(),
         1 => "their 1 file is kept".to_string(),
@@ -117,14 +125,17 @@ fn describe_interruption(frames: u32, files_kept: usize, not_written: &[PathBuf]
     let lost = if not_written.is_empty() {
         String::new()
     } else {
-        let names: Vec<String> = not_written
-            .iter()
-            .map(|p| p.display().to_string())
-            .collect();
-        format!(
-            "; not written: {} (a GIF or a video needs every frame, so a resumed run renders \
-             those frames again)",
+        let names = |paths: &[PathBuf]| -> String {
+            let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
             names.join(", ")
+        };
+        format!(
+            "; not written yet: {} (a GIF or a video needs every frame; the frames rendered \
+             for {} are kept in {}, so --resume continues {})",
+            names(not_written),
+            if not_written.len() == 1 { "it" } else { "them" },
+            names(frames_kept_in),
+            if not_written.len() == 1 { "it" } else { "them" },
         )
     };
     format!(

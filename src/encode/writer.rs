@@ -1,8 +1,10 @@
 //! One writer per output, all of the same shape: [`Output::begin`] starts it, each frame's
 //! images are added in order with [`Writer::add_frame`], and [`Writer::finish`] completes
 //! it. PNG and EXR write a file per image as each frame comes; a GIF gathers its frames and
-//! encodes them at the end; a video streams them into ffmpeg. A writer dropped before it
-//! finishes (an error, an interruption) leaves no partial file behind.
+//! encodes them at the end; a video streams them into ffmpeg. A GIF or a video also takes a
+//! frame as the 8-bit images it encodes ([`Writer::as_display`]), so that frames an
+//! interrupted run kept need not be rendered again. A writer dropped before it finishes (an
+//! error, an interruption) leaves no partial file behind.
 
 use std::borrow::Cow;
 use std::io;
@@ -31,6 +33,28 @@ pub struct FrameImages<'a> {
     pub cameras: &'a [Camera],
 }
 
+/// One image of a frame as a GIF or a video encodes it: 8-bit sRGB, row-major RGB.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct DisplayImage {
+    /// Width in pixels.
+    pub width: u32,
+    /// Height in pixels.
+    pub height: u32,
+    /// `width × height × 3` bytes.
+    pub rgb: Vec<u8>,
+}
+
+impl DisplayImage {
+    /// The beauty pass of `film` shown through `transform`.
+    pub fn of(film: &Film, transform: &DisplayTransform) -> DisplayImage {
+        DisplayImage {
+            width: film.width,
+            height: film.height,
+            rgb: beauty_srgb8(film, transform),
+        }
+    }
+}
+
 /// Writes one output's files, frame by frame.
 pub trait Writer {
     /// Takes the next frame; returns the files completed by it.
@@ -38,6 +62,27 @@ pub trait Writer {
 
     /// Completes the output once every frame is in; returns the files completed.
     fn finish(self: Box<Self>) -> Result<Vec<PathBuf>, Error>;
+
+    /// This writer as one that takes frames as 8-bit images, if it is one (a GIF or a
+    /// video, which encode nothing else); PNG and EXR are not.
+    fn as_display(&mut self) -> Option<&mut dyn DisplayWriter> {
+        None
+    }
+}
+
+/// A writer of 8-bit images: a GIF or a video.
+pub trait DisplayWriter {
+    /// Takes the next frame as one image per image of the output's layout.
+    fn add_images(&mut self, images: Vec<DisplayImage>) -> Result<(), Error>;
+}
+
+/// The images of `frame` as 8-bit images.
+pub fn display_images(frame: &FrameImages) -> Vec<DisplayImage> {
+    frame
+        .images
+        .iter()
+        .map(|film| DisplayImage::of(film, frame.transform))
+        .collect()
 }
 
 impl Output {
@@ -178,20 +223,7 @@ struct GifFrames {
 
 impl Writer for GifWriter<'_> {
     fn add_frame(&mut self, frame: &FrameImages) -> Result<Vec<PathBuf>, Error> {
-        if self.images.is_empty() {
-            self.images = frame
-                .images
-                .iter()
-                .map(|film| GifFrames {
-                    width: film.width,
-                    height: film.height,
-                    frames: Vec::new(),
-                })
-                .collect();
-        }
-        for (gif, film) in self.images.iter_mut().zip(frame.images) {
-            gif.frames.push(beauty_srgb8(film, frame.transform));
-        }
+        self.add_images(display_images(frame))?;
         Ok(Vec::new())
     }
 
@@ -202,6 +234,29 @@ impl Writer for GifWriter<'_> {
                 .map_err(write_error(path))?;
         }
         Ok(files)
+    }
+
+    fn as_display(&mut self) -> Option<&mut dyn DisplayWriter> {
+        Some(self)
+    }
+}
+
+impl DisplayWriter for GifWriter<'_> {
+    fn add_images(&mut self, images: Vec<DisplayImage>) -> Result<(), Error> {
+        if self.images.is_empty() {
+            self.images = images
+                .iter()
+                .map(|image| GifFrames {
+                    width: image.width,
+                    height: image.height,
+                    frames: Vec::new(),
+                })
+                .collect();
+        }
+        for (gif, image) in self.images.iter_mut().zip(images) {
+            gif.frames.push(image.rgb);
+        }
+        Ok(())
     }
 }
 
@@ -215,25 +270,12 @@ struct VideoWriter<'a> {
 
 impl Writer for VideoWriter<'_> {
     fn add_frame(&mut self, frame: &FrameImages) -> Result<Vec<PathBuf>, Error> {
-        let files = self.output.files(frame.index);
-        if self.encoders.is_empty() {
-            let program = find_ffmpeg(self.settings.codec).map_err(|message| Error::Write {
-                path: files[0].clone(),
-                source: io::Error::new(io::ErrorKind::NotFound, message),
-            })?;
-            for (film, path) in frame.images.iter().zip(&files) {
-                let size = (film.width, film.height);
-                let encoder = VideoEncoder::start(&program, path, size, self.settings)
-                    .map_err(write_error(path))?;
-                self.encoders.push(encoder);
-            }
-        }
-        for ((encoder, film), path) in self.encoders.iter_mut().zip(frame.images).zip(&files) {
-            encoder
-                .push(&beauty_srgb8(film, frame.transform))
-                .map_err(write_error(path))?;
-        }
+        self.add_images(display_images(frame))?;
         Ok(Vec::new())
+    }
+
+    fn as_display(&mut self) -> Option<&mut dyn DisplayWriter> {
+        Some(self)
     }
 
     fn finish(self: Box<Self>) -> Result<Vec<PathBuf>, Error> {
@@ -243,5 +285,27 @@ impl Writer for VideoWriter<'_> {
             written.push(encoder.finish().map_err(write_error(path))?);
         }
         Ok(written)
+    }
+}
+
+impl DisplayWriter for VideoWriter<'_> {
+    fn add_images(&mut self, images: Vec<DisplayImage>) -> Result<(), Error> {
+        let files = self.output.files(0);
+        if self.encoders.is_empty() {
+            let program = find_ffmpeg(self.settings.codec).map_err(|message| Error::Write {
+                path: files[0].clone(),
+                source: io::Error::new(io::ErrorKind::NotFound, message),
+            })?;
+            for (image, path) in images.iter().zip(&files) {
+                let size = (image.width, image.height);
+                let encoder = VideoEncoder::start(&program, path, size, self.settings)
+                    .map_err(write_error(path))?;
+                self.encoders.push(encoder);
+            }
+        }
+        for ((encoder, image), path) in self.encoders.iter_mut().zip(&images).zip(&files) {
+            encoder.push(&image.rgb).map_err(write_error(path))?;
+        }
+        Ok(())
     }
 }

@@ -2,6 +2,7 @@
 //! writer (begin, add each frame, finish), holding a lock on the outputs
 //! ([`lock`]) and recording what each file was rendered from ([`manifest`]).
 
+pub mod kept;
 pub mod lock;
 pub mod manifest;
 
@@ -10,18 +11,19 @@ use std::ops::Range;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, OnceLock};
-use std::time::Instant;
+use std::time::{Instant, SystemTime};
 
 use crate::camera::Camera;
 use crate::color::tone::DisplayTransform;
 use crate::encode::Output;
 use crate::encode::layout::arrange;
-use crate::encode::writer::{FrameImages, Writer};
+use crate::encode::writer::{FrameImages, Writer, display_images};
 use crate::error::Error;
 use crate::fingerprint::Fingerprint;
 use crate::render::{Film, Sampling, Settings, Stats, View, render_unless_stopped};
 use crate::sequence::{FrameSpec, Sequence};
 use crate::tracer::{TableBuild, TracerCache};
+use kept::KeptFrames;
 use lock::lock_outputs;
 use manifest::{Manifest, Verdict};
 
@@ -76,17 +78,23 @@ struct Target<'a> {
     /// `None` for a GIF or a video that a resumed run found complete.
     writer: Option<Box<dyn Writer + 'a>>,
     manifest: Manifest,
+    /// The frames kept while a GIF or a video is made ([`kept`]); `None` for other outputs
+    /// and for one that is complete.
+    kept: Option<KeptFrames>,
     /// The settings fingerprint of a GIF or a video (all the run's frames); unused for
     /// outputs of a file a frame.
     whole: u64,
 }
 
-/// The fingerprint of this program: its version and the bytes of its executable (read once),
-/// so that a rebuilt program with other code does not take files of the old one as current.
+/// The fingerprint of this program: its version and its executable's size and modification
+/// time (looked up once), so that a rebuilt program does not take the files of the old one
+/// as current.
 fn program_fingerprint() -> Fingerprint {
-    static EXECUTABLE: OnceLock<Option<u64>> = OnceLock::new();
-    let executable =
-        EXECUTABLE.get_or_init(|| Fingerprint::of_file(&std::env::current_exe().ok()?).ok());
+    static EXECUTABLE: OnceLock<Option<(u64, SystemTime)>> = OnceLock::new();
+    let executable = EXECUTABLE.get_or_init(|| {
+        let metadata = std::fs::metadata(std::env::current_exe().ok()?).ok()?;
+        Some((metadata.len(), metadata.modified().ok()?))
+    });
     Fingerprint::default()
         .debug(&env!("CARGO_PKG_VERSION"))
         .debug(executable)
@@ -168,19 +176,30 @@ fn targets<'a>(
                     whole,
                     &mut summary.rendered_again,
                 );
+            let mut writer = (!done).then(|| output.begin());
+            let kept = match writer.as_mut().and_then(|w| w.as_display()) {
+                Some(_) => Some(
+                    KeptFrames::open(output, true).map_err(|source| Error::Write {
+                        path: output.sidecar("frames"),
+                        source,
+                    })?,
+                ),
+                None => None,
+            };
             Ok(Target {
                 output,
-                writer: (!done).then(|| output.begin()),
+                writer,
                 manifest,
+                kept,
                 whole,
             })
         })
         .collect()
 }
 
-/// Whether a resumed run may skip frame `index`: every GIF and video is complete already,
-/// and every file of the frame is complete and current. The reasons of files found but
-/// not current go into `again`.
+/// Whether a resumed run may skip frame `index`: every GIF and video is complete already
+/// or holds the frame among its kept frames, and every file of the frame is complete and
+/// current. The reasons of files found but not current go into `again`.
 fn frame_is_done(
     sequence: &Sequence,
     targets: &[Target],
@@ -189,10 +208,16 @@ fn frame_is_done(
 ) -> bool {
     let mut done = true;
     for target in targets {
+        let settings = || frame_settings(sequence, target.output, index);
         if target.output.kind().is_sequence_wide() {
-            done &= target.writer.is_none();
+            let images = target.output.files(0).len();
+            done &= target.writer.is_none()
+                || target
+                    .kept
+                    .as_ref()
+                    .is_some_and(|kept| kept.holds(index, images, settings()));
         } else {
-            let settings = frame_settings(sequence, target.output, index);
+            let settings = settings();
             done &= all_complete(
                 &target.manifest,
                 &target.output.files(index),
@@ -202,6 +227,51 @@ fn frame_is_done(
         }
     }
     done
+}
+
+/// Adds frame `index`, which a resumed run skips, to the GIFs and videos being made, from
+/// their kept frames.
+fn add_kept_frame(targets: &mut [Target], index: u32) -> Result<(), Error> {
+    for target in targets {
+        let (Some(writer), Some(kept)) = (&mut target.writer, &target.kept) else {
+            continue;
+        };
+        let images = kept
+            .load(index, target.output.files(0).len())
+            .map_err(|source| Error::Write {
+                path: kept.folder().to_path_buf(),
+                source,
+            })?;
+        if let Some(display) = writer.as_display() {
+            display.add_images(images)?;
+        }
+    }
+    Ok(())
+}
+
+/// Adds a rendered frame to `target`: a GIF or a video keeps its 8-bit images before it
+/// takes them; other outputs write their files, which are recorded in the manifest.
+fn add_rendered_frame(
+    target: &mut Target,
+    frame: &FrameImages,
+    settings: u64,
+) -> Result<Vec<PathBuf>, Error> {
+    let Some(writer) = &mut target.writer else {
+        return Ok(Vec::new());
+    };
+    if let (Some(kept), Some(display)) = (&mut target.kept, writer.as_display()) {
+        let images = display_images(frame);
+        kept.keep(frame.index, &images, settings)
+            .map_err(|source| Error::Write {
+                path: kept.folder().to_path_buf(),
+                source,
+            })?;
+        display.add_images(images)?;
+        return Ok(Vec::new());
+    }
+    let written = writer.add_frame(frame)?;
+    record(target, &written, settings)?;
+    Ok(written)
 }
 
 /// Records `files`, just written by `target`, in its manifest.
@@ -238,6 +308,7 @@ pub fn run(
     let display_referred = outputs.iter().any(Output::is_display_referred);
     for index in frames.clone() {
         if options.resume && frame_is_done(sequence, &targets, index, &mut summary.rendered_again) {
+            add_kept_frame(&mut targets, index)?;
             summary.skipped += 1;
             continue;
         }
@@ -255,24 +326,22 @@ pub fn run(
             (raw.clone(), DisplayTransform::exposure(frame.exposure))
         };
         for target in &mut targets {
-            let Some(writer) = &mut target.writer else {
-                continue;
-            };
             let shown = if target.output.is_display_referred() {
                 &display
             } else {
                 &raw
             };
             let images = images_for(target.output, shown);
-            let written = writer.add_frame(&FrameImages {
+            let images = FrameImages {
                 index,
                 images: &images,
                 transform: &transform,
                 cameras: &frame.cameras,
-            })?;
+            };
             let settings = frame_settings(sequence, target.output, index);
-            record(target, &written, settings)?;
-            summary.written.extend(written);
+            summary
+                .written
+                .extend(add_rendered_frame(target, &images, settings)?);
         }
         summary.frames += 1;
         progress(Progress {
@@ -291,21 +360,33 @@ pub fn run(
             record(&mut target, &written, whole)?;
             summary.written.extend(written);
         }
+        if let Some(kept) = target.kept.take() {
+            let folder = kept.folder().to_path_buf();
+            kept.remove().map_err(|source| Error::Write {
+                path: folder,
+                source,
+            })?;
+        }
     }
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)
 }
 
 /// The error of a run stopped after `summary`'s frames: which files it kept, and which GIFs
-/// and videos it could not write.
+/// and videos it has not written yet (their frames are kept for a resumed run).
 fn interrupted(summary: &Summary, targets: &[Target]) -> Error {
+    let unfinished = || {
+        targets
+            .iter()
+            .filter(|t| t.writer.is_some() && t.output.kind().is_sequence_wide())
+    };
     Error::Interrupted {
         frames: summary.frames,
         files_kept: summary.written.len(),
-        not_written: targets
-            .iter()
-            .filter(|t| t.writer.is_some() && t.output.kind().is_sequence_wide())
-            .flat_map(|t| t.output.files(0))
+        not_written: unfinished().flat_map(|t| t.output.files(0)).collect(),
+        frames_kept_in: unfinished()
+            .filter_map(|t| t.kept.as_ref())
+            .map(|kept| kept.folder().to_path_buf())
             .collect(),
     }
 }

@@ -309,15 +309,13 @@ fn resume_renders_again_what_is_truncated_empty_unrecorded_or_from_other_setting
 
 #[cfg(unix)]
 #[test]
-fn ctrl_c_with_a_gif_says_the_gif_was_not_written_and_which_files_were_kept() {
+fn ctrl_c_with_a_gif_keeps_its_frames_and_resume_finishes_the_same_gif() {
+    let outputs = "Gif(path: \"out/loop.gif\"), Png(path: \"out/f.####.png\")";
+    let whole = Scratch::new("interrupt-gif-whole");
+    sequence(&whole, "loop", 16, (120, 90), outputs);
+    lensing(["render", "loop.ron"]).dir(whole.path()).ok();
     let dir = Scratch::new("interrupt-gif");
-    sequence(
-        &dir,
-        "loop",
-        40,
-        (160, 120),
-        "Gif(path: \"out/loop.gif\"), Png(path: \"out/f.####.png\")",
-    );
+    sequence(&dir, "loop", 16, (120, 90), outputs);
     let child = lensing(["render", "--threads", "1", "loop.ron"])
         .dir(dir.path())
         .spawn();
@@ -344,18 +342,50 @@ fn ctrl_c_with_a_gif_says_the_gif_was_not_written_and_which_files_were_kept() {
                 .ends_with(".png")
         })
         .count();
-    assert!((1..40).contains(&kept), "{kept} frames kept");
+    assert!((1..16).contains(&kept), "{kept} frames kept");
     for words in [
         if kept == 1 {
             "interrupted after 1 finished frames: their 1 file is kept".to_string()
         } else {
             format!("interrupted after {kept} finished frames: their {kept} files are kept")
         },
-        "not written: out/loop.gif (a GIF or a video needs every frame".to_string(),
+        "not written yet: out/loop.gif (a GIF or a video needs every frame; the frames \
+         rendered for it are kept in out/.loop.gif.frames, so --resume continues it)"
+            .to_string(),
     ] {
         assert!(stderr.contains(&words), "no \"{words}\" in:\n{stderr}");
     }
     assert!(!dir.join("out/loop.gif").exists());
+    let kept_frames = std::fs::read_dir(dir.join("out/.loop.gif.frames"))
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .file_name()
+                .to_string_lossy()
+                .ends_with(".png")
+        })
+        .count();
+    assert_eq!(kept_frames, kept, "a kept image for every finished frame");
+    // --resume renders only the rest, and the GIF is the very GIF of an uninterrupted run.
+    let resumed = lensing(["render", "loop.ron", "--resume"])
+        .dir(dir.path())
+        .ok();
+    let said = String::from_utf8_lossy(&resumed.stderr);
+    assert!(
+        said.contains(&format!("skipped {kept} frames"))
+            && said.contains(&format!("{} frames of 120x90", 16 - kept)),
+        "{said}"
+    );
+    assert_eq!(
+        std::fs::read(dir.join("out/loop.gif")).unwrap(),
+        std::fs::read(whole.join("out/loop.gif")).unwrap(),
+        "the resumed GIF differs from an uninterrupted one"
+    );
+    assert!(
+        !dir.join("out/.loop.gif.frames").exists(),
+        "kept frames left behind"
+    );
 }
 
 #[test]

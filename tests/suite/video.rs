@@ -210,7 +210,7 @@ fn check_prints_the_encoded_size_and_the_exact_rate() {
 
 #[cfg(unix)]
 #[test]
-fn ctrl_c_during_a_video_leaves_no_video_and_no_partial_file() {
+fn ctrl_c_during_a_video_leaves_no_video_and_resume_finishes_it() {
     if !ffmpeg_installed() {
         return;
     }
@@ -259,11 +259,30 @@ fn ctrl_c_during_a_video_leaves_no_video_and_no_partial_file() {
         .collect();
     let is_record = |n: &std::ffi::OsString| {
         let n = n.to_string_lossy();
-        n.starts_with('.') && (n.ends_with(".lock") || n.ends_with(".manifest"))
+        n.starts_with('.')
+            && (n.ends_with(".lock") || n.ends_with(".manifest") || n.ends_with(".frames"))
     };
     assert!(
         names.iter().all(|n| is_finished_png(n) || is_record(n)),
-        "only finished PNG frames (and the run's lock and manifest files) are left: {names:?}"
+        "only finished PNG frames (and the run's lock, manifest and kept frames) are left: \
+         {names:?}"
+    );
+    assert!(
+        stderr.contains("the frames rendered for it are kept in out/.slow.mp4.frames"),
+        "{stderr}"
+    );
+    // --resume finishes the video from the kept frames and the rest.
+    let resumed = lensing(["render", "--resume"])
+        .arg(&file)
+        .dir(dir.path())
+        .ok();
+    let said = String::from_utf8_lossy(&resumed.stderr);
+    assert!(said.contains("skipped"), "{said}");
+    let fields = probe(&out.join("slow.mp4")).expect("ffprobe reads the video");
+    assert_eq!(value(&fields, "nb_read_frames"), "40");
+    assert!(
+        !out.join(".slow.mp4.frames").exists(),
+        "kept frames left behind"
     );
 }
 

@@ -247,7 +247,9 @@ pub fn timing(ctx: &Context, file: &SequenceFile) -> Result<(u32, FrameRate)> {
 /// Checks that what a render holds at once fits in [`MAX_FILM_BYTES`]: per view the film
 /// and its arranged copy, bloom's working images, the window of traced samples (which
 /// grows with the samples per pixel), every frame of every GIF (8-bit RGB per pixel), and
-/// the manifest's record of every file ([`MANIFEST_RECORD_BYTES`] each).
+/// the manifest's record of every file ([`MANIFEST_RECORD_BYTES`] each). The frames kept
+/// while a GIF or a video is made are on disk and read back one frame at a time, so they
+/// need no more than the frames themselves.
 pub fn check_memory(
     ctx: &Context,
     settings: &Settings,

@@ -62,6 +62,20 @@ fn holder_of(lock: &Path) -> String {
     text
 }
 
+/// The number of PNG files in `folder`.
+fn pngs_in(folder: &Path) -> usize {
+    std::fs::read_dir(folder)
+        .unwrap()
+        .filter(|e| {
+            e.as_ref()
+                .unwrap()
+                .path()
+                .extension()
+                .is_some_and(|x| x == "png")
+        })
+        .count()
+}
+
 /// The number of frames of the GIF at `path`, as the gif crate decodes it.
 fn gif_frames(path: &Path) -> usize {
     let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -332,16 +346,7 @@ fn ctrl_c_with_a_gif_keeps_its_frames_and_resume_finishes_the_same_gif() {
     let output = child.wait_with_output().unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
-    let kept = std::fs::read_dir(dir.join("out"))
-        .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .file_name()
-                .to_string_lossy()
-                .ends_with(".png")
-        })
-        .count();
+    let kept = pngs_in(&dir.join("out"));
     assert!((1..16).contains(&kept), "{kept} frames kept");
     for words in [
         if kept == 1 {
@@ -356,16 +361,7 @@ fn ctrl_c_with_a_gif_keeps_its_frames_and_resume_finishes_the_same_gif() {
         assert!(stderr.contains(&words), "no \"{words}\" in:\n{stderr}");
     }
     assert!(!dir.join("out/loop.gif").exists());
-    let kept_frames = std::fs::read_dir(dir.join("out/.loop.gif.frames"))
-        .unwrap()
-        .filter(|e| {
-            e.as_ref()
-                .unwrap()
-                .file_name()
-                .to_string_lossy()
-                .ends_with(".png")
-        })
-        .count();
+    let kept_frames = pngs_in(&dir.join("out/.loop.gif.frames"));
     assert_eq!(kept_frames, kept, "a kept image for every finished frame");
     // --resume renders only the rest, and the GIF is the very GIF of an uninterrupted run.
     let resumed = lensing(["render", "loop.ron", "--resume"])

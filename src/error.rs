@@ -129,13 +129,18 @@ fn describe_interruption(
             let names: Vec<String> = paths.iter().map(|p| p.display().to_string()).collect();
             names.join(", ")
         };
+        let it = if not_written.len() == 1 { "it" } else { "them" };
+        let kept = if frames_kept_in.is_empty() {
+            String::new()
+        } else {
+            format!(
+                "; the frames rendered for {it} are kept in {}, so --resume continues {it}",
+                names(frames_kept_in)
+            )
+        };
         format!(
-            "; not written yet: {} (a GIF or a video needs every frame; the frames rendered \
-             for {} are kept in {}, so --resume continues {})",
-            names(not_written),
-            if not_written.len() == 1 { "it" } else { "them" },
-            names(frames_kept_in),
-            if not_written.len() == 1 { "it" } else { "them" },
+            "; not written yet: {} (a GIF or a video needs every frame{kept})",
+            names(not_written)
         )
     };
     format!(

@@ -126,8 +126,9 @@ struct RenderArgs {
     /// a single number one frame. Files are the same as in a full render.
     #[arg(long, value_name = "RANGE", value_parser = parse_frames)]
     frames: Option<Range<u32>>,
-    /// Skip frames whose files already exist (complete, as every file is written under a
-    /// temporary name first), to continue an interrupted render.
+    /// Continue an interrupted render: skip the frames whose files are complete and were
+    /// rendered from the current settings (as the outputs' manifests record them), render
+    /// the rest, and say which files were there but rendered again, and why.
     #[arg(long)]
     resume: bool,
 }
@@ -582,9 +583,18 @@ fn report(sequence: &Sequence, summary: &Summary) {
         );
     }
     report_rendered_again(&summary.rendered_again);
+    if summary.frames == 0 {
+        tell!("nothing left to render: every frame was complete");
+        return;
+    }
     tell!(
-        "{} frames of {}x{} with {} samples per pixel in {:.2} s ({:.2} Mrays/s)",
+        "{} {} of {}x{} with {} samples per pixel in {:.2} s ({:.2} Mrays/s)",
         summary.frames,
+        if summary.frames == 1 {
+            "frame"
+        } else {
+            "frames"
+        },
         s.width,
         s.height,
         s.sampling,

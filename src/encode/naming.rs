@@ -153,23 +153,19 @@ impl FileNames {
         }
     }
 
-    /// These names with the folder made absolute (from `cwd`) and without `.` components or
-    /// doubled separators, so that `out/b.png` and `./out/b.png` compare equal.
-    /// Only the folder part of the prefix changes: a `#` in `cwd` is not taken for a frame
-    /// number.
+    /// These names with the folder made absolute (from `cwd`), without `.` and `..`
+    /// components or doubled separators, and with the part of it that exists resolved
+    /// through symbolic links, so that `out/b.png`, `./out/b.png`, `out/x/../b.png` and
+    /// `link/b.png` (a link to `out`) compare equal. Only the folder part of the prefix
+    /// changes: a `#` in `cwd` is not taken for a frame number.
     pub fn normalised(&self, cwd: &Path) -> FileNames {
         let (folder, start) = match self.prefix.rfind('/') {
             Some(slash) => (&self.prefix[..=slash], &self.prefix[slash + 1..]),
             None => ("", self.prefix.as_str()),
         };
-        let mut path = PathBuf::new();
-        for part in cwd.join(folder).components() {
-            if part != Component::CurDir {
-                path.push(part);
-            }
-        }
+        let folder = resolved(&lexically_clean(&cwd.join(folder)));
         FileNames {
-            prefix: format!("{}/{start}", path.to_string_lossy().trim_end_matches('/')),
+            prefix: format!("{}/{start}", folder.to_string_lossy().trim_end_matches('/')),
             ..self.clone()
         }
     }
@@ -210,6 +206,40 @@ impl FileNames {
         let number: u32 = digits.parse().ok()?;
         let written = format!("{number:0width$}", width = self.padding);
         (written == digits && numbers.contains(&number)).then_some(number)
+    }
+}
+
+/// `path` without `.` components, and with each `..` taking away the component before it.
+fn lexically_clean(path: &Path) -> PathBuf {
+    let mut clean = PathBuf::new();
+    for part in path.components() {
+        match part {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                clean.pop();
+            }
+            other => clean.push(other),
+        }
+    }
+    clean
+}
+
+/// `path` with its longest existing ancestor resolved through symbolic links (the rest,
+/// not yet made, kept as it is).
+fn resolved(path: &Path) -> PathBuf {
+    let mut rest = Vec::new();
+    let mut existing = path;
+    loop {
+        if let Ok(real) = existing.canonicalize() {
+            return rest.iter().rev().fold(real, |path, part| path.join(part));
+        }
+        match (existing.parent(), existing.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name);
+                existing = parent;
+            }
+            _ => return path.to_path_buf(),
+        }
     }
 }
 
@@ -320,6 +350,18 @@ mod tests {
             numbered.file(3, None),
             PathBuf::from("/work/shot/out/f.0003.png")
         );
+        // `..` is resolved, and so are symbolic links in the part that exists.
+        let up = FileNames::new("out/x/../b.png", false).normalised(cwd);
+        assert_eq!(up, a);
+        #[cfg(unix)]
+        {
+            let dir = crate::scratch::Scratch::new("normalised-link");
+            std::fs::create_dir(dir.join("real")).unwrap();
+            std::os::unix::fs::symlink(dir.join("real"), dir.join("link")).unwrap();
+            let real = FileNames::new("real/new/c.png", false).normalised(dir.path());
+            let link = FileNames::new("link/new/c.png", false).normalised(dir.path());
+            assert_eq!(real, link);
+        }
         // A `#` in the current folder stays in the folder.
         let hashed = FileNames::new("####.png", true).normalised(Path::new("/home/C#/x"));
         assert_eq!(hashed.file(5, None), PathBuf::from("/home/C#/x/0005.png"));

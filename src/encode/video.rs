@@ -213,6 +213,8 @@ impl VideoEncoder {
             .args(["-pix_fmt", "yuv420p"])
             .args(["-color_range", "tv", "-colorspace", "bt709"])
             .args(["-color_primaries", "bt709", "-color_trc", "bt709"])
+            // No random container IDs or encoder tags: the same frames give the same bytes.
+            .args(["-fflags", "+bitexact"])
             .args(["-f", settings.codec.extension()])
             .arg(&temporary)
             .stdin(Stdio::piped())

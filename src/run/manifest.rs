@@ -50,6 +50,8 @@ pub enum Verdict {
     OtherSettings,
     /// Changed since it was written (truncated, edited or replaced).
     Changed,
+    /// Empty: recorded, but nothing is in it now.
+    Empty,
 }
 
 impl Verdict {
@@ -61,6 +63,7 @@ impl Verdict {
             Verdict::Unrecorded => Some("has no record of how it was rendered"),
             Verdict::OtherSettings => Some("was rendered with other settings"),
             Verdict::Changed => Some("changed or was truncated after it was written"),
+            Verdict::Empty => Some("is empty"),
         }
     }
 }
@@ -110,6 +113,9 @@ impl Manifest {
         };
         if record.settings != settings {
             return Verdict::OtherSettings;
+        }
+        if std::fs::metadata(file).is_ok_and(|m| m.len() == 0) {
+            return Verdict::Empty;
         }
         match Fingerprint::of_file(file) {
             Ok(contents) if contents == record.contents => Verdict::Complete,

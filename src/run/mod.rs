@@ -387,6 +387,7 @@ fn interrupted(summary: &Summary, targets: &[Target]) -> Error {
         frames_kept_in: unfinished()
             .filter_map(|t| t.kept.as_ref())
             .map(|kept| kept.folder().to_path_buf())
+            .filter(|folder| folder.is_dir())
             .collect(),
     }
 }

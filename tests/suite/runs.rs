@@ -265,7 +265,7 @@ fn resume_renders_again_what_is_truncated_empty_unrecorded_or_from_other_setting
     for words in [
         "skipped 1 frames",
         "rendered again: out/f.0001.png changed or was truncated",
-        "rendered again: out/f.0002.png changed or was truncated",
+        "rendered again: out/f.0002.png is empty",
         "rendered again: out/f.0003.exr changed or was truncated",
         "3 frames of 32x24",
     ] {
@@ -291,7 +291,7 @@ fn resume_renders_again_what_is_truncated_empty_unrecorded_or_from_other_setting
         .ok();
     let said = String::from_utf8_lossy(&same.stderr);
     assert!(
-        said.contains("skipped 4 frames") && said.contains("0 frames of"),
+        said.contains("skipped 4 frames") && said.contains("nothing left to render"),
         "{said}"
     );
     // Other settings: every frame again.
@@ -370,7 +370,11 @@ fn ctrl_c_with_a_gif_keeps_its_frames_and_resume_finishes_the_same_gif() {
     let said = String::from_utf8_lossy(&resumed.stderr);
     assert!(
         said.contains(&format!("skipped {kept} frames"))
-            && said.contains(&format!("{} frames of 120x90", 16 - kept)),
+            && said.contains(&format!(
+                "{} {} of 120x90",
+                16 - kept,
+                if kept == 15 { "frame" } else { "frames" }
+            )),
         "{said}"
     );
     assert_eq!(

@@ -291,3 +291,23 @@ fn is_finished_png(name: &std::ffi::OsStr) -> bool {
     let name = Path::new(name);
     name.extension().is_some_and(|e| e == "png") && !name.to_string_lossy().starts_with('.')
 }
+
+#[test]
+fn the_same_frames_make_the_same_video_bytes() {
+    if !ffmpeg_installed() {
+        return;
+    }
+    let [first, second] = ["video-bytes-1", "video-bytes-2"].map(|name| {
+        let dir = Scratch::new(name);
+        let file = dir.write("shot.ron", SHOT);
+        lensing(["render"]).arg(&file).dir(dir.path()).ok();
+        dir
+    });
+    for name in ["shot.mp4", "shot.webm"] {
+        let read = |dir: &Scratch| std::fs::read(dir.join("out").join(name)).unwrap();
+        assert!(
+            read(&first) == read(&second),
+            "{name} differs between two renders of the same file"
+        );
+    }
+}

@@ -140,8 +140,9 @@ fn check_names(ctx: &Context, outputs: &[Output], frames: &Range<u32>, total: u3
                 name + extra <= MAX_NAME_BYTES,
                 &field,
                 format!(
-                    "is too long for the run's record file {} (with its temporary name, more \
-                     than the {MAX_NAME_BYTES} bytes file systems take); shorten the name",
+                    "is too long: the run's record file {} would have a name (with its \
+                     temporary name while it is written) longer than the {MAX_NAME_BYTES} \
+                     bytes file systems take; shorten the name",
                     sidecar.display()
                 ),
             )?;

@@ -6,9 +6,12 @@
 //! exclusive lock on `.NAME.frames-A-B.lock` of its own range, so that the tasks of a job
 //! array, each rendering its own range, run side by side while a second run of the whole
 //! output, or of the same range, is refused. The holder of an exclusive lock writes
-//! `pid P on host H since T` into its lock file; the message of a refused run quotes it.
-//! Lock files stay after a run (removing them would let two runs lock different files of
-//! the same name).
+//! `pid P on host H since T` into its lock file; the message of a refused run quotes it,
+//! and removes the file when it lets go. A run that takes a lock then checks that the file
+//! it locked is still the one of that name (not one removed meanwhile), and else tries
+//! again, so that two runs never hold locks on two files of the same name. Shared locks
+//! leave their file, which other runs may hold too; a killed run leaves its file, which
+//! the kernel has unlocked.
 
 use std::fs::{File, TryLockError};
 use std::io::{self, Read, Seek, Write};
@@ -22,8 +25,47 @@ use crate::error::Error;
 /// The locks a run holds on its outputs, released when dropped.
 #[derive(Debug)]
 pub struct OutputLocks {
-    _files: Vec<File>,
+    _locks: Vec<Lock>,
 }
+
+/// One lock held on a lock file.
+#[derive(Debug)]
+struct Lock {
+    file: File,
+    path: PathBuf,
+    mode: Mode,
+}
+
+impl Drop for Lock {
+    /// Removes an exclusive lock's file before the lock is let go (when the file closes),
+    /// so that a run that opened it meanwhile finds it gone and tries again.
+    fn drop(&mut self) {
+        if self.mode == Mode::Exclusive && is_the_file_at(&self.file, &self.path) {
+            let _ = std::fs::remove_file(&self.path);
+        }
+    }
+}
+
+/// Whether `file` is the file now at `path` (the same device and inode); where that
+/// cannot be told, it is taken to be.
+fn is_the_file_at(file: &File, path: &Path) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        match (file.metadata(), std::fs::metadata(path)) {
+            (Ok(open), Ok(named)) => open.dev() == named.dev() && open.ino() == named.ino(),
+            _ => false,
+        }
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = (file, path);
+        true
+    }
+}
+
+/// How many times a lock is tried when the file locked turns out to have been removed.
+const LOCK_ATTEMPTS: usize = 5;
 
 /// Locks every output of a run of `frames` of a sequence of `total` frames, read from
 /// `file`; refuses, naming the run that holds a lock, if any output is being rendered.
@@ -65,11 +107,11 @@ pub fn lock_outputs(
             files.push(locked);
         }
     }
-    Ok(OutputLocks { _files: files })
+    Ok(OutputLocks { _locks: files })
 }
 
 /// How a lock is held.
-#[derive(Clone, Copy, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Mode {
     Shared,
     Exclusive,
@@ -96,11 +138,29 @@ fn lock_error(path: &Path, failure: Failure, refuse: &impl Fn(String) -> Error) 
 
 /// Opens (creating it and its folder if need be) and locks `path` without waiting; an
 /// exclusive holder records itself in the file.
-fn lock(path: &Path, mode: Mode) -> Result<File, Failure> {
+fn lock(path: &Path, mode: Mode) -> Result<Lock, Failure> {
     if let Some(folder) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(folder).map_err(Failure::Io)?;
     }
-    let mut file = File::options()
+    for _ in 0..LOCK_ATTEMPTS {
+        let mut file = open_and_lock(path, mode)?;
+        if is_the_file_at(&file, path) {
+            if mode == Mode::Exclusive {
+                record_holder(&mut file).map_err(Failure::Io)?;
+            }
+            return Ok(Lock {
+                file,
+                path: path.to_path_buf(),
+                mode,
+            });
+        }
+    }
+    Err(Failure::Held)
+}
+
+/// Opens (creating it if need be) and locks the file at `path` without waiting.
+fn open_and_lock(path: &Path, mode: Mode) -> Result<File, Failure> {
+    let file = File::options()
         .read(true)
         .write(true)
         .create(true)
@@ -115,9 +175,6 @@ fn lock(path: &Path, mode: Mode) -> Result<File, Failure> {
         Ok(()) => {}
         Err(TryLockError::WouldBlock) => return Err(Failure::Held),
         Err(TryLockError::Error(e)) => return Err(Failure::Io(e)),
-    }
-    if mode == Mode::Exclusive {
-        record_holder(&mut file).map_err(Failure::Io)?;
     }
     Ok(file)
 }
@@ -148,7 +205,7 @@ fn holder(path: &Path) -> String {
 
 /// Takes the exclusive lock of a run's own range, trying a second time a moment later if
 /// it is held: another run's check for overlapping ranges holds it for an instant.
-fn lock_range(range: &Path) -> Result<File, Failure> {
+fn lock_range(range: &Path) -> Result<Lock, Failure> {
     match lock(range, Mode::Exclusive) {
         Err(Failure::Held) => {
             std::thread::sleep(std::time::Duration::from_millis(50));
@@ -291,9 +348,28 @@ mod tests {
             "{text}"
         );
         drop(held);
+        assert!(!path.exists(), "an exclusive lock's file goes with it");
         let shared = lock(&path, Mode::Shared).unwrap_or_else(|_| panic!("shared"));
         assert!(lock(&path, Mode::Shared).is_ok(), "shared locks share");
         assert!(matches!(lock(&path, Mode::Exclusive), Err(Failure::Held)));
         drop(shared);
+        assert!(path.exists(), "a shared lock leaves its file");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_file_removed_after_it_was_opened_is_not_the_one_of_its_name() {
+        let dir = Scratch::new("lock-identity");
+        let path = dir.join(".a.png.lock");
+        std::fs::write(&path, b"").unwrap();
+        let opened = File::open(&path).unwrap();
+        assert!(is_the_file_at(&opened, &path));
+        std::fs::remove_file(&path).unwrap();
+        assert!(!is_the_file_at(&opened, &path), "removed");
+        std::fs::write(&path, b"").unwrap();
+        assert!(
+            !is_the_file_at(&opened, &path),
+            "another file of the same name"
+        );
     }
 }

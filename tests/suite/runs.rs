@@ -126,17 +126,12 @@ fn a_second_render_of_the_same_outputs_is_refused_naming_the_first() {
         }
     }
     stop(first);
-    // The system released the lock with the process: a render may start again.
-    lensing([
-        "render",
-        "slow.ron",
-        "--frames",
-        "0..1",
-        "--resolution",
-        "16x12",
-    ])
-    .dir(dir.path())
-    .ok();
+    // The system released the lock with the process: a render may start again, and one
+    // that ends removes its lock file.
+    lensing(["render", "slow.ron", "--resolution", "16x12"])
+        .dir(dir.path())
+        .ok();
+    assert!(!dir.join("out/.f.####.png.lock").exists());
 }
 
 #[test]
@@ -183,6 +178,9 @@ fn renders_of_different_ranges_run_side_by_side_but_not_beside_a_whole_one() {
         "{stderr}"
     );
     stop(part);
+    // A range's lock file goes with its render; the output's shared one stays.
+    assert!(!dir.join("out/.f.####.png.frames-10-12.lock").exists());
+    assert!(dir.join("out/.f.####.png.lock").exists());
 }
 
 #[test]

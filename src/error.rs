@@ -110,6 +110,14 @@ pub fn with_causes(error: &dyn std::error::Error) -> String {
     message
 }
 
+/// The [`Error::Write`] of writing `path`, for `map_err`.
+pub fn write_error(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> Error + '_ {
+    |source| Error::Write {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
 /// What an interrupted run kept and what it did not, in words.
 fn describe_interruption(
     frames: u32,

@@ -17,7 +17,7 @@ use super::video::{VideoEncoder, VideoSettings, find_ffmpeg};
 use super::{Output, OutputKind, PngCompression, exr, gif, png};
 use crate::camera::Camera;
 use crate::color::tone::DisplayTransform;
-use crate::error::Error;
+use crate::error::{Error, write_error};
 use crate::render::Film;
 
 /// The images of one frame for one output.
@@ -112,14 +112,6 @@ impl Output {
                 encoders: Vec::new(),
             }),
         }
-    }
-}
-
-/// The error of writing `path`.
-fn write_error(path: &Path) -> impl FnOnce(io::Error) -> Error + '_ {
-    |source| Error::Write {
-        path: path.to_path_buf(),
-        source,
     }
 }
 

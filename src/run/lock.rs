@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 use crate::encode::Output;
-use crate::error::Error;
+use crate::error::{Error, write_error};
 
 /// The locks a run holds on its outputs, released when dropped.
 #[derive(Debug)]
@@ -129,10 +129,7 @@ enum Failure {
 fn lock_error(path: &Path, failure: Failure, refuse: &impl Fn(String) -> Error) -> Error {
     match failure {
         Failure::Held => refuse(holder(path)),
-        Failure::Io(source) => Error::Write {
-            path: path.to_path_buf(),
-            source,
-        },
+        Failure::Io(source) => write_error(path)(source),
     }
 }
 

@@ -18,7 +18,7 @@ use crate::color::tone::DisplayTransform;
 use crate::encode::Output;
 use crate::encode::layout::arrange;
 use crate::encode::writer::{FrameImages, Writer, display_images};
-use crate::error::Error;
+use crate::error::{Error, write_error};
 use crate::fingerprint::Fingerprint;
 use crate::render::{Film, Sampling, Settings, Stats, View, render_unless_stopped};
 use crate::sequence::{FrameSpec, Sequence};
@@ -109,11 +109,10 @@ fn output_fingerprint(output: &Output) -> Fingerprint {
         .debug(&output.start_number())
 }
 
-/// The settings fingerprint of `output`'s files of frame `index`.
-fn frame_settings(sequence: &Sequence, output: &Output, index: u32) -> u64 {
-    output_fingerprint(output)
-        .debug(&sequence.frame_fingerprint(index))
-        .value()
+/// The settings fingerprint of `output`'s files of a frame whose
+/// [`Sequence::frame_fingerprint`] is `frame`.
+fn frame_settings(output: &Output, frame: u64) -> u64 {
+    output_fingerprint(output).debug(&frame).value()
 }
 
 /// The settings fingerprint of a GIF or a video of `frames`.
@@ -160,8 +159,7 @@ fn targets<'a>(
         .iter()
         .map(|output| {
             let path = output.sidecar("manifest");
-            let manifest = Manifest::open(path.clone(), whole_run)
-                .map_err(|source| Error::Write { path, source })?;
+            let manifest = Manifest::open(path.clone(), whole_run).map_err(write_error(&path))?;
             let sequence_wide = output.kind().is_sequence_wide();
             let whole = if sequence_wide {
                 whole_settings(sequence, output, frames)
@@ -179,10 +177,8 @@ fn targets<'a>(
             let mut writer = (!done).then(|| output.begin());
             let kept = match writer.as_mut().and_then(|w| w.as_display()) {
                 Some(_) => Some(
-                    KeptFrames::open(output, true).map_err(|source| Error::Write {
-                        path: output.sidecar("frames"),
-                        source,
-                    })?,
+                    KeptFrames::open(output, true)
+                        .map_err(write_error(&output.sidecar("frames")))?,
                 ),
                 None => None,
             };
@@ -197,18 +193,18 @@ fn targets<'a>(
         .collect()
 }
 
-/// Whether a resumed run may skip frame `index`: every GIF and video is complete already
-/// or holds the frame among its kept frames, and every file of the frame is complete and
-/// current. The reasons of files found but not current go into `again`.
+/// Whether a resumed run may skip frame `index` (whose [`Sequence::frame_fingerprint`] is
+/// `frame`): every GIF and video is complete already or holds the frame among its kept
+/// frames, and every file of the frame is complete and current. The reasons of files found
+/// but not current go into `again`.
 fn frame_is_done(
-    sequence: &Sequence,
     targets: &[Target],
-    index: u32,
+    (index, frame): (u32, u64),
     again: &mut Vec<(PathBuf, &'static str)>,
 ) -> bool {
     let mut done = true;
     for target in targets {
-        let settings = || frame_settings(sequence, target.output, index);
+        let settings = || frame_settings(target.output, frame);
         if target.output.kind().is_sequence_wide() {
             let images = target.output.files(0).len();
             done &= target.writer.is_none()
@@ -238,10 +234,7 @@ fn add_kept_frame(targets: &mut [Target], index: u32) -> Result<(), Error> {
         };
         let images = kept
             .load(index, target.output.files(0).len())
-            .map_err(|source| Error::Write {
-                path: kept.folder().to_path_buf(),
-                source,
-            })?;
+            .map_err(write_error(kept.folder()))?;
         if let Some(display) = writer.as_display() {
             display.add_images(images)?;
         }
@@ -262,10 +255,7 @@ fn add_rendered_frame(
     if let (Some(kept), Some(display)) = (&mut target.kept, writer.as_display()) {
         let images = display_images(frame);
         kept.keep(frame.index, &images, settings)
-            .map_err(|source| Error::Write {
-                path: kept.folder().to_path_buf(),
-                source,
-            })?;
+            .map_err(write_error(kept.folder()))?;
         display.add_images(images)?;
         return Ok(Vec::new());
     }
@@ -280,10 +270,7 @@ fn record(target: &mut Target, files: &[PathBuf], settings: u64) -> Result<(), E
         target
             .manifest
             .record(file, settings)
-            .map_err(|source| Error::Write {
-                path: target.output.sidecar("manifest"),
-                source,
-            })?;
+            .map_err(write_error(&target.output.sidecar("manifest")))?;
     }
     Ok(())
 }
@@ -307,7 +294,10 @@ pub fn run(
     let cache = sequence.tracer_cache();
     let display_referred = outputs.iter().any(Output::is_display_referred);
     for index in frames.clone() {
-        if options.resume && frame_is_done(sequence, &targets, index, &mut summary.rendered_again) {
+        let fingerprint = sequence.frame_fingerprint(index);
+        if options.resume
+            && frame_is_done(&targets, (index, fingerprint), &mut summary.rendered_again)
+        {
             add_kept_frame(&mut targets, index)?;
             summary.skipped += 1;
             continue;
@@ -338,7 +328,7 @@ pub fn run(
                 transform: &transform,
                 cameras: &frame.cameras,
             };
-            let settings = frame_settings(sequence, target.output, index);
+            let settings = frame_settings(target.output, fingerprint);
             summary
                 .written
                 .extend(add_rendered_frame(target, &images, settings)?);
@@ -362,10 +352,7 @@ pub fn run(
         }
         if let Some(kept) = target.kept.take() {
             let folder = kept.folder().to_path_buf();
-            kept.remove().map_err(|source| Error::Write {
-                path: folder,
-                source,
-            })?;
+            kept.remove().map_err(write_error(&folder))?;
         }
     }
     summary.seconds = started.elapsed().as_secs_f64();

@@ -69,8 +69,10 @@ fn build_table() -> RayTable {
     RayTable::build(20.0, 1.0)
 }
 
-#[divan::bench(sample_count = 20)]
-fn shade_sky_stars(bencher: Bencher) {
+/// Stars and Milky Way per sample, unshifted (shift 1) and shifted as the default camera at
+/// r ≈ 20 sees them (1/sqrt(1 − 1/20)).
+#[divan::bench(args = [1.0, 1.026], sample_count = 20)]
+fn shade_sky_stars(bencher: Bencher, shift: f32) {
     let sequence = default_scene(64, 64, TracerMode::Table);
     let scene = sequence.frame(0).views.remove(0).scene;
     let directions: Vec<Vec3> = (0..4096)
@@ -79,7 +81,7 @@ fn shade_sky_stars(bencher: Bencher) {
     bencher.counter(directions.len()).bench(|| {
         for &d in &directions {
             let footprint = Footprint::isotropic(d, 1e-3);
-            black_box(scene.sky.radiance(d, &footprint));
+            black_box(scene.sky.radiance(d, &footprint, shift));
         }
     });
 }

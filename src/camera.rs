@@ -1,10 +1,14 @@
-//! A pinhole camera carried by a static observer. Pixel directions are taken in the
-//! observer's local orthonormal frame, whose axes are aligned with the Cartesian ones; the
-//! tracer converts them into geodesic tangents (see [`crate::spacetime::coordinate_direction`]).
+//! A pinhole camera carried by an observer, static or moving past the static observer at its
+//! place. Pixel directions are taken in the observer's own frame, whose axes are aligned with
+//! the Cartesian ones; a moving observer's are turned into the static observer's by the
+//! aberration of its [`Boost`], and the tracer converts those into geodesic tangents (see
+//! [`crate::spacetime::coordinate_direction`]).
 //! A stereo rig makes two such cameras, side by side with parallel axes and shifted
 //! (off-axis) frustums.
 
 use glam::{DVec2, DVec3};
+
+use crate::spacetime::aberration::Boost;
 
 /// Why a camera cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -58,6 +62,9 @@ pub struct Camera {
     /// Off-axis shift of the image window, in units of the image plane at distance 1
     /// (tangent units): (0, 0) for an ordinary camera.
     pub shift: DVec2,
+    /// The observer's motion relative to the static observer at `position`
+    /// ([`Boost::STATIC`] for a static camera).
+    pub boost: Boost,
 }
 
 impl Camera {
@@ -89,7 +96,19 @@ impl Camera {
             up: right.cross(forward),
             tan_half_fov: (fov_degrees.to_radians() * 0.5).tan(),
             shift: DVec2::ZERO,
+            boost: Boost::STATIC,
         })
+    }
+
+    /// This camera carried by an observer moving at `velocity` (|velocity| < 1, in scene
+    /// axes) relative to the static observer at its position: its axes stay the moving
+    /// observer's, so `look_at` stays at the image centre.
+    #[must_use]
+    pub fn moving_at(self, velocity: DVec3) -> Camera {
+        Camera {
+            boost: Boost::new(velocity),
+            ..self
+        }
     }
 
     /// The left and right eyes of a stereo rig on this camera: static observers at
@@ -106,7 +125,7 @@ impl Camera {
         [eye(-1.0), eye(1.0)]
     }
 
-    /// The unit direction, in the observer's local frame, through the image-plane point
+    /// The unit direction, in the camera's own frame, through the image-plane point
     /// (`x`, `y`) of a `width`×`height` image, in pixel units from the top-left corner
     /// (pixel centres at i + 0.5). Pixels are square.
     pub fn local_direction(&self, x: f64, y: f64, width: u32, height: u32) -> DVec3 {
@@ -114,6 +133,13 @@ impl Camera {
         let horizontal = (x - 0.5 * f64::from(width)) * scale + self.shift.x;
         let vertical = (0.5 * f64::from(height) - y) * scale + self.shift.y;
         (self.forward + horizontal * self.right + vertical * self.up).normalize()
+    }
+
+    /// The static observer's unit direction of the ray through the image-plane point
+    /// (`x`, `y`) (see [`Camera::local_direction`]), and the Doppler factor D of the camera's
+    /// motion along it (1 for a static camera).
+    pub fn ray(&self, x: f64, y: f64, width: u32, height: u32) -> (DVec3, f64) {
+        self.boost.apply(self.local_direction(x, y, width, height))
     }
 
     /// The angle subtended by one pixel at the image centre, in radians.

@@ -37,7 +37,7 @@ use lensing::render::display::Display;
 use lensing::run::{Progress, RunOptions, Summary, run};
 use lensing::sequence::camera_path::to_spherical;
 use lensing::sequence::schema::{AdaptiveConfig, SamplesConfig};
-use lensing::sequence::{Overrides, Sequence, ViewSet};
+use lensing::sequence::{CameraMotion, Overrides, Sequence, ViewSet};
 use lensing::tracer::{Integrator, Scheme, TableBuild, TracerMode};
 
 /// Renders a Schwarzschild black hole by tracing light backwards along null geodesics.
@@ -826,10 +826,46 @@ fn print_camera_path(sequence: &Sequence) {
     say!("  field of view: {fov_min:.2} to {fov_max:.2} degrees");
     match sequence.view_set() {
         ViewSet::Stereo(rig) => say!("  stereo: baseline {} r_s", rig.baseline),
-        ViewSet::Comparison(_) => say!("  comparison: a second scene beside the first"),
+        ViewSet::Comparison(_) => say!("  comparison: a second view beside the first"),
         ViewSet::One => {}
     }
+    print_motion(sequence);
     say!("  gravity: {g_min} to {g_max}");
+}
+
+/// How the camera's observer moves, and for a comparison how the second one does: the kind
+/// of motion and the range of its speed over the frames.
+fn print_motion(sequence: &Sequence) {
+    let mut motions = vec![("motion", sequence.motion())];
+    if let ViewSet::Comparison(comparison) = sequence.view_set() {
+        motions.push(("comparison's motion", comparison.motion));
+    }
+    for (view, (label, motion)) in motions.into_iter().enumerate() {
+        let speeds = (0..sequence.frames()).map(|i| {
+            sequence.frame(i).views[view]
+                .camera
+                .boost
+                .velocity()
+                .length()
+        });
+        let speed = Extent::of(speeds);
+        let kind = match motion {
+            CameraMotion::Adiabatic => {
+                say!("  {label}: adiabatic (a static observer at every frame)");
+                continue;
+            }
+            CameraMotion::CircularOrbit { .. } => "circular geodesic orbit",
+            CameraMotion::FreeFall => "free fall from rest at infinity",
+            CameraMotion::Velocity(_) => "constant velocity",
+        };
+        say!(
+            "  {label}: {kind}, speed {:.3} c (frame {}) to {:.3} c (frame {}) past the static observer",
+            speed.least.0,
+            speed.least.1,
+            speed.greatest.0,
+            speed.greatest.1
+        );
+    }
 }
 
 /// The least and greatest of a quantity over the frames, with the frames where each first

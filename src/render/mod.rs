@@ -269,6 +269,7 @@ impl<'a> SampleWindow<'a> {
     fn new(view: &'a View, tracer: &'a Tracer, settings: &'a Settings) -> SampleWindow<'a> {
         let (width, height) = (settings.width, settings.height);
         let pixel_angle = view.camera.pixel_angle(height);
+        let radius = view.camera.position.length();
         SampleWindow {
             view,
             settings,
@@ -279,10 +280,17 @@ impl<'a> SampleWindow<'a> {
                 per_pixel: settings.sampling.first_pass(),
                 pixel_angle: pixel_angle as f32,
                 stars_once: false,
+                static_sky_shift: view
+                    .scene
+                    .sky
+                    .shifted
+                    .then(|| crate::spacetime::static_blueshift(radius, view.gravity) as f32),
             },
             refinement: settings.sampling.refinement().map(|adaptive| {
-                let radius = view.camera.position.length();
-                Refinement::new(adaptive, radius, view.gravity, pixel_angle)
+                // A moving camera's pixels span up to D times their angle in the static
+                // observer's frame, where the shadow's edge is found.
+                let widest = pixel_angle * view.camera.boost.largest_doppler();
+                Refinement::new(adaptive, radius, view.gravity, widest)
             }),
             first_row: 0,
             rows: Vec::new(),

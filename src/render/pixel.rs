@@ -19,13 +19,17 @@ pub(super) struct Shading<'a> {
     pub lens: LensMap,
     /// Samples per pixel along each axis of the grid.
     pub per_pixel: u32,
-    /// The angle of one pixel, for ends whose neighbours say nothing of their footprint.
+    /// The angle of one pixel in the camera's frame, for ends whose neighbours say nothing of
+    /// their footprint.
     pub pixel_angle: f32,
     /// Whether the sky's point stars are shaded once for the whole pixel, at the sample
     /// nearest its centre that sees the sky, and weighted by the share of the pixel that
     /// sees it (refined pixels: the same reconstruction of a star as in every other pixel,
     /// and one star search instead of one per sub-sample), rather than at every sample.
     pub stars_once: bool,
+    /// The shift 1/sqrt(1 − s/r) of light from infinity reaching the static observer at the
+    /// camera, when the sky is seen shifted; each sample's is this times its Doppler factor.
+    pub static_sky_shift: Option<f32>,
 }
 
 impl Shading<'_> {
@@ -82,12 +86,14 @@ impl Shading<'_> {
             }
         }
         let end_light = if front.transmittance > 0.0 && scene.end_shows_light(front.end) {
+            let shift = self.sky_shift(sample);
             let light = if !self.stars_once {
-                scene.shade_end(front.end, &self.footprint(grid, sample, at))
+                scene.shade_end(front.end, &self.footprint(grid, sample, at), shift)
             } else if scene.background_needs_footprint(front.end) {
-                scene.shade_end_background(front.end, &self.footprint(grid, sample, at))
+                scene.shade_end_background(front.end, &self.footprint(grid, sample, at), shift)
             } else {
-                scene.shade_end_background(front.end, &Footprint::isotropic(Vec3::Y, 0.0))
+                let point = Footprint::isotropic(Vec3::Y, 0.0);
+                scene.shade_end_background(front.end, &point, shift)
             };
             light * front.transmittance
         } else {
@@ -117,7 +123,7 @@ impl Shading<'_> {
     fn footprint(&self, grid: &impl SampleGrid, sample: &Sample, at: (i64, i64)) -> Footprint {
         self.lens
             .footprint(grid.point(at.0, at.1), sample)
-            .unwrap_or_else(|| self.estimated_footprint(grid, sample.front.end, at))
+            .unwrap_or_else(|| self.estimated_footprint(grid, sample, at))
     }
 
     /// The point stars of the `side`×`side` samples from (`column`, `row`), summed as if
@@ -151,14 +157,29 @@ impl Shading<'_> {
             return Vec3::ZERO;
         };
         let footprint = self.footprint(grid, sample, at);
-        self.scene.sky.point_stars(direction, &footprint) * seen
+        let shift = self.sky_shift(sample);
+        self.scene.sky.point_stars(direction, &footprint, shift) * seen
+    }
+
+    /// The shift of the sky's light along `sample`'s ray: D/sqrt(1 − s/r) with D its
+    /// Doppler factor (PHYSICS.md), or 1 when the sky is not seen shifted.
+    fn sky_shift(&self, sample: &Sample) -> f32 {
+        self.static_sky_shift
+            .map_or(1.0, |shift| shift * sample.doppler)
     }
 
     /// The change of the end direction per pixel across and down the image, from the
     /// neighbouring samples that end on the same kind of thing (forward differences, else
     /// backward); where only one direction is known the other is taken perpendicular to it,
-    /// and where neither is, the camera's own pixel size.
-    fn estimated_footprint(&self, grid: &impl SampleGrid, end: End, at: (i64, i64)) -> Footprint {
+    /// and where neither is, the camera's own pixel size (times the sample's Doppler factor:
+    /// aberration scales every small angle by D).
+    fn estimated_footprint(
+        &self,
+        grid: &impl SampleGrid,
+        sample: &Sample,
+        at: (i64, i64),
+    ) -> Footprint {
+        let (end, doppler) = (sample.front.end, sample.doppler);
         let Some(here) = end_point(end) else {
             return Footprint::isotropic(Vec3::Y, 0.0);
         };
@@ -186,7 +207,7 @@ impl Shading<'_> {
                 dy: dy * per_pixel,
                 lens: None,
             },
-            (None, None) => Footprint::isotropic(here, self.pixel_angle),
+            (None, None) => Footprint::isotropic(here, self.pixel_angle * doppler),
         }
     }
 }

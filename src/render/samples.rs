@@ -8,6 +8,7 @@ use super::{Settings, Stats, View};
 use crate::camera::Camera;
 use crate::scene::footprint::{Footprint, LensFrame};
 use crate::scene::{End, FrontShading};
+use crate::spacetime::aberration::Boost;
 use crate::spacetime::disk_orbit::StaticObserver;
 use crate::spacetime::exact::{PHOTON_SPHERE_RADIUS, shadow_angular_radius_for_strength};
 use crate::tracer::Tracer;
@@ -21,9 +22,12 @@ pub(super) struct Sample {
     /// exact footprint of the end where it is seen; NaN where the tracer does not know it
     /// (the integrator), and the neighbouring samples give an estimate instead.
     pub end_stretch: f32,
-    /// cos ψ: the cosine of the ray's angle to the outward radial direction, which says how
-    /// near the shadow's edge it is.
+    /// cos ψ: the cosine of the ray's angle to the outward radial direction (in the static
+    /// observer's frame), which says how near the shadow's edge it is.
     pub radial_cosine: f32,
+    /// The Doppler factor D of the camera's motion along the ray (1 for a static camera):
+    /// what it multiplies the energy of the light the static observer would receive by.
+    pub doppler: f32,
     /// The luminance of what lies in front of the end, textures at their mean
     /// ([`FrontShading::smooth_luminance`]); only found for adaptive sampling.
     pub smooth: f32,
@@ -97,10 +101,10 @@ impl<'a> Tracing<'a> {
     pub fn trace(&self, points: &[DVec2], out: &mut Vec<Sample>, stats: &mut Stats) {
         let camera = &self.view.camera;
         let (width, height) = (self.width, self.height);
-        let locals: Vec<DVec3> = points
+        let (locals, dopplers): (Vec<DVec3>, Vec<f64>) = points
             .iter()
-            .map(|p| camera.local_direction(p.x, p.y, width, height))
-            .collect();
+            .map(|p| camera.ray(p.x, p.y, width, height))
+            .unzip();
         let position = camera.position;
         let radial = position.normalize();
         let scene = &self.view.scene;
@@ -108,9 +112,9 @@ impl<'a> Tracing<'a> {
         self.tracer
             .trace_each(position, &locals, self.view.gravity, |path| {
                 stats.count(path);
-                let local = locals[index];
+                let (local, doppler) = (locals[index], dopplers[index]);
                 index += 1;
-                let front = scene.shade_front(path, self.observer, self.passes);
+                let front = scene.shade_front(path, self.observer, doppler, self.passes);
                 out.push(Sample {
                     kind: kind_of(&front),
                     smooth: if self.adaptive {
@@ -121,6 +125,7 @@ impl<'a> Tracing<'a> {
                     front,
                     end_stretch: path.end_stretch.map_or(f32::NAN, |s| s as f32),
                     radial_cosine: radial.dot(local) as f32,
+                    doppler: doppler as f32,
                 });
             });
     }
@@ -156,7 +161,10 @@ const FOLD_ZONE: f32 = 0.1;
 /// sign of sin Θ carries the image's parity. Θ' is the sample's `end_stretch`; δ per pixel
 /// is the derivative of [`Camera::local_direction`]: with w = forward + h·right + v·up and
 /// n̂ = w/|w|, ∂n̂/∂x = (scale/|w|)(right - n̂ (n̂·right)) and ∂n̂/∂y = -(scale/|w|)(up -
-/// n̂ (n̂·up)), in single precision, which is plenty for a footprint.
+/// n̂ (n̂·up)), in single precision, which is plenty for a footprint. For a moving camera
+/// n̂ and δ are those of its own frame, carried into the static observer's by the aberration
+/// and its derivative ([`Boost::step`]), so the footprint is built from the traced
+/// directions and carries aberration's change of solid angle.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct LensMap {
     forward: Vec3,
@@ -167,6 +175,8 @@ pub(super) struct LensMap {
     /// Where pixel (0, 0)'s corner lies on the image plane.
     origin: Vec2,
     radial: Vec3,
+    /// The camera's motion.
+    boost: Boost,
 }
 
 impl LensMap {
@@ -184,7 +194,19 @@ impl LensMap {
             scale: scale as f32,
             origin: origin.as_vec2(),
             radial: camera.position.normalize().as_vec3(),
+            boost: camera.boost,
         }
+    }
+
+    /// The camera-frame direction `local` and its pixel steps `dx`, `dy` in the static
+    /// observer's frame.
+    fn boosted(&self, local: Vec3, dx: Vec3, dy: Vec3) -> (Vec3, Vec3, Vec3) {
+        if self.boost.is_static() {
+            return (local, dx, dy);
+        }
+        let (n, doppler) = self.boost.apply(local.as_dvec3());
+        let step = |d: Vec3| self.boost.step(n, doppler, d.as_dvec3()).as_vec3();
+        (n.as_vec3(), step(dx), step(dy))
     }
 
     /// The footprint of a pixel at the end of the ray of `sample`, traced through the
@@ -216,6 +238,7 @@ impl LensMap {
         let per = self.scale * per_length;
         let dx = (self.right - local * local.dot(self.right)) * per;
         let dy = (self.up - local * local.dot(self.up)) * -per;
+        let (local, dx, dy) = self.boosted(local, dx, dy);
         let radial = self.radial;
         let cos_psi = radial.dot(local);
         let sin_psi = (1.0 - cos_psi * cos_psi).max(0.0).sqrt();

@@ -154,15 +154,17 @@ impl FrontShading {
 }
 
 impl Scene {
-    /// Composites the disk and dust along `path`, front to back, up to its end, as
-    /// `observer` (the camera) receives them; `for_passes`, also the shift factor of the
-    /// first disk hit (for the data passes). Stretches of dust with no disk hit between
+    /// Composites the disk and dust along `path`, front to back, up to its end, as a camera
+    /// at `observer` receives them, its own motion shifting the light of this path by the
+    /// Doppler factor `doppler` (1 for a static camera); `for_passes`, also the shift factor
+    /// of the first disk hit (for the data passes). Stretches of dust with no disk hit between
     /// them are composited as one (e^(-a)·e^(-b) = e^(-(a+b))). Once the transmittance
     /// falls below 1e-5 it is 0 and nothing further along is seen.
     pub fn shade_front(
         &self,
         path: &Path,
         observer: StaticObserver,
+        doppler: f64,
         for_passes: bool,
     ) -> FrontShading {
         let mut out = FrontShading {
@@ -178,7 +180,7 @@ impl Scene {
         for crossing in path.crossings() {
             column += crossing.dust_before;
             let Some(disk) = &self.disk else { continue };
-            let Some(sample) = disk.shade(crossing, observer) else {
+            let Some(sample) = disk.shade(crossing, observer, doppler) else {
                 continue;
             };
             self.add_dust(&mut out, std::mem::take(&mut column));
@@ -207,7 +209,7 @@ impl Scene {
                 face: crossing.face,
                 temperature: sample.point.temperature,
                 redshift: if for_passes {
-                    disk::exact_redshift(crossing, observer)
+                    disk::exact_redshift(crossing, observer, doppler)
                 } else {
                     0.0
                 },
@@ -230,11 +232,12 @@ impl Scene {
     }
 
     /// Radiance of the path's end (before weighting by the transmittance in front of it):
-    /// the sky or the horizon over `footprint`.
+    /// the sky or the horizon over `footprint`, the sky's light shifted by `sky_shift`
+    /// (see [`Sky::radiance`]; the horizon's grid is a diagram, never shifted).
     #[inline]
-    pub fn shade_end(&self, end: End, footprint: &Footprint) -> Vec3 {
+    pub fn shade_end(&self, end: End, footprint: &Footprint, sky_shift: f32) -> Vec3 {
         match end {
-            End::Sky(direction) => self.sky.radiance(direction, footprint),
+            End::Sky(direction) => self.sky.radiance(direction, footprint, sky_shift),
             End::Horizon(point) => match &self.horizon {
                 Some(horizon) => horizon.radiance(point, footprint),
                 None => Vec3::ZERO,
@@ -245,10 +248,10 @@ impl Scene {
 
     /// [`Scene::shade_end`] without the sky's point stars.
     #[inline]
-    pub fn shade_end_background(&self, end: End, footprint: &Footprint) -> Vec3 {
+    pub fn shade_end_background(&self, end: End, footprint: &Footprint, sky_shift: f32) -> Vec3 {
         match end {
-            End::Sky(direction) => self.sky.background(direction, footprint),
-            _ => self.shade_end(end, footprint),
+            End::Sky(direction) => self.sky.background(direction, footprint, sky_shift),
+            _ => self.shade_end(end, footprint, sky_shift),
         }
     }
 
@@ -351,12 +354,12 @@ mod tests {
     fn dust_composites_to_the_exact_sum_over_its_column_whether_the_disk_is_missed_or_hit() {
         let scene = dusty_scene(0.5);
         // Missed (r = 20 lies outside the disk): one stretch of the whole column.
-        let missed = scene.shade_front(&path_through(20.0, 0.3, 0.5), OBSERVER, false);
+        let missed = scene.shade_front(&path_through(20.0, 0.3, 0.5), OBSERVER, 1.0, false);
         let t = (-0.5_f32 * 0.8).exp();
         assert!((missed.transmittance - t).abs() < 1e-6);
         assert!((missed.dust - Vec3::new(1.0, 0.5, 0.25) * (1.0 - t)).length() < 1e-6);
         // Hit: the dust in front of the opaque disk, and nothing behind it.
-        let hit = scene.shade_front(&path_through(5.0, 0.3, 0.5), OBSERVER, false);
+        let hit = scene.shade_front(&path_through(5.0, 0.3, 0.5), OBSERVER, 1.0, false);
         let t = (-0.5_f32 * 0.3).exp();
         assert_eq!(hit.transmittance, 0.0);
         assert!((hit.dust - Vec3::new(1.0, 0.5, 0.25) * (1.0 - t)).length() < 1e-6);
@@ -367,12 +370,12 @@ mod tests {
     fn dust_thick_enough_hides_everything_beyond_it() {
         let scene = dusty_scene(1.0);
         // τ = 20 in front of the disk: the disk is not seen, and not reported as seen.
-        let front = scene.shade_front(&path_through(5.0, 20.0, 0.0), OBSERVER, false);
+        let front = scene.shade_front(&path_through(5.0, 20.0, 0.0), OBSERVER, 1.0, false);
         assert_eq!(front.transmittance, 0.0);
         assert_eq!(front.disk, Vec3::ZERO);
         assert!(front.first_disk_hit.is_none());
         // Opaque by the dust alone, with the disk missed.
-        let front = scene.shade_front(&path_through(20.0, 10.0, 10.0), OBSERVER, false);
+        let front = scene.shade_front(&path_through(20.0, 10.0, 10.0), OBSERVER, 1.0, false);
         assert_eq!(front.transmittance, 0.0);
     }
 }

@@ -83,6 +83,15 @@ impl CameraPath {
             fov: self.log_fov.at(frame)[0].exp(),
         }
     }
+
+    /// How fast the position moves at `frame`, in r_s per frame: a central difference over
+    /// a thousandth of a frame.
+    pub fn motion_at(&self, frame: f64) -> DVec3 {
+        const HALF_STEP: f64 = 5e-4;
+        let ahead = self.position.at(frame + HALF_STEP);
+        let behind = self.position.at(frame - HALF_STEP);
+        (ahead - behind) / (2.0 * HALF_STEP)
+    }
 }
 
 /// One held key: a constant track.

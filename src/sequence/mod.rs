@@ -11,6 +11,7 @@ pub mod animation;
 pub(crate) mod build;
 pub mod camera_path;
 pub mod keys;
+pub mod motion;
 pub(crate) mod parse;
 pub mod schema;
 
@@ -31,6 +32,8 @@ use crate::tracer::{Integrator, TracerCache, TracerMode};
 use animation::{SceneParams, SceneTracks};
 use build::Context;
 use camera_path::{CameraPath, CameraPose};
+pub use motion::CameraMotion;
+use motion::MotionError;
 use schema::{OutputConfig, SamplesConfig, SequenceFile};
 
 /// Command-line changes applied to a file before it is validated.
@@ -68,14 +71,17 @@ impl ViewSet {
     }
 }
 
-/// The comparison scene of a sequence: its own objects and, where `animate` does not set
-/// them, its own parameters.
+/// The comparison of a sequence: a second scene (its own objects and, where `animate` does
+/// not set them, its own parameters), or the same scene, seen from the same camera path by
+/// an observer moving in its own way.
 #[derive(Clone, Debug)]
 pub struct Comparison {
     /// The scene, before the animated parameters of a frame are applied.
     pub scene: Scene,
     /// Its animated parameters: the sequence's keys, over its own defaults.
     pub animation: SceneTracks,
+    /// How its camera's observer moves.
+    pub motion: CameraMotion,
 }
 
 /// Motion blur: each frame is the mean of `samples` sub-frames at stratified times across
@@ -110,6 +116,7 @@ pub struct Sequence {
     settings: Settings,
     motion_blur: Option<MotionBlur>,
     camera: CameraPath,
+    motion: CameraMotion,
     view_set: ViewSet,
     scene: Scene,
     animation: SceneTracks,
@@ -153,7 +160,15 @@ impl Sequence {
         let (frames, fps) = build::timing(&ctx, &config)?;
         let stereo = build::stereo(&ctx, &config.camera)?;
         let scene = build::scene(&ctx, &config.scene)?;
-        let comparison = comparison(&ctx, &config, frames, fps.as_f64(), stereo.is_some())?;
+        let motion = build::motion(&ctx, config.camera.motion, "camera.motion")?;
+        let comparison = comparison(
+            &ctx,
+            &config,
+            (&scene, motion),
+            frames,
+            fps.as_f64(),
+            stereo.is_some(),
+        )?;
         let display = build::display(&ctx, &config.display, &scene, comparison.as_ref())?;
         let view_set = match (stereo, comparison) {
             (Some(rig), _) => ViewSet::Stereo(rig),
@@ -167,6 +182,7 @@ impl Sequence {
             settings: build::settings(&ctx, &config)?,
             motion_blur: build::motion_blur(&ctx, &config, frames)?,
             camera: build::camera_path(&ctx, &config.camera, frames, fps.as_f64())?,
+            motion,
             scene,
             animation: build::scene_tracks(
                 &ctx,
@@ -248,6 +264,12 @@ impl Sequence {
         }
     }
 
+    /// How the camera's observer moves (a comparison's second camera has its own, in
+    /// [`Comparison`]).
+    pub fn motion(&self) -> CameraMotion {
+        self.motion
+    }
+
     /// The camera's motion (of the rig's centre, for a stereo camera).
     pub fn camera_path(&self) -> &CameraPath {
         &self.camera
@@ -315,6 +337,7 @@ impl Sequence {
             .cameras(time)
             .expect("every frame's camera was checked when the sequence was built");
         self.frame_with(cameras, time)
+            .expect("every frame's camera motion was checked when the sequence was built")
     }
 
     /// The fingerprint of everything frame `index` depends on in the file: its settings but
@@ -333,9 +356,9 @@ impl Sequence {
         let mut times = vec![f64::from(index)];
         times.extend(self.exposure_times(index));
         for time in times {
-            hash = hash
-                .debug(&self.cameras(time).ok())
-                .debug(&self.animation.at(time));
+            // The cameras as they move (a motion changes every picture).
+            let cameras: Vec<Camera> = self.frame_at(time).views.iter().map(|v| v.camera).collect();
+            hash = hash.debug(&cameras).debug(&self.animation.at(time));
             if let ViewSet::Comparison(comparison) = &self.view_set {
                 hash = hash.debug(&comparison.animation.at(time));
             }
@@ -388,7 +411,9 @@ impl Sequence {
             .cameras(time)
             .map_err(|e| ctx.invalid("camera", format!("{place}: {e}")))?;
         build::check_outside_horizon(ctx, &cameras, place)?;
-        let frame = self.frame_with(cameras, time);
+        let frame = self
+            .frame_with(cameras, time)
+            .map_err(|(view, e)| ctx.invalid(self.motion_field(view), format!("{place}: {e}")))?;
         let comparison = matches!(self.view_set, ViewSet::Comparison(_));
         for (i, view) in frame.views.iter().enumerate() {
             let place = self.place_of_view(place, i);
@@ -424,28 +449,55 @@ impl Sequence {
         })
     }
 
-    /// The frame at `time` seen by `cameras`.
-    fn frame_with(&self, cameras: Vec<Camera>, time: f64) -> FrameSpec {
-        let at = time;
-        let params = self.animation.at(at);
-        let view = |camera: Camera, base: &Scene, params: &SceneParams| View {
-            camera,
-            scene: scene_at(base, params),
-            gravity: params.gravity,
+    /// The frame at `time` seen by `cameras` (before their motion), or the index of the view
+    /// whose camera cannot move as asked, and why.
+    fn frame_with(
+        &self,
+        cameras: Vec<Camera>,
+        time: f64,
+    ) -> Result<FrameSpec, (usize, MotionError)> {
+        let params = self.animation.at(time);
+        // The rig's centre: both stereo eyes move with it.
+        let centre = self.camera.at(time).position;
+        let path_motion = self.camera.motion_at(time);
+        let view = |camera: Camera, base: &Scene, params: &SceneParams, motion: &CameraMotion| {
+            let velocity = motion.velocity(centre, path_motion, params.gravity)?;
+            Ok(View {
+                camera: camera.moving_at(velocity),
+                scene: scene_at(base, params),
+                gravity: params.gravity,
+            })
         };
         let views = match &self.view_set {
             ViewSet::One | ViewSet::Stereo(_) => cameras
                 .into_iter()
-                .map(|camera| view(camera, &self.scene, &params))
-                .collect(),
+                .map(|camera| view(camera, &self.scene, &params, &self.motion))
+                .collect::<Result<Vec<View>, MotionError>>()
+                .map_err(|e| (0, e))?,
             ViewSet::Comparison(comparison) => vec![
-                view(cameras[0], &self.scene, &params),
-                view(cameras[0], &comparison.scene, &comparison.animation.at(at)),
+                view(cameras[0], &self.scene, &params, &self.motion).map_err(|e| (0, e))?,
+                view(
+                    cameras[0],
+                    &comparison.scene,
+                    &comparison.animation.at(time),
+                    &comparison.motion,
+                )
+                .map_err(|e| (1, e))?,
             ],
         };
-        FrameSpec {
+        Ok(FrameSpec {
             views,
             exposure: params.exposure as f32,
+        })
+    }
+
+    /// The field that sets the motion of view `view`'s camera.
+    fn motion_field(&self, view: usize) -> &'static str {
+        match &self.view_set {
+            ViewSet::Comparison(comparison) if view == 1 && comparison.motion != self.motion => {
+                "camera.compare_motion"
+            }
+            _ => "camera.motion",
         }
     }
 }
@@ -463,23 +515,45 @@ fn static_fingerprint(config: &SequenceFile, textures: &[PathBuf]) -> Fingerprin
     })
 }
 
-/// The comparison scene and its tracks; refused together with a stereo camera.
+/// The comparison scene and its tracks, with the motion of its camera (the main camera's
+/// `motion` where `camera.compare_motion` does not set it); a comparison of motions alone
+/// (`camera.compare_motion` without `compare`) sees the main scene (`main`, with its
+/// camera's motion). Refused together with a stereo camera.
 fn comparison(
     ctx: &Context,
     config: &SequenceFile,
+    main: (&Scene, CameraMotion),
     frames: u32,
     fps: f64,
     stereo: bool,
 ) -> Result<Option<Comparison>, Error> {
-    let Some(compare) = &config.compare else {
-        return Ok(None);
+    let motion = match config.camera.compare_motion {
+        Some(motion) => build::motion(ctx, motion, "camera.compare_motion")?,
+        None => main.1,
     };
-    ctx.require(
-        !stereo,
-        "compare",
-        "a comparison cannot be combined with a stereo camera (camera.stereo): both need \
-         the two images of each frame",
-    )?;
+    let field = if config.compare.is_some() {
+        "compare"
+    } else {
+        "camera.compare_motion"
+    };
+    if config.compare.is_some() || config.camera.compare_motion.is_some() {
+        ctx.require(
+            !stereo,
+            field,
+            "a comparison cannot be combined with a stereo camera (camera.stereo): both need \
+             the two images of each frame",
+        )?;
+    }
+    let Some(compare) = &config.compare else {
+        if config.camera.compare_motion.is_none() {
+            return Ok(None);
+        }
+        return Ok(Some(Comparison {
+            scene: main.0.clone(),
+            animation: build::scene_tracks(ctx, &config.animate, &config.scene, frames, fps)?,
+            motion,
+        }));
+    };
     ctx.require(
         compare.exposure == 0.0 || compare.exposure == config.scene.exposure,
         "compare.exposure",
@@ -492,6 +566,7 @@ fn comparison(
     Ok(Some(Comparison {
         scene,
         animation: build::scene_tracks(ctx, &config.animate, compare, frames, fps)?,
+        motion,
     }))
 }
 
@@ -584,5 +659,23 @@ mod tests {
             "output/default.preview.png"
         );
         assert_eq!(preview_name("a.png"), "a.preview.png");
+    }
+
+    #[test]
+    fn a_frames_fingerprint_changes_with_the_cameras_motion() {
+        let with = |motion: &str| {
+            let text = format!(
+                "(camera: (position: (0.0, 0.0, -10.0), motion: {motion}), \
+                 outputs: [Png(path: \"x.png\")])"
+            );
+            Sequence::from_ron(&text, Path::new("m.ron"), &Overrides::default())
+                .unwrap()
+                .frame_fingerprint(0)
+        };
+        let resting = with("Adiabatic");
+        assert_eq!(resting, with("Velocity()"));
+        assert_ne!(resting, with("Velocity(x: 0.1)"));
+        assert_ne!(with("Velocity(x: 0.1)"), with("Velocity(x: 0.2)"));
+        assert_ne!(resting, with("FreeFall"));
     }
 }

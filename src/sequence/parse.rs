@@ -36,6 +36,13 @@ fn syntax_error(text: &str, file: &Path, error: &SpannedError) -> Error {
                         `integrator: (scheme: …, max_steps: …)`)";
         }
     }
+    if matches!(error.code, ron::Error::ExpectedStructLike)
+        && let Some(name) = name_before(text, line, column)
+    {
+        message = format!(
+            "{message}: `{name}` takes settings in parentheses; write `{name}()` for its defaults"
+        );
+    }
     Error::Syntax {
         file: file.to_path_buf(),
         line,
@@ -101,15 +108,24 @@ fn variant_before_parenthesis(text: &str, line: usize, column: usize) -> Option<
     if chars.get(column - 1) != Some(&'(') {
         return None;
     }
-    let name: String = chars[..column - 1]
+    name_before(text, line, column)
+}
+
+/// The name ending just before `line`, `column` (1-based), spaces between allowed, as the
+/// `CircularOrbit` of `CircularOrbit)`.
+fn name_before(text: &str, line: usize, column: usize) -> Option<String> {
+    let chars: Vec<char> = text.lines().nth(line - 1)?.chars().collect();
+    let before = chars.get(..column - 1)?;
+    let name: String = before
         .iter()
         .rev()
+        .skip_while(|c| c.is_whitespace())
         .take_while(|c| c.is_ascii_alphanumeric() || **c == '_')
         .collect::<Vec<_>>()
         .into_iter()
         .rev()
         .collect();
-    (!name.is_empty()).then_some(name)
+    (!name.is_empty() && !name.starts_with(|c: char| c.is_ascii_digit())).then_some(name)
 }
 
 /// The message for a RON error, with a suggestion for misspelt names.
@@ -224,6 +240,17 @@ mod tests {
         let error = parse(text, Path::new("p.ron")).unwrap_err().to_string();
         assert!(
             error.contains("expected a position: (x, y, z) or Spherical("),
+            "{error}"
+        );
+    }
+
+    #[test]
+    fn a_variant_with_settings_written_bare_gets_a_hint() {
+        let text = "(camera: (motion: CircularOrbit), outputs: [])";
+        let error = parse(text, Path::new("bare.ron")).unwrap_err().to_string();
+        assert!(
+            error
+                .contains("`CircularOrbit` takes settings in parentheses; write `CircularOrbit()`"),
             "{error}"
         );
     }

@@ -206,6 +206,41 @@ pub struct CameraConfig {
     pub dolly: Option<DollyConfig>,
     /// A stereo rig: two eyes instead of one camera.
     pub stereo: Option<StereoConfig>,
+    /// How the observer moves relative to the static observer at its place.
+    #[serde(default)]
+    pub motion: MotionConfig,
+    /// The motion of a second camera on the same path, shown beside the first.
+    pub compare_motion: Option<MotionConfig>,
+}
+
+/// How the camera's observer moves (`camera.motion`).
+#[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum MotionConfig {
+    /// Held at rest at every frame.
+    #[default]
+    Adiabatic,
+    /// On the circular geodesic orbit through each frame's position, along the path's
+    /// motion across the radial direction.
+    CircularOrbit {
+        /// The direction of motion where the path has none across the radial direction.
+        #[serde(default)]
+        direction: Option<Vector>,
+    },
+    /// Falling radially from rest at infinity.
+    FreeFall,
+    /// A constant velocity in scene axes relative to the static observer.
+    Velocity {
+        /// x component.
+        #[serde(default)]
+        x: f64,
+        /// y component.
+        #[serde(default)]
+        y: f64,
+        /// z component.
+        #[serde(default)]
+        z: f64,
+    },
 }
 
 /// A position: Cartesian `(x, y, z)`, or `Spherical(r, polar, azimuth)` around the hole
@@ -250,6 +285,8 @@ impl Default for CameraConfig {
             turntable: None,
             dolly: None,
             stereo: None,
+            motion: MotionConfig::Adiabatic,
+            compare_motion: None,
         }
     }
 }
@@ -417,6 +454,8 @@ pub struct SceneConfig {
     pub disk: Option<DiskConfig>,
     /// The dust; `None` (or left out) for no dust.
     pub dust: Option<DustConfig>,
+    /// Whether the sky's light is seen shifted as the camera receives it.
+    pub sky_shift: bool,
 }
 
 impl Default for SceneConfig {
@@ -429,6 +468,7 @@ impl Default for SceneConfig {
             horizon: Some(HorizonConfig::Black),
             disk: None,
             dust: None,
+            sky_shift: true,
         }
     }
 }

@@ -8,6 +8,7 @@
 //! space, s = 1 the full hole). The opaque event-horizon sphere of the scene stays at r = 1
 //! whatever s is, so switching gravity off shows the flat-space view of a black ball.
 
+pub mod aberration;
 pub mod disk_orbit;
 pub mod exact;
 pub mod thin_disk;
@@ -31,6 +32,13 @@ pub fn coordinate_direction(position: DVec3, local: DVec3, strength: f64) -> DVe
     let tangential = local - radial * radial_unit;
     let lapse = (1.0 - strength / radius).max(0.0).sqrt();
     (lapse * radial * radial_unit + tangential).normalize()
+}
+
+/// The shift 1/sqrt(1 − s/r) of light from infinity reaching a static observer at `radius`
+/// in gravity `strength` (PHYSICS.md: the blueshift of falling into the well); `radius`
+/// must lie outside r = s.
+pub fn static_blueshift(radius: f64, strength: f64) -> f64 {
+    1.0 / (1.0 - strength / radius).sqrt()
 }
 
 /// The impact parameter b = L/E of the Cartesian geodesic that starts at `position` with

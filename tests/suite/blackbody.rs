@@ -15,7 +15,7 @@ use crate::common::oracle::run_oracle;
 
 /// 1 + z of light from a circular orbit at `r` with λ = L_y/E, for a static observer at
 /// `r_obs`: u^t (1 - Ω λ) sqrt(1 - 1/r_obs).
-fn one_plus_z(r: f64, lambda: f64, r_obs: f64) -> f64 {
+pub(crate) fn one_plus_z(r: f64, lambda: f64, r_obs: f64) -> f64 {
     let omega = 1.0 / (2.0 * r.powi(3)).sqrt();
     let u_t = 1.0 / (1.0 - 1.5 / r).sqrt();
     u_t * (1.0 - omega * lambda) * (1.0 - 1.0 / r_obs).sqrt()
@@ -25,7 +25,7 @@ fn one_plus_z(r: f64, lambda: f64, r_obs: f64) -> f64 {
 /// `local` (unit, in the camera's frame, whose axes are the Cartesian ones): the light
 /// travels along -`local` with local momentum E/sqrt(1 - 1/r), so L/E = position × (-local)
 /// / sqrt(1 - 1/r).
-fn lambda_at_camera(position: DVec3, local: DVec3) -> f64 {
+pub(crate) fn lambda_at_camera(position: DVec3, local: DVec3) -> f64 {
     let r = position.length();
     position.cross(-local).y / (1.0 - 1.0 / r).sqrt()
 }

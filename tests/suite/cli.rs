@@ -195,7 +195,7 @@ fn image_sky_and_image_disk_render_from_files_beside_the_ron_file() {
     let out = dir.join("out.png");
     let ron = format!(
         "(resolution: (64, 48), camera: (position: (0.0, 3.0, -12.0)),
-          scene: (sky: Image(path: \"sky.png\"), disk: (inner: 3.0, outer: 8.0, shading: Image(path: \"disk.png\"))),
+          scene: (sky_shift: false, sky: Image(path: \"sky.png\"), disk: (inner: 3.0, outer: 8.0, shading: Image(path: \"disk.png\"))),
           tracer: Integrate, integrator: (scheme: Rk4(step: 0.02)),
           outputs: [Png(path: {:?}, compression: Fast)])",
         out.to_str().unwrap()

@@ -108,7 +108,7 @@ fn image_orders_one_and_two_appear_where_the_orbit_equation_puts_them() {
             continue;
         };
         let traced = scene
-            .shade_front(&integrator.trace(origin, v, 1.0), observer, false)
+            .shade_front(&integrator.trace(origin, v, 1.0), observer, 1.0, false)
             .first_disk_hit
             .map(|hit| hit.order);
         compared += 1;

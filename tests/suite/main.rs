@@ -13,6 +13,7 @@ mod exr_attributes;
 mod format_doc;
 mod geodesics;
 mod input_bounds;
+mod motion;
 mod quality;
 mod reliability;
 mod runs;

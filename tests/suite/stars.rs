@@ -56,10 +56,29 @@ fn pixel_solid_angle(camera: &Camera, x: u32, y: u32, size: u32) -> f64 {
 
 #[test]
 fn each_image_of_a_star_carries_its_exact_magnification_across_the_einstein_ring() {
+    check_star_images(DVec3::ZERO);
+}
+
+#[test]
+fn a_moving_cameras_star_images_carry_the_static_magnification_over_d_squared() {
+    // Moving towards the hole and sideways: the images crowd forward, each by its own D, and
+    // with the sky not shifted the flux of an image is F·μ/D² (the pixel's solid angle
+    // grows by D² from the camera's frame to the static observer's).
+    check_star_images(DVec3::new(0.3, 0.0, 0.4));
+}
+
+/// Renders stars behind the hole for a camera at r = 20 moving at `velocity` (unshifted
+/// sky) and checks the flux of each image against F·μ(ψ)/D², μ the static magnification of
+/// the image at launch angle ψ and D = γ (1 + v·n) the Doppler factor of its direction n in
+/// the static observer's frame.
+fn check_star_images(velocity: DVec3) {
     let r0 = 20.0;
     let position = DVec3::new(0.0, 0.0, -r0);
     let size = 240;
-    let camera = Camera::look_at(position, DVec3::ZERO, DVec3::Y, 56.0).unwrap();
+    let camera = Camera::look_at(position, DVec3::ZERO, DVec3::Y, 56.0)
+        .unwrap()
+        .moving_at(velocity);
+    let gamma = 1.0 / (1.0 - velocity.length_squared()).sqrt();
     let radial = position.normalize();
     let critical = std::f64::consts::PI - shadow_angular_radius(r0).unwrap();
     let cache = TracerCache::new(TracerMode::Table, Integrator::default());
@@ -85,13 +104,13 @@ fn each_image_of_a_star_carries_its_exact_magnification_across_the_einstein_ring
             gravity: 1.0,
         };
         let (film, _) = render(&view, &view.tracer(&cache), &settings);
-        // The primary image lies on the source's side of the hole, the secondary opposite.
+        // The primary image lies on the source's side of the hole, the secondary opposite
+        // (sides taken in the static observer's frame, which aberration keeps apart).
         let mut flux = [0.0_f64; 2];
         for y in 0..size {
             for x in 0..size {
-                let local =
-                    camera.local_direction(f64::from(x) + 0.5, f64::from(y) + 0.5, size, size);
-                let side = usize::from(local.dot(across) < 0.0);
+                let (traced, _) = camera.ray(f64::from(x) + 0.5, f64::from(y) + 0.5, size, size);
+                let side = usize::from(traced.dot(across) < 0.0);
                 let radiance = f64::from(film.pixel(x, y).beauty.rgb.y);
                 flux[side] += radiance * pixel_solid_angle(&camera, x, y, size);
             }
@@ -105,15 +124,18 @@ fn each_image_of_a_star_carries_its_exact_magnification_across_the_einstein_ring
         {
             let psi = launch_angle_for(r0, target, critical - 1e-9);
             assert!((escape_angle(r0, psi).unwrap() - target).abs() < 1e-7);
-            let expected = MAGNITUDE_ZERO_FLUX * magnification(r0, psi);
+            let side = if image == 0 { across } else { -across };
+            let direction = psi.cos() * radial + psi.sin() * side;
+            let doppler = gamma * (1.0 + velocity.dot(direction));
+            let expected = MAGNITUDE_ZERO_FLUX * magnification(r0, psi) / (doppler * doppler);
             let ratio = flux[image] / expected;
             checked += 1;
             if (ratio - 1.0).abs() <= 0.02 {
                 good += 1;
             }
             report.push(format!(
-                "β {beta_degrees}° image {image}: flux ratio {ratio:.4} (μ {:.3})",
-                expected / MAGNITUDE_ZERO_FLUX
+                "β {beta_degrees}° image {image}: flux ratio {ratio:.4} (μ {:.3}, D {doppler:.3})",
+                magnification(r0, psi)
             ));
         }
     }

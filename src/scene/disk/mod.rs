@@ -132,9 +132,15 @@ pub struct DiskFootprint {
 }
 
 impl Disk {
-    /// What the disk shows where `crossing` meets it, seen by `observer`, or `None` when
-    /// the crossing misses the disk (outside its radii).
-    pub fn shade(&self, crossing: &DiskCrossing, observer: StaticObserver) -> Option<DiskSample> {
+    /// What the disk shows where `crossing` meets it, seen by a camera at `observer` whose
+    /// own motion shifts the light of this ray by the Doppler factor `doppler` (1 for a
+    /// static camera), or `None` when the crossing misses the disk (outside its radii).
+    pub fn shade(
+        &self,
+        crossing: &DiskCrossing,
+        observer: StaticObserver,
+        doppler: f64,
+    ) -> Option<DiskSample> {
         let p = crossing.position;
         let r = (p.x * p.x + p.z * p.z).sqrt();
         if !(r >= self.inner && r <= self.outer) {
@@ -158,7 +164,7 @@ impl Disk {
             }
             DiskShading::Blackbody(blackbody) => {
                 let light = EmittedLight::new(crossing, r, observer);
-                let g = light.redshift_factor(blackbody.shifts);
+                let g = doppler * light.redshift_factor(blackbody.shifts);
                 let observed = g * blackbody.profile.at(r, self.inner);
                 point.temperature = observed as f32;
                 DiskLight::Emitted(blackbody.radiance(observed))
@@ -206,13 +212,15 @@ impl Disk {
     }
 }
 
-/// g = E_observed/E_emitted of the light `observer` receives through `crossing` from gas on
-/// a circular orbit there (the physical shift, whatever a disk's shading shows); 0 inside
-/// the photon sphere, where no orbit exists. For the `disk.shift` pass.
-pub fn exact_redshift(crossing: &DiskCrossing, observer: StaticObserver) -> f32 {
+/// g = E_observed/E_emitted of the light a camera at `observer` receives through `crossing`
+/// from gas on a circular orbit there (the physical shift, whatever a disk's shading shows):
+/// the static observer's g times the Doppler factor `doppler` of the camera's own motion
+/// along the ray (PHYSICS.md: a static observer's g becomes D·g). 0 inside the photon
+/// sphere, where no orbit exists. For the `disk.shift` pass.
+pub fn exact_redshift(crossing: &DiskCrossing, observer: StaticObserver, doppler: f64) -> f32 {
     let p = crossing.position;
     let r = (p.x * p.x + p.z * p.z).sqrt();
-    EmittedLight::new(crossing, r, observer).redshift_factor(Shifts::EXACT) as f32
+    (doppler * EmittedLight::new(crossing, r, observer).redshift_factor(Shifts::EXACT)) as f32
 }
 
 /// The light a crossing receives from the disk's gas: its orbit there and the photon's λ,

@@ -42,15 +42,24 @@ fn azimuth_turns_counter_clockwise_seen_from_above() {
 #[test]
 fn crossings_outside_the_radii_miss_the_disk() {
     let disk = checker_disk();
-    assert!(disk.shade(&crossing(1.9, 0.0, Face::Top), FAR).is_none());
-    assert!(disk.shade(&crossing(0.0, 10.1, Face::Top), FAR).is_none());
-    assert!(disk.shade(&crossing(2.0, 0.0, Face::Top), FAR).is_some());
+    assert!(
+        disk.shade(&crossing(1.9, 0.0, Face::Top), FAR, 1.0)
+            .is_none()
+    );
+    assert!(
+        disk.shade(&crossing(0.0, 10.1, Face::Top), FAR, 1.0)
+            .is_none()
+    );
+    assert!(
+        disk.shade(&crossing(2.0, 0.0, Face::Top), FAR, 1.0)
+            .is_some()
+    );
 }
 
 #[test]
 fn checker_alternates_and_faces_differ() {
     let disk = checker_disk();
-    let at = |x, z, face| match disk.shade(&crossing(x, z, face), FAR).unwrap().light {
+    let at = |x, z, face| match disk.shade(&crossing(x, z, face), FAR, 1.0).unwrap().light {
         DiskLight::Textured(at) => disk.textured_colour(at, &DiskFootprint::default()),
         DiskLight::Emitted(colour) => panic!("a checker hit emitted {colour}"),
     };
@@ -67,8 +76,8 @@ fn face_on_light_from_the_isco_seen_from_far_away_has_one_plus_z_root_two() {
     // Light leaving the ISCO straight up (λ = 0), traced from above: 1 + z = √2.
     let disk = checker_disk();
     let at = crossing(3.0, 0.0, Face::Top);
-    let sample = disk.shade(&at, FAR).unwrap();
-    assert!((1.0 / exact_redshift(&at, FAR) - 2.0_f32.sqrt()).abs() < 1e-6);
+    let sample = disk.shade(&at, FAR, 1.0).unwrap();
+    assert!((1.0 / exact_redshift(&at, FAR, 1.0) - 2.0_f32.sqrt()).abs() < 1e-6);
     assert_eq!(sample.point.temperature, 0.0);
 }
 
@@ -103,7 +112,7 @@ fn shift_switches_leave_only_the_parts_asked_for() {
             ..checker_disk()
         };
         let inner = disk.inner;
-        let sample = disk.shade(&at, observer).unwrap();
+        let sample = disk.shade(&at, observer, 1.0).unwrap();
         f64::from(sample.point.temperature) / (1e4 * (4.0 / inner).powf(-0.75))
     };
     let lambda = 4.0 / (1.0 - 1.0 / 4.0_f64).sqrt();
@@ -137,7 +146,9 @@ fn blackbody_hits_report_the_observed_temperature() {
             1.0,
         )),
     };
-    let sample = disk.shade(&crossing(3.0, 0.0, Face::Top), FAR).unwrap();
+    let sample = disk
+        .shade(&crossing(3.0, 0.0, Face::Top), FAR, 1.0)
+        .unwrap();
     let expected = 1e4 / 2.0_f32.sqrt();
     assert!((sample.point.temperature / expected - 1.0).abs() < 1e-6);
     assert!(matches!(sample.light, DiskLight::Emitted(c) if c.max_element() > 0.0));

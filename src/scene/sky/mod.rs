@@ -40,14 +40,19 @@ pub struct Sky {
     pub kind: SkyKind,
     /// Rotation from the sky frame to the scene frame.
     pub rotation: Mat3,
+    /// Whether its light is seen shifted as the camera receives it (blueshifted falling
+    /// into the hole's field, Doppler shifted by the camera's motion), rather than as from
+    /// far away by a camera at rest: see [`Sky::radiance`].
+    pub shifted: bool,
 }
 
 impl Sky {
-    /// An unrotated sky.
+    /// An unrotated sky, seen as from far away (not shifted).
     pub fn new(kind: SkyKind) -> Sky {
         Sky {
             kind,
             rotation: Mat3::IDENTITY,
+            shifted: false,
         }
     }
 
@@ -58,26 +63,34 @@ impl Sky {
         Mat3::from_rotation_z(r.z) * Mat3::from_rotation_y(r.y) * Mat3::from_rotation_x(r.x)
     }
 
-    /// Linear radiance seen towards the unit scene-frame `direction` over `footprint`.
+    /// Linear radiance seen towards the unit scene-frame `direction` over `footprint`, its
+    /// light shifted by the factor `shift` = E_seen/E_sent (1: as from far away at rest).
+    ///
+    /// Light from the sky keeps I_ν/ν³ along the ray, so a blackbody at T is seen as a
+    /// blackbody at shift·T: stars take the colour and luminance of their shifted
+    /// temperature, and the total (bolometric) intensity of any light grows as shift⁴, which
+    /// is how the Milky Way glow and `Image` panoramas (which have no spectrum) are scaled,
+    /// colour kept. Grid skies are diagrams, not light: never shifted. The footprint already
+    /// holds any change of solid angle (it is built from the traced directions).
     #[inline]
-    pub fn radiance(&self, direction: Vec3, footprint: &Footprint) -> Vec3 {
-        self.light(direction, footprint, SkyLight::All)
+    pub fn radiance(&self, direction: Vec3, footprint: &Footprint, shift: f32) -> Vec3 {
+        self.light(direction, footprint, SkyLight::All, shift)
     }
 
     /// [`Sky::radiance`] without the point stars (the Milky Way, panoramas and grids).
     #[inline]
-    pub fn background(&self, direction: Vec3, footprint: &Footprint) -> Vec3 {
-        self.light(direction, footprint, SkyLight::Background)
+    pub fn background(&self, direction: Vec3, footprint: &Footprint, shift: f32) -> Vec3 {
+        self.light(direction, footprint, SkyLight::Background, shift)
     }
 
     /// Only the point stars of [`Sky::radiance`] (nothing but for a star sky).
     #[inline]
-    pub fn point_stars(&self, direction: Vec3, footprint: &Footprint) -> Vec3 {
-        self.light(direction, footprint, SkyLight::PointStars)
+    pub fn point_stars(&self, direction: Vec3, footprint: &Footprint, shift: f32) -> Vec3 {
+        self.light(direction, footprint, SkyLight::PointStars, shift)
     }
 
     #[inline]
-    fn light(&self, direction: Vec3, footprint: &Footprint, part: SkyLight) -> Vec3 {
+    fn light(&self, direction: Vec3, footprint: &Footprint, part: SkyLight, shift: f32) -> Vec3 {
         if let SkyKind::Black = self.kind {
             return Vec3::ZERO;
         }
@@ -89,9 +102,9 @@ impl Sky {
             lens: footprint.lens.map(|lens| lens.rotated(to_sky)),
         };
         match (&self.kind, part) {
-            (SkyKind::Stars(stars), SkyLight::All) => stars.radiance(d, &local),
-            (SkyKind::Stars(stars), SkyLight::Background) => stars.background(d),
-            (SkyKind::Stars(stars), SkyLight::PointStars) => stars.point_stars(d, &local),
+            (SkyKind::Stars(stars), SkyLight::All) => stars.radiance(d, &local, shift),
+            (SkyKind::Stars(stars), SkyLight::Background) => stars.background(d, shift),
+            (SkyKind::Stars(stars), SkyLight::PointStars) => stars.point_stars(d, &local, shift),
             // Only star skies have point stars, and a black sky has nothing at all.
             (SkyKind::Black, _) | (_, SkyLight::PointStars) => Vec3::ZERO,
             (
@@ -103,11 +116,20 @@ impl Sky {
             ) => {
                 let (u, v) = equirect_uv(d);
                 let width = local.dx.length().max(local.dy.length());
-                texture.sample(u, v, width / std::f32::consts::TAU) * *brightness
+                texture.sample(u, v, width / std::f32::consts::TAU)
+                    * (*brightness * bolometric(shift))
             }
             (SkyKind::Grid(grid), _) => grid.colour(d, &local),
         }
     }
+}
+
+/// How much brighter light of no particular spectrum is seen when shifted by `shift`: its
+/// bolometric intensity ratio shift⁴ (I_ν/ν³ is invariant, so ∫I_ν dν scales as shift⁴).
+#[inline]
+pub fn bolometric(shift: f32) -> f32 {
+    let square = shift * shift;
+    square * square
 }
 
 /// Which part of the sky's light.

@@ -24,8 +24,9 @@ use glam::{Vec2, Vec3};
 
 use super::cube_map::CubeMap;
 use crate::approx::atan2;
+use crate::color::blackbody::blackbody_table;
 use crate::scene::footprint::{Footprint, LensFrame};
-use crate::scene::stars::StarIndex;
+use crate::scene::stars::{IndexedStar, StarIndex};
 
 /// Half-width of the reconstruction kernel's square support, in pixels.
 const KERNEL_RADIUS: f32 = 1.5;
@@ -69,33 +70,42 @@ fn kernel(q: Vec2) -> f32 {
 }
 
 impl Starfield {
-    /// Radiance towards the sky-frame direction `d` over the pixel footprint.
-    pub fn radiance(&self, d: Vec3, footprint: &Footprint) -> Vec3 {
-        self.background(d) + self.point_stars(d, footprint)
+    /// Radiance towards the sky-frame direction `d` over the pixel footprint, its light
+    /// shifted by `shift` (see [`crate::scene::sky::Sky::radiance`]).
+    pub fn radiance(&self, d: Vec3, footprint: &Footprint, shift: f32) -> Vec3 {
+        self.background(d, shift) + self.point_stars(d, footprint, shift)
     }
 
-    /// The Milky Way glow towards the sky-frame direction `d`.
-    pub fn background(&self, d: Vec3) -> Vec3 {
+    /// The Milky Way glow towards the sky-frame direction `d`, shifted by `shift`: its
+    /// bolometric intensity scales as shift⁴, its colour is kept.
+    pub fn background(&self, d: Vec3, shift: f32) -> Vec3 {
         if self.milky_way > 0.0 {
-            self.glow.sample(to_icrs(d)) * self.milky_way
+            self.glow.sample(to_icrs(d)) * (self.milky_way * super::bolometric(shift))
         } else {
             Vec3::ZERO
         }
     }
 
     /// The light of the point stars towards the sky-frame direction `d` over the pixel
-    /// footprint.
-    pub fn point_stars(&self, d: Vec3, footprint: &Footprint) -> Vec3 {
+    /// footprint, shifted by `shift`.
+    pub fn point_stars(&self, d: Vec3, footprint: &Footprint, shift: f32) -> Vec3 {
         let icrs = to_icrs(d);
+        let shifted = StarShift(shift);
         match &footprint.lens {
-            Some(lens) => self.stars_through(icrs, footprint, lens),
-            None => self.stars(icrs, to_icrs(footprint.dx), to_icrs(footprint.dy)),
+            Some(lens) => self.stars_through(icrs, footprint, lens, shifted),
+            None => self.stars(icrs, to_icrs(footprint.dx), to_icrs(footprint.dy), shifted),
         }
     }
 
     /// The images of the stars near `d` (ICRS) that fall on the sample's pixel, each placed
     /// and weighted by the lens map `lens` (in the sky frame).
-    fn stars_through(&self, d: Vec3, footprint: &Footprint, lens: &LensFrame) -> Vec3 {
+    fn stars_through(
+        &self,
+        d: Vec3,
+        footprint: &Footprint,
+        lens: &LensFrame,
+        shift: StarShift,
+    ) -> Vec3 {
         let radial = to_icrs(lens.radial);
         let across = to_icrs(lens.across);
         let normal = radial.cross(across);
@@ -127,7 +137,7 @@ impl Starfield {
                     // sin(ψ + δψ), δψ within the kernel's reach: to first order.
                     let sin_psi = sin_launch + cos_launch * launch;
                     let magnification = sin_psi.abs() / (sin_polar.max(1e-6) * lens.stretch.abs());
-                    sum += star.colour * (star.flux * weight * magnification);
+                    sum += shift.colour(star) * (star.flux * weight * magnification);
                 }
             }
         });
@@ -135,7 +145,7 @@ impl Starfield {
     }
 
     /// The point-source sum over stars near `d` (ICRS), with `dx`, `dy` the footprint.
-    fn stars(&self, d: Vec3, dx: Vec3, dy: Vec3) -> Vec3 {
+    fn stars(&self, d: Vec3, dx: Vec3, dy: Vec3, shift: StarShift) -> Vec3 {
         let (e1, e2) = d.any_orthonormal_pair();
         // J = [[a, b], [c, e]]: sky offsets (along e1, e2) per pixel step (across, down), in
         // f64: vectorised f32 code here ran into subnormal numbers in spare SIMD lanes.
@@ -160,9 +170,33 @@ impl Starfield {
                 ((e * u - b * v) * inverse_det) as f32,
                 ((a * v - c * u) * inverse_det) as f32,
             );
-            sum += star.colour * (star.flux * kernel(q));
+            let weight = kernel(q);
+            if weight > 0.0 {
+                sum += shift.colour(star) * (star.flux * weight);
+            }
         });
         sum * (self.brightness * MAGNITUDE_ZERO_FLUX * inverse_det as f32)
+    }
+}
+
+/// How a star's light is seen shifted by a factor g (E_seen/E_sent): a blackbody at T is
+/// seen as a blackbody at g·T (I_ν/ν³ is invariant along the ray), so its colour is the
+/// blackbody colour of g·T and its brightness grows by Y(g·T)/Y(T), the ratio of the two
+/// blackbodies' luminances (bolometrically that would be g⁴).
+#[derive(Clone, Copy)]
+struct StarShift(f32);
+
+impl StarShift {
+    /// The colour times relative brightness of `star`'s light, seen shifted.
+    #[inline]
+    fn colour(self, star: &IndexedStar) -> Vec3 {
+        if self.0 == 1.0 {
+            return star.colour;
+        }
+        let table = blackbody_table();
+        let own = f64::from(star.temperature);
+        let seen = own * f64::from(self.0);
+        table.colour(seen) * (table.luminance(seen) / table.luminance(own)) as f32
     }
 }
 
@@ -257,7 +291,7 @@ mod tests {
                 for j in -4..=4 {
                     let (x, y) = (i as f32 + 0.3, j as f32 - 0.4);
                     let d = (sirius.direction + dx * x + dy * y).normalize();
-                    total += sky.stars(d, dx, dy).x;
+                    total += sky.stars(d, dx, dy, StarShift(1.0)).x;
                 }
             }
             // Σ radiance over pixels × |det J| (sky solid angle per pixel) = flux.
@@ -269,5 +303,54 @@ mod tests {
                 sirius.flux
             );
         }
+    }
+
+    #[test]
+    fn a_shifted_star_is_seen_as_the_blackbody_of_its_shifted_temperature() {
+        use crate::color::blackbody::{blackbody_colour, blackbody_xyz};
+        use crate::color::srgb::luminance;
+        let own = 5000.0;
+        let star = IndexedStar {
+            direction: Vec3::Z,
+            flux: 1.0,
+            colour: blackbody_table().colour(own),
+            temperature: own as f32,
+        };
+        assert_eq!(StarShift(1.0).colour(&star), star.colour);
+        for g in [0.5, 0.8, 1.3, 2.5] {
+            let seen = StarShift(g).colour(&star);
+            // Brighter by the ratio of the blackbodies' luminances, from Planck's law.
+            let ratio = blackbody_xyz(own * f64::from(g)).y / blackbody_xyz(own).y;
+            let brightness = f64::from(luminance(seen));
+            assert!(
+                (brightness / ratio - 1.0).abs() < 2e-3,
+                "g {g}: {brightness} vs {ratio}"
+            );
+            // Coloured as the blackbody at g·T.
+            let colour = blackbody_colour(own * f64::from(g)).as_vec3();
+            let unit = seen / luminance(seen);
+            assert!(
+                (unit - colour).abs().max_element() < 3e-3,
+                "g {g}: {unit} vs {colour}"
+            );
+        }
+    }
+
+    #[test]
+    fn the_milky_way_keeps_its_colour_and_brightens_as_the_fourth_power_of_the_shift() {
+        let sky = Starfield {
+            index: Arc::new(StarIndex::build(
+                &Catalogue::from_stars(Vec::new()),
+                2.0,
+                |_| Vec3::ONE,
+            )),
+            brightness: 1.0,
+            milky_way: 0.5,
+            glow: Arc::new(CubeMap::from_fn(|_| Vec3::new(0.2, 0.3, 0.4))),
+        };
+        let unshifted = sky.background(Vec3::X, 1.0);
+        assert!((unshifted - Vec3::new(0.1, 0.15, 0.2)).length() < 1e-6);
+        let shifted = sky.background(Vec3::X, 1.5);
+        assert!((shifted - unshifted * 5.0625).length() < 1e-5, "{shifted}");
     }
 }

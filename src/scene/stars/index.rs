@@ -58,6 +58,8 @@ pub struct IndexedStar {
     pub flux: f32,
     /// Linear RGB colour of the star's temperature.
     pub colour: Vec3,
+    /// The star's effective temperature in kelvin, from its B−V.
+    pub temperature: f32,
 }
 
 /// Stars brighter than a magnitude limit, indexed for cone queries.
@@ -166,6 +168,7 @@ fn indexed_star(star: &CatalogueStar, colour_of: &impl Fn(f32) -> Vec3) -> Index
         direction: equatorial_direction(star.right_ascension, star.declination).as_vec3(),
         flux: relative_flux(star.magnitude),
         colour: colour_of(temperature_from_b_v(star.b_v)),
+        temperature: temperature_from_b_v(star.b_v),
     }
 }
 

@@ -10,12 +10,45 @@ use crate::render::View;
 use crate::sequence::camera_path::{
     CameraPath, Orbit, PositionTrack, constant, dolly, from_spherical, turntable,
 };
+use crate::sequence::motion::CameraMotion;
 use crate::sequence::schema::{
-    CameraConfig, CameraKey, DollyConfig, OrbitConfig, PositionConfig, SphericalConfig,
-    TurntableConfig, Vector,
+    CameraConfig, CameraKey, DollyConfig, MotionConfig, OrbitConfig, PositionConfig,
+    SphericalConfig, TurntableConfig, Vector,
 };
 use crate::spacetime::HORIZON_RADIUS;
 use crate::tracer::table::RayTable;
+
+/// The camera motion `config` describes, in field `field`: a `Velocity` must be finite and
+/// slower than light, a `CircularOrbit`'s direction finite and not zero.
+pub fn motion(ctx: &Context, config: MotionConfig, field: &str) -> Result<CameraMotion> {
+    Ok(match config {
+        MotionConfig::Adiabatic => CameraMotion::Adiabatic,
+        MotionConfig::FreeFall => CameraMotion::FreeFall,
+        MotionConfig::CircularOrbit { direction } => {
+            let field = format!("{field}.CircularOrbit.direction");
+            let direction = direction
+                .map(|d| ctx.finite_vector(d, &field))
+                .transpose()?;
+            if let Some(d) = direction {
+                ctx.require(d != DVec3::ZERO, &field, "must not be zero")?;
+            }
+            CameraMotion::CircularOrbit { direction }
+        }
+        MotionConfig::Velocity { x, y, z } => {
+            let field = format!("{field}.Velocity");
+            let velocity = ctx.finite_vector([x, y, z], &field)?;
+            let speed = velocity.length();
+            ctx.require(
+                speed < 1.0,
+                &field,
+                format!(
+                    "a speed below light's (|v| < 1, in units of c) is needed, got |v| = {speed}"
+                ),
+            )?;
+            CameraMotion::Velocity(velocity)
+        }
+    })
+}
 
 /// Whether a key sets any camera property.
 fn sets_anything(k: &CameraKey) -> bool {

@@ -7,7 +7,7 @@ mod outputs;
 mod scene;
 mod tracks;
 
-pub use camera::{camera_path, check_outside_horizon, check_table_serves, stereo};
+pub use camera::{camera_path, check_outside_horizon, check_table_serves, motion, stereo};
 pub use display::display;
 pub use outputs::{check_writable, outputs};
 pub use scene::{integrator, scene};

@@ -56,6 +56,7 @@ pub fn scene(ctx: &Context, config: &SceneConfig) -> Result<Scene> {
     )?;
     let mut sky = Sky::new(sky(ctx, &config.sky)?);
     sky.rotation = Sky::rotation_from_degrees(rotation);
+    sky.shifted = config.sky_shift;
     let horizon = match &config.horizon {
         None => None,
         Some(HorizonConfig::Black) => Some(Horizon::Black),

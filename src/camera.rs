@@ -103,6 +103,9 @@ impl Camera {
     /// This camera carried by an observer moving at `velocity` (|velocity| < 1, in scene
     /// axes) relative to the static observer at its position: its axes stay the moving
     /// observer's, so `look_at` stays at the image centre.
+    ///
+    /// # Panics
+    /// If |velocity| is not below 1 (see [`Boost::new`]).
     #[must_use]
     pub fn moving_at(self, velocity: DVec3) -> Camera {
         Camera {
@@ -138,6 +141,7 @@ impl Camera {
     /// The static observer's unit direction of the ray through the image-plane point
     /// (`x`, `y`) (see [`Camera::local_direction`]), and the Doppler factor D of the camera's
     /// motion along it (1 for a static camera).
+    #[inline]
     pub fn ray(&self, x: f64, y: f64, width: u32, height: u32) -> (DVec3, f64) {
         self.boost.apply(self.local_direction(x, y, width, height))
     }

@@ -859,13 +859,22 @@ fn print_motion(sequence: &Sequence) {
             CameraMotion::Velocity(_) => "constant velocity",
         };
         say!(
-            "  {label}: {kind}, speed {:.3} c (frame {}) to {:.3} c (frame {}) past the static observer",
-            speed.least.0,
+            "  {label}: {kind}, speed {} c (frame {}) to {} c (frame {}) past the static observer",
+            speed_text(speed.least.0),
             speed.least.1,
-            speed.greatest.0,
+            speed_text(speed.greatest.0),
             speed.greatest.1
         );
     }
+}
+
+/// A speed in units of c to three decimals, or as many more as keep it below 1 (a fall to
+/// just outside the horizon is at 0.99995 c, not 1.000 c).
+fn speed_text(speed: f64) -> String {
+    (3..=12)
+        .map(|decimals| format!("{speed:.decimals$}"))
+        .find(|text| !text.starts_with('1'))
+        .unwrap_or_else(|| format!("{speed}"))
 }
 
 /// The least and greatest of a quantity over the frames, with the frames where each first

@@ -214,9 +214,10 @@ impl BlackbodyTable {
         }
     }
 
-    /// Fractional node index of a temperature (NaN for NaN or negative input).
-    fn position(&self, temperature_k: f64) -> f64 {
-        (temperature_k.ln() - self.ln_t_min) / self.ln_t_step
+    /// Fractional node index of the temperature whose natural logarithm is `ln_t` (NaN for
+    /// NaN).
+    fn position(&self, ln_t: f64) -> f64 {
+        (ln_t - self.ln_t_min) / self.ln_t_step
     }
 
     /// Unit-luminance linear-sRGB colour at `temperature_k` (see [`blackbody_colour`]
@@ -228,9 +229,15 @@ impl BlackbodyTable {
     /// Measured error against [`blackbody_colour`]: < 3e-5 per channel in smooth
     /// stretches, up to 1.3e-3 near 1900 K where the gamut rule has a kink (blue hits 0).
     pub fn colour(&self, temperature_k: f64) -> Vec3 {
+        self.colour_of_ln(temperature_k.ln())
+    }
+
+    /// [`BlackbodyTable::colour`] of the temperature whose natural logarithm is `ln_t`
+    /// (for callers that scale temperatures by adding logarithms).
+    pub fn colour_of_ln(&self, ln_t: f64) -> Vec3 {
         let last = (Self::LEN - 1) as f64;
         // `max` maps NaN to 0.
-        let u = self.position(temperature_k).max(0.0).min(last);
+        let u = self.position(ln_t).max(0.0).min(last);
         let i = (u as usize).min(Self::LEN - 2);
         let frac = (u - i as f64) as f32;
         self.colours[i].lerp(self.colours[i + 1], frac)
@@ -240,20 +247,39 @@ impl BlackbodyTable {
     ///
     /// `ln Y` is interpolated with a 3-point (quadratic) Lagrange stencil in ln T around
     /// the nearest node; linear interpolation would err by ~2e-3 near 100 K where
-    /// `ln Y ≈ −a/T` curves strongly. Outside 100 K – 1e6 K the end stencil is
-    /// extrapolated: above 1e6 K this follows the Rayleigh–Jeans `Y ∝ T` closely; below
-    /// 100 K it decreases monotonically toward 0 but falls off more slowly than the
-    /// true Wien tail (an over-estimate, intended only for slightly out-of-range use).
+    /// `ln Y ≈ −a/T` curves strongly. Above 1e6 K it follows the approach to the
+    /// Rayleigh–Jeans limit, `Y = a·T − b`, from the last two nodes (a shifted star or disk
+    /// can be seen that hot by a camera moving at nearly c). Below 100 K the end stencil is extrapolated: it decreases
+    /// monotonically toward 0 but falls off more slowly than the true Wien tail (an
+    /// over-estimate, intended only for slightly out-of-range use).
     /// Returns 0 for non-positive or NaN temperatures; the temperature must be finite.
     pub fn luminance(&self, temperature_k: f64) -> f64 {
         if temperature_k.is_nan() || temperature_k <= 0.0 {
             return 0.0;
         }
-        let u = self.position(temperature_k);
+        self.ln_luminance_of_ln(temperature_k.ln()).exp()
+    }
+
+    /// ln of [`BlackbodyTable::luminance`] of the temperature whose natural logarithm is the
+    /// finite `ln_t`.
+    pub fn ln_luminance_of_ln(&self, ln_t: f64) -> f64 {
+        let u = self.position(ln_t);
+        let last = Self::LEN - 1;
+        if u > last as f64 {
+            // Towards Rayleigh–Jeans: Y = a·T − b (from Planck's x = hc/λkT → 0 expansion,
+            // to O(1/T)), through the last two nodes.
+            let node = |i: usize| {
+                let t = (self.ln_t_min + i as f64 * self.ln_t_step).exp();
+                (t, self.ln_luminance[i].exp())
+            };
+            let ((t1, y1), (t2, y2)) = (node(last - 1), node(last));
+            let slope = (y2 - y1) / (t2 - t1);
+            return (y2 + slope * (ln_t.exp() - t2)).ln();
+        }
         let centre = u.round().clamp(1.0, (Self::LEN - 2) as f64) as usize;
         let s = u - centre as f64;
         let [a, b, c] = [centre - 1, centre, centre + 1].map(|i| self.ln_luminance[i]);
-        (b + 0.5 * s * (c - a) + 0.5 * s * s * (c - 2.0 * b + a)).exp()
+        b + 0.5 * s * (c - a) + 0.5 * s * s * (c - 2.0 * b + a)
     }
 }
 

@@ -162,7 +162,7 @@ impl Shading<'_> {
     }
 
     /// The shift of the sky's light along `sample`'s ray: D/sqrt(1 − s/r) with D its
-    /// Doppler factor (PHYSICS.md), or 1 when the sky is not seen shifted.
+    /// Doppler factor, or 1 when the sky is not seen shifted.
     fn sky_shift(&self, sample: &Sample) -> f32 {
         self.static_sky_shift
             .map_or(1.0, |shift| shift * sample.doppler)

@@ -101,7 +101,7 @@ impl<'a> Tracing<'a> {
     pub fn trace(&self, points: &[DVec2], out: &mut Vec<Sample>, stats: &mut Stats) {
         let camera = &self.view.camera;
         let (width, height) = (self.width, self.height);
-        let (locals, dopplers): (Vec<DVec3>, Vec<f64>) = points
+        let (directions, dopplers): (Vec<DVec3>, Vec<f64>) = points
             .iter()
             .map(|p| camera.ray(p.x, p.y, width, height))
             .unzip();
@@ -110,9 +110,9 @@ impl<'a> Tracing<'a> {
         let scene = &self.view.scene;
         let mut index = 0;
         self.tracer
-            .trace_each(position, &locals, self.view.gravity, |path| {
+            .trace_each(position, &directions, self.view.gravity, |path| {
                 stats.count(path);
-                let (local, doppler) = (locals[index], dopplers[index]);
+                let (direction, doppler) = (directions[index], dopplers[index]);
                 index += 1;
                 let front = scene.shade_front(path, self.observer, doppler, self.passes);
                 out.push(Sample {
@@ -124,7 +124,7 @@ impl<'a> Tracing<'a> {
                     },
                     front,
                     end_stretch: path.end_stretch.map_or(f32::NAN, |s| s as f32),
-                    radial_cosine: radial.dot(local) as f32,
+                    radial_cosine: radial.dot(direction) as f32,
                     doppler: doppler as f32,
                 });
             });

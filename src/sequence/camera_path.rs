@@ -29,6 +29,14 @@ pub enum PositionTrack {
     Cartesian(Track<3>),
     /// (r, polar°, azimuth°).
     Spherical(Track<3>),
+    /// An orbit's circle, exact at every time: between frames (motion blur's sub-frames)
+    /// and before the first and after the last.
+    Orbit {
+        /// The circle.
+        orbit: Orbit,
+        /// The sequence's frames, which one turn's share spans.
+        frames: u32,
+    },
 }
 
 impl PositionTrack {
@@ -40,6 +48,7 @@ impl PositionTrack {
                 let [r, polar, azimuth] = track.at(frame);
                 from_spherical(r, polar, azimuth)
             }
+            PositionTrack::Orbit { orbit, frames } => orbit.position(frame, *frames),
         }
     }
 }
@@ -84,13 +93,29 @@ impl CameraPath {
         }
     }
 
-    /// How fast the position moves at `frame`, in r_s per frame: a central difference over
-    /// a thousandth of a frame.
-    pub fn motion_at(&self, frame: f64) -> DVec3 {
+    /// How the position moves at `frame`, in r_s per frame, for a sequence whose frames end
+    /// at `last_frame`: a central difference over a thousandth of a frame. Where the path
+    /// stops for an instant (a smooth path turning back at a key) it is the motion over the
+    /// half frame after, else the half frame before; where the path holds still (before its
+    /// first key or after its last, as motion blur's sub-frames may see it), the motion at
+    /// the nearest frame of the sequence. Zero for a path that never moves there.
+    pub fn motion_at(&self, frame: f64, last_frame: f64) -> DVec3 {
         const HALF_STEP: f64 = 5e-4;
-        let ahead = self.position.at(frame + HALF_STEP);
-        let behind = self.position.at(frame - HALF_STEP);
-        (ahead - behind) / (2.0 * HALF_STEP)
+        let scale = 1e-12 * (1.0 + self.position.at(frame).length());
+        let over =
+            |from: f64, to: f64| (self.position.at(to) - self.position.at(from)) / (to - from);
+        let moving = |at: f64| {
+            [
+                over(at - HALF_STEP, at + HALF_STEP),
+                over(at, at + 0.5),
+                over(at - 0.5, at),
+            ]
+            .into_iter()
+            .find(|motion| motion.length() > scale)
+        };
+        moving(frame)
+            .or_else(|| moving(frame.clamp(0.0, last_frame)))
+            .unwrap_or(DVec3::ZERO)
     }
 }
 
@@ -159,18 +184,13 @@ impl Orbit {
         if n.y < 0.0 { -n } else { n }
     }
 
-    /// Position keys at every frame, the look-at fixed on the hole, up along the normal.
+    /// The circle as the position track, the look-at fixed on the hole, up along the normal.
     pub fn tracks(&self, frames: u32) -> (PositionTrack, Track<3>, Track<3>) {
-        let keys = (0..frames)
-            .map(|f| Key {
-                frame: f64::from(f),
-                value: self.position(f64::from(f), frames).to_array(),
-                interpolation: Interpolation::Linear,
-                ease: Ease::None,
-            })
-            .collect();
         (
-            PositionTrack::Cartesian(Track::new(keys)),
+            PositionTrack::Orbit {
+                orbit: *self,
+                frames,
+            },
             constant([0.0; 3]),
             constant(self.normal().to_array()),
         )
@@ -179,7 +199,8 @@ impl Orbit {
 
 /// The position track of a turntable: radius `radius`, `elevation` degrees above the disk
 /// plane, the azimuth going `turns` times round from `start_azimuth` over `frames` frames
-/// (linearly, so frame `frames` would repeat frame 0: a seamless loop).
+/// (linearly, so frame `frames` would repeat frame 0: a seamless loop), and on at the same
+/// rate for a frame before the first and after the last (motion blur's sub-frames there).
 pub fn turntable(
     radius: f64,
     elevation: f64,
@@ -198,10 +219,11 @@ pub fn turntable(
         interpolation: Interpolation::Linear,
         ease: Ease::None,
     };
-    let end = start_azimuth + sign * 360.0 * turns;
+    let frames = f64::from(frames.max(1));
+    let per_frame = sign * 360.0 * turns / frames;
     PositionTrack::Spherical(Track::new(vec![
-        key(0.0, start_azimuth),
-        key(f64::from(frames.max(1)), end),
+        key(-1.0, start_azimuth - per_frame),
+        key(frames + 1.0, start_azimuth + per_frame * (frames + 1.0)),
     ]))
 }
 
@@ -287,6 +309,78 @@ mod tests {
         let cw = orbit(30.0, Direction::Clockwise);
         let [_, _, b1] = to_spherical(cw.position(1.0, 100));
         assert!(b1 < a0);
+    }
+
+    fn path_of(position: PositionTrack) -> CameraPath {
+        CameraPath {
+            position,
+            look_at: constant([0.0; 3]),
+            up: constant([0.0, 1.0, 0.0]),
+            log_fov: constant([60f64.ln()]),
+        }
+    }
+
+    #[test]
+    fn an_orbit_moves_along_its_circle_between_frames_and_past_both_ends() {
+        // Three turns in four frames: each frame 270° on, and the motion still the circle's
+        // tangent, not the chord between frames.
+        let o = Orbit {
+            turns: 3.0,
+            ..orbit(15.0, Direction::CounterClockwise)
+        };
+        let path = path_of(o.tracks(4).0);
+        for time in [-0.3, 0.0, 0.5, 1.7, 3.0, 3.4] {
+            let p = path.at(time).position;
+            assert!((p.length() - 10.0).abs() < 1e-12, "{time}: on the circle");
+            let motion = path.motion_at(time, 3.0);
+            // The tangent: across r̂, in the orbit's plane, the way it turns, 2π·r·3/4 per frame.
+            assert!(motion.dot(p).abs() < 1e-6 * motion.length() * 10.0);
+            assert!(motion.dot(o.normal()).abs() < 1e-6 * motion.length());
+            let speed = std::f64::consts::TAU * 10.0 * 3.0 / 4.0;
+            assert!((motion.length() / speed - 1.0).abs() < 1e-6, "{time}");
+            assert!(p.cross(motion).dot(o.normal()) > 0.0, "counter-clockwise");
+        }
+    }
+
+    #[test]
+    fn a_turntable_goes_on_turning_for_a_frame_past_both_ends() {
+        let track = turntable(12.0, 10.0, 90.0, 1.0, Direction::CounterClockwise, 24);
+        let path = path_of(track);
+        let step = |t: f64| to_spherical(path.at(t).position)[2];
+        for t in [-0.4, 0.0, 23.0, 23.4] {
+            let azimuth_rate = (step(t + 0.1) - step(t - 0.1)) / 0.2;
+            assert!((azimuth_rate - 15.0).abs() < 1e-9, "{t}: {azimuth_rate}");
+        }
+    }
+
+    #[test]
+    fn a_path_that_stops_or_holds_still_moves_off_the_way_it_goes() {
+        let key = |frame, azimuth| Key {
+            frame,
+            value: [10.0, 90.0, azimuth],
+            interpolation: Interpolation::Smooth,
+            ease: Ease::None,
+        };
+        // Out to azimuth 120 at frame 4 and back: it stops there for an instant.
+        let track = PositionTrack::Spherical(Track::new(vec![
+            key(0.0, 90.0),
+            key(4.0, 120.0),
+            key(8.0, 90.0),
+        ]));
+        let path = path_of(track);
+        let turning_back = path.motion_at(4.0, 8.0);
+        let after = path.at(4.5).position - path.at(4.0).position;
+        assert!(turning_back.length() > 0.1 && turning_back.dot(after) > 0.0);
+        // Before the first key the path holds still: it moves off the way it goes at frame 0.
+        let before = path.motion_at(-0.25, 8.0);
+        assert!(before.length() > 0.1);
+        assert!(before.angle_between(path.motion_at(0.0, 8.0)) < 0.05);
+        // Long before, only the nearest frame of the sequence says.
+        let long_before = path.motion_at(-3.0, 8.0);
+        assert!(long_before.angle_between(path.motion_at(0.0, 8.0)) < 1e-9);
+        // A path that never moves has no motion.
+        let still = path_of(PositionTrack::Cartesian(constant([0.0, 0.0, -10.0])));
+        assert_eq!(still.motion_at(0.0, 0.0), DVec3::ZERO);
     }
 
     #[test]

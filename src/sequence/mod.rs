@@ -82,6 +82,10 @@ pub struct Comparison {
     pub animation: SceneTracks,
     /// How its camera's observer moves.
     pub motion: CameraMotion,
+    /// Whether `camera.compare_motion` set that motion (rather than `camera.motion`).
+    pub own_motion: bool,
+    /// Whether it has a scene of its own (`compare`), rather than the main scene.
+    pub own_scene: bool,
 }
 
 /// Motion blur: each frame is the mean of `samples` sub-frames at stratified times across
@@ -161,10 +165,12 @@ impl Sequence {
         let stereo = build::stereo(&ctx, &config.camera)?;
         let scene = build::scene(&ctx, &config.scene)?;
         let motion = build::motion(&ctx, config.camera.motion, "camera.motion")?;
+        let animation =
+            build::scene_tracks(&ctx, &config.animate, &config.scene, frames, fps.as_f64())?;
         let comparison = comparison(
             &ctx,
             &config,
-            (&scene, motion),
+            (&scene, &animation, motion),
             frames,
             fps.as_f64(),
             stereo.is_some(),
@@ -184,13 +190,7 @@ impl Sequence {
             camera: build::camera_path(&ctx, &config.camera, frames, fps.as_f64())?,
             motion,
             scene,
-            animation: build::scene_tracks(
-                &ctx,
-                &config.animate,
-                &config.scene,
-                frames,
-                fps.as_f64(),
-            )?,
+            animation,
             tracer: config.tracer,
             integrator: build::integrator(&ctx, &config.integrator)?,
             display,
@@ -411,9 +411,10 @@ impl Sequence {
             .cameras(time)
             .map_err(|e| ctx.invalid("camera", format!("{place}: {e}")))?;
         build::check_outside_horizon(ctx, &cameras, place)?;
-        let frame = self
-            .frame_with(cameras, time)
-            .map_err(|(view, e)| ctx.invalid(self.motion_field(view), format!("{place}: {e}")))?;
+        let frame = self.frame_with(cameras, time).map_err(|(view, e)| {
+            let place = self.place_of_view(place, view);
+            ctx.invalid(self.motion_field(view), format!("{place}: {e}"))
+        })?;
         let comparison = matches!(self.view_set, ViewSet::Comparison(_));
         for (i, view) in frame.views.iter().enumerate() {
             let place = self.place_of_view(place, i);
@@ -430,8 +431,13 @@ impl Sequence {
 
     /// `place` (a frame) in messages about view `view` of it.
     fn place_of_view(&self, place: &str, view: usize) -> String {
-        match self.view_set {
-            ViewSet::Comparison(_) if view == 1 => format!("{place}, in the comparison scene"),
+        match &self.view_set {
+            ViewSet::Comparison(comparison) if view == 1 && comparison.own_scene => {
+                format!("{place}, in the comparison scene")
+            }
+            ViewSet::Comparison(_) if view == 1 => {
+                format!("{place}, for the compare_motion observer")
+            }
             _ => place.to_string(),
         }
     }
@@ -459,7 +465,7 @@ impl Sequence {
         let params = self.animation.at(time);
         // The rig's centre: both stereo eyes move with it.
         let centre = self.camera.at(time).position;
-        let path_motion = self.camera.motion_at(time);
+        let path_motion = self.camera.motion_at(time, f64::from(self.frames - 1));
         let view = |camera: Camera, base: &Scene, params: &SceneParams, motion: &CameraMotion| {
             let velocity = motion.velocity(centre, path_motion, params.gravity)?;
             Ok(View {
@@ -494,7 +500,7 @@ impl Sequence {
     /// The field that sets the motion of view `view`'s camera.
     fn motion_field(&self, view: usize) -> &'static str {
         match &self.view_set {
-            ViewSet::Comparison(comparison) if view == 1 && comparison.motion != self.motion => {
+            ViewSet::Comparison(comparison) if view == 1 && comparison.own_motion => {
                 "camera.compare_motion"
             }
             _ => "camera.motion",
@@ -517,20 +523,21 @@ fn static_fingerprint(config: &SequenceFile, textures: &[PathBuf]) -> Fingerprin
 
 /// The comparison scene and its tracks, with the motion of its camera (the main camera's
 /// `motion` where `camera.compare_motion` does not set it); a comparison of motions alone
-/// (`camera.compare_motion` without `compare`) sees the main scene (`main`, with its
-/// camera's motion). Refused together with a stereo camera.
+/// (`camera.compare_motion` without `compare`) sees the main scene (`main`: the scene, its
+/// tracks and its camera's motion). Refused together with a stereo camera.
 fn comparison(
     ctx: &Context,
     config: &SequenceFile,
-    main: (&Scene, CameraMotion),
+    main: (&Scene, &SceneTracks, CameraMotion),
     frames: u32,
     fps: f64,
     stereo: bool,
 ) -> Result<Option<Comparison>, Error> {
     let motion = match config.camera.compare_motion {
         Some(motion) => build::motion(ctx, motion, "camera.compare_motion")?,
-        None => main.1,
+        None => main.2,
     };
+    let own_motion = config.camera.compare_motion.is_some();
     let field = if config.compare.is_some() {
         "compare"
     } else {
@@ -550,8 +557,10 @@ fn comparison(
         }
         return Ok(Some(Comparison {
             scene: main.0.clone(),
-            animation: build::scene_tracks(ctx, &config.animate, &config.scene, frames, fps)?,
+            animation: main.1.clone(),
             motion,
+            own_motion,
+            own_scene: false,
         }));
     };
     ctx.require(
@@ -567,6 +576,8 @@ fn comparison(
         scene,
         animation: build::scene_tracks(ctx, &config.animate, compare, frames, fps)?,
         motion,
+        own_motion,
+        own_scene: true,
     }))
 }
 

@@ -1,8 +1,8 @@
 //! How the camera's observer moves relative to the static observer at its place, frame by
 //! frame (the RON `camera.motion`): held at rest (the adiabatic camera), on a circular
 //! geodesic orbit, falling freely from rest at infinity, or at a given velocity. The
-//! velocity is what the static observer measures (PHYSICS.md "Moving observers", with
-//! r_s = s for gravity strength s):
+//! velocity is what the static observer measures (with r_s = s for gravity strength s; in
+//! units of M = s/2 these are the textbook v = sqrt(M/(r − 2M)) and sqrt(2M/r)):
 //!
 //! - circular geodesic orbit: v = sqrt(s / (2 (r − s))), across the radial direction, for
 //!   r > 1.5 s (unstable below 3 s);
@@ -34,8 +34,11 @@ pub enum CameraMotion {
 pub enum MotionError {
     /// The camera is inside the photon sphere, where no circular orbit exists.
     #[error(
-        "a circular orbit exists only outside the photon sphere, r > {limit} (1.5 × gravity \
-         {strength}); the camera is at r = {radius}"
+        "a circular orbit exists only outside the photon sphere, r > {} (1.5 × gravity {}); \
+         the camera is at r = {}",
+        short(*limit),
+        short(*strength),
+        short(*radius)
     )]
     NoOrbitHere {
         /// The camera's radius.
@@ -48,13 +51,19 @@ pub enum MotionError {
     /// Neither the path nor `direction` gives a direction across the radial one.
     #[error(
         "a circular orbit needs a direction of motion across the radial direction, and the \
-         camera path has none here (a still, or a pure dolly){given}; give one with \
+         camera path moves along none here (a still, or a pure dolly){given}; give one with \
          CircularOrbit(direction: (x, y, z))"
     )]
     NoOrbitDirection {
         /// What was wrong with the `direction` given, if one was.
         given: String,
     },
+}
+
+/// `x` to six decimals at most, without trailing zeros (1.2999999999999998 is 1.3).
+fn short(x: f64) -> String {
+    let text = format!("{x:.6}");
+    text.trim_end_matches('0').trim_end_matches('.').to_string()
 }
 
 /// Below this fraction of the radius per frame, a path's motion across the radial direction
@@ -85,8 +94,13 @@ impl CameraMotion {
                         limit,
                     });
                 }
+                let speed = circular_orbit_speed(radius, strength);
+                if speed == 0.0 {
+                    // Flat space: an orbit is at rest, whichever way it would go.
+                    return Ok(DVec3::ZERO);
+                }
                 let across = orbit_direction(outward, radius, path_motion, direction)?;
-                Ok(circular_orbit_speed(radius, strength) * across)
+                Ok(speed * across)
             }
         }
     }
@@ -134,7 +148,7 @@ mod tests {
 
     #[test]
     fn orbit_speeds_follow_the_static_observers_formula() {
-        // PHYSICS.md: v = 1/sqrt(2(r − 1)) at full gravity: 1/sqrt(10) at r = 6, 1/2 at r = 3.
+        // v = 1/sqrt(2(r − 1)) at full gravity: 1/sqrt(10) at r = 6, 1/2 at r = 3.
         assert!((circular_orbit_speed(6.0, 1.0) - 0.1_f64.sqrt()).abs() < 1e-15);
         assert!((circular_orbit_speed(3.0, 1.0) - 0.5).abs() < 1e-15);
         // Light speed at the photon sphere, and at rest in flat space.
@@ -170,6 +184,8 @@ mod tests {
             none.velocity(position, DVec3::ZERO, 1.0),
             Err(MotionError::NoOrbitDirection { .. })
         ));
+        // In flat space the orbit is at rest and needs no direction.
+        assert_eq!(none.velocity(position, DVec3::ZERO, 0.0), Ok(DVec3::ZERO));
         let radial = CameraMotion::CircularOrbit {
             direction: Some(DVec3::X),
         };

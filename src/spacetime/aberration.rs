@@ -1,6 +1,7 @@
 //! What an observer moving past the static observer sees: the aberration of every viewing
-//! direction and the Doppler factor of the light along it (special relativity in the static
-//! observer's local frame, PHYSICS.md "Moving observers").
+//! direction and the Doppler factor of the light along it (special relativity's aberration
+//! and Doppler formulas, applied in the static observer's local frame, where spacetime is
+//! flat to first order).
 //!
 //! The observer moves with velocity v (|v| < 1, measured by the static observer beside it,
 //! γ = 1/sqrt(1 − v²)). A ray leaving its camera in the unit direction n′ (its own frame) is
@@ -38,9 +39,16 @@ impl Boost {
         kappa: 0.5,
     };
 
-    /// The boost of an observer moving at `velocity` (|velocity| < 1, which the caller
-    /// checks) past the static observer.
+    /// The boost of an observer moving at `velocity` past the static observer.
+    ///
+    /// # Panics
+    /// If |velocity| is not below 1 (the sequence's checks refuse such motions first).
     pub fn new(velocity: DVec3) -> Boost {
+        assert!(
+            velocity.length_squared() < 1.0,
+            "an observer moves slower than light, got |v| = {}",
+            velocity.length()
+        );
         let gamma = 1.0 / (1.0 - velocity.length_squared()).sqrt();
         Boost {
             velocity,
@@ -63,6 +71,9 @@ impl Boost {
     /// the unit `moving` direction, and the ray's Doppler factor D = E_moving/E_static.
     #[inline]
     pub fn apply(&self, moving: DVec3) -> (DVec3, f64) {
+        if self.is_static() {
+            return (moving, 1.0);
+        }
         let along = self.velocity.dot(moving);
         let doppler = 1.0 / (self.gamma * (1.0 - along));
         let direction = doppler * (moving + (self.kappa * along - self.gamma) * self.velocity);

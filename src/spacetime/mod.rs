@@ -1,5 +1,6 @@
 //! Facts about Schwarzschild spacetime that do not depend on any picture: the static
-//! observer's local frame, exact closed-form results (deflection, shadow size), the disk's
+//! observer's local frame and what an observer moving past it sees instead (aberration and
+//! Doppler factor), exact closed-form results (deflection, shadow size), the disk's
 //! circular orbits and the shift of their light, the Novikov–Thorne disk, and the
 //! gravity-strength convention.
 //!
@@ -35,7 +36,8 @@ pub fn coordinate_direction(position: DVec3, local: DVec3, strength: f64) -> DVe
 }
 
 /// The shift 1/sqrt(1 − s/r) of light from infinity reaching a static observer at `radius`
-/// in gravity `strength` (PHYSICS.md: the blueshift of falling into the well); `radius`
+/// in gravity `strength` (the blueshift of falling into the well: the static observer's
+/// clock runs slow by sqrt(1 − s/r)); `radius`
 /// must lie outside r = s.
 pub fn static_blueshift(radius: f64, strength: f64) -> f64 {
     1.0 / (1.0 - strength / radius).sqrt()

@@ -365,3 +365,83 @@ fn check_says_how_the_camera_moves() {
         "{stdout}"
     );
 }
+
+#[test]
+fn an_orbiting_camera_moves_along_the_orbit_at_every_frame_and_sub_frame() {
+    // Three turns in four frames with motion blur: every sub-frame's velocity is the
+    // circle's tangent the way it turns (not the chord between frames, nor nothing before
+    // the first frame and after the last).
+    let sequence = load(
+        "(frames: 4, resolution: (16, 12), samples: 1,
+          motion_blur: (shutter: 0.75, samples: 3),
+          camera: (orbit: (radius: 8.0, inclination: 20.0, turns: 3.0), motion: CircularOrbit()),
+          outputs: [Png(path: \"x.####.png\")])",
+    );
+    // The orbit's plane, from two of its points a quarter turn apart.
+    let (a, b) = (sequence.frame_at(0.0), sequence.frame_at(1.0 / 3.0));
+    let normal = a.views[0].camera.position.cross(b.views[0].camera.position);
+    assert!(normal.y > 0.0, "counter-clockwise seen from +y");
+    let mut checked = 0;
+    for index in 0..4 {
+        for time in sequence.exposure_times(index) {
+            let camera = sequence.frame_at(time).views[0].camera;
+            let v = camera.boost.velocity();
+            assert!(
+                (v.length() - 1.0 / 14f64.sqrt()).abs() < 1e-9,
+                "{time}: {v}"
+            );
+            assert!(v.dot(camera.position).abs() < 1e-6, "{time}: across r̂");
+            assert!(
+                v.dot(normal).abs() < 1e-6 * normal.length(),
+                "{time}: in the plane"
+            );
+            // Counter-clockwise seen from +y, like the orbit.
+            assert!(
+                camera.position.cross(v).dot(normal) > 0.0,
+                "{time}: the way it turns"
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 12);
+}
+
+#[test]
+fn both_stereo_eyes_move_with_the_rigs_centre() {
+    let sequence = load(
+        "(resolution: (16, 12), samples: 1,
+          camera: (position: (0.0, 0.0, -6.0), stereo: (baseline: 0.5),
+              motion: CircularOrbit(direction: (0.0, 1.0, 0.0))),
+          outputs: [Png(path: \"x.png\", layout: SideBySide)])",
+    );
+    let frame = sequence.frame(0);
+    let [left, right] = [frame.views[0].camera, frame.views[1].camera];
+    assert!((left.position - right.position).length() > 0.4);
+    // The orbit through the rig's centre at r = 6, moving along +y: 1/sqrt(10).
+    let expected = DVec3::new(0.0, 0.1f64.sqrt(), 0.0);
+    assert!((left.boost.velocity() - expected).length() < 1e-12);
+    assert_eq!(left.boost, right.boost);
+}
+
+#[test]
+fn a_compare_scene_with_compare_motion_is_seen_by_the_second_observer_in_its_own_gravity() {
+    let sequence = load(
+        "(resolution: (16, 12), samples: 1,
+          camera: (position: (0.0, 0.0, -6.0), motion: Velocity(x: 0.2),
+              compare_motion: CircularOrbit(direction: (1.0, 0.0, 0.0))),
+          scene: (gravity: 1.0),
+          compare: (gravity: 0.5, sky: Black),
+          outputs: [Png(path: \"x.png\")])",
+    );
+    let frame = sequence.frame(0);
+    let (first, second) = (&frame.views[0], &frame.views[1]);
+    assert_eq!(first.camera.boost.velocity(), DVec3::new(0.2, 0.0, 0.0));
+    // sqrt(s/(2(r − s))) in the comparison's gravity 0.5: sqrt(0.5/11).
+    let speed = second.camera.boost.velocity().length();
+    assert!((speed - (0.5f64 / 11.0).sqrt()).abs() < 1e-12, "{speed}");
+    assert!(matches!(
+        second.scene.sky.kind,
+        lensing::scene::sky::SkyKind::Black
+    ));
+    assert_eq!(second.gravity, 0.5);
+}

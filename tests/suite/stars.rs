@@ -7,12 +7,14 @@ use std::sync::Arc;
 
 use glam::{DVec3, Vec3};
 use lensing::camera::Camera;
+use lensing::color::blackbody::blackbody_xyz;
+use lensing::color::srgb::luminance;
 use lensing::render::{Sampling, Settings, View, render};
 use lensing::scene::Scene;
 use lensing::scene::horizon::Horizon;
 use lensing::scene::sky::cube_map::CubeMap;
 use lensing::scene::sky::{Sky, SkyKind, Starfield};
-use lensing::scene::stars::{Catalogue, CatalogueStar, StarIndex};
+use lensing::scene::stars::{Catalogue, CatalogueStar, StarIndex, temperature_from_b_v};
 use lensing::spacetime::exact::shadow_angular_radius;
 use lensing::tracer::{Integrator, TracerCache, TracerMode};
 
@@ -20,6 +22,9 @@ use crate::common::orbit::{escape_angle, launch_angle_for, magnification};
 
 /// Radiance × steradian of a magnitude-0 star at brightness 1 (FORMAT.md: 10⁻⁵).
 const MAGNITUDE_ZERO_FLUX: f64 = 1e-5;
+
+/// The colour index of the test star (about 6000 K).
+const STAR_B_V: f32 = 0.6;
 
 /// A black sky with one white magnitude-0 star towards the scene direction `s`.
 fn one_star(s: DVec3) -> Scene {
@@ -29,7 +34,7 @@ fn one_star(s: DVec3) -> Scene {
         right_ascension: icrs.y.atan2(icrs.x),
         declination: icrs.z.asin(),
         magnitude: 0.0,
-        b_v: 0.6,
+        b_v: STAR_B_V,
     };
     let index = StarIndex::build(&Catalogue::from_stars(vec![star]), 10.0, |_| Vec3::ONE);
     Scene {
@@ -56,7 +61,7 @@ fn pixel_solid_angle(camera: &Camera, x: u32, y: u32, size: u32) -> f64 {
 
 #[test]
 fn each_image_of_a_star_carries_its_exact_magnification_across_the_einstein_ring() {
-    check_star_images(DVec3::ZERO);
+    check_star_images(DVec3::ZERO, false);
 }
 
 #[test]
@@ -64,14 +69,22 @@ fn a_moving_cameras_star_images_carry_the_static_magnification_over_d_squared() 
     // Moving towards the hole and sideways: the images crowd forward, each by its own D, and
     // with the sky not shifted the flux of an image is F·μ/D² (the pixel's solid angle
     // grows by D² from the camera's frame to the static observer's).
-    check_star_images(DVec3::new(0.3, 0.0, 0.4));
+    check_star_images(DVec3::new(0.3, 0.0, 0.4), false);
 }
 
-/// Renders stars behind the hole for a camera at r = 20 moving at `velocity` (unshifted
-/// sky) and checks the flux of each image against F·μ(ψ)/D², μ the static magnification of
-/// the image at launch angle ψ and D = γ (1 + v·n) the Doppler factor of its direction n in
-/// the static observer's frame.
-fn check_star_images(velocity: DVec3) {
+#[test]
+fn a_shifted_star_image_is_brighter_by_its_blackbody_luminance_ratio() {
+    // The same, with the sky shifted: each image's light is seen shifted by
+    // g = D/sqrt(1 − 1/r), so its luminance grows by Y(g·T)/Y(T) on top.
+    check_star_images(DVec3::new(0.3, 0.0, 0.4), true);
+}
+
+/// Renders stars behind the hole for a camera at r = 20 moving at `velocity` and checks the
+/// luminous flux of each image against F·μ(ψ)/D², μ the static magnification of the image
+/// at launch angle ψ and D = γ (1 + v·n) the Doppler factor of its direction n in the
+/// static observer's frame; with the sky `shifted`, times the ratio of Planck's luminances
+/// Y(g·T)/Y(T) at the image's shift g = D/sqrt(1 − 1/r).
+fn check_star_images(velocity: DVec3, shifted: bool) {
     let r0 = 20.0;
     let position = DVec3::new(0.0, 0.0, -r0);
     let size = 240;
@@ -98,9 +111,11 @@ fn check_star_images(velocity: DVec3) {
         let (beta, chi) = (f64::to_radians(*beta_degrees), 0.7 + 1.3 * k as f64);
         let across = DVec3::new(chi.cos(), chi.sin(), 0.0);
         let source = (-radial * beta.cos() + across * beta.sin()).normalize();
+        let mut scene = one_star(source);
+        scene.sky.shifted = shifted;
         let view = View {
             camera,
-            scene: one_star(source),
+            scene,
             gravity: 1.0,
         };
         let (film, _) = render(&view, &view.tracer(&cache), &settings);
@@ -111,7 +126,7 @@ fn check_star_images(velocity: DVec3) {
             for x in 0..size {
                 let (traced, _) = camera.ray(f64::from(x) + 0.5, f64::from(y) + 0.5, size, size);
                 let side = usize::from(traced.dot(across) < 0.0);
-                let radiance = f64::from(film.pixel(x, y).beauty.rgb.y);
+                let radiance = f64::from(luminance(film.pixel(x, y).beauty.rgb));
                 flux[side] += radiance * pixel_solid_angle(&camera, x, y, size);
             }
         }
@@ -127,7 +142,15 @@ fn check_star_images(velocity: DVec3) {
             let side = if image == 0 { across } else { -across };
             let direction = psi.cos() * radial + psi.sin() * side;
             let doppler = gamma * (1.0 + velocity.dot(direction));
-            let expected = MAGNITUDE_ZERO_FLUX * magnification(r0, psi) / (doppler * doppler);
+            let shift = doppler / (1.0 - 1.0 / r0).sqrt();
+            let brightening = if shifted {
+                let own = f64::from(temperature_from_b_v(STAR_B_V));
+                blackbody_xyz(own * shift).y / blackbody_xyz(own).y
+            } else {
+                1.0
+            };
+            let expected =
+                MAGNITUDE_ZERO_FLUX * magnification(r0, psi) * brightening / (doppler * doppler);
             let ratio = flux[image] / expected;
             checked += 1;
             if (ratio - 1.0).abs() <= 0.02 {

@@ -259,4 +259,9 @@ fn table_out_of_range_behaviour() {
         .map(|i| table.luminance(100.0 * 10f64.powf(i as f64 / 100.0)))
         .collect();
     assert!(ys.windows(2).all(|w| w[1] > w[0]));
+    // Above range: the Rayleigh–Jeans limit, against Planck's law itself.
+    for t in [2e6, 6e7, 1e9] {
+        let ratio = table.luminance(t) / blackbody_xyz(t).y;
+        assert!((ratio - 1.0).abs() < 2e-3, "{t} K: {ratio}");
+    }
 }

@@ -215,7 +215,7 @@ impl Disk {
 /// g = E_observed/E_emitted of the light a camera at `observer` receives through `crossing`
 /// from gas on a circular orbit there (the physical shift, whatever a disk's shading shows):
 /// the static observer's g times the Doppler factor `doppler` of the camera's own motion
-/// along the ray (PHYSICS.md: a static observer's g becomes D·g). 0 inside the photon
+/// along the ray (a static observer's g becomes D·g). 0 inside the photon
 /// sphere, where no orbit exists. For the `disk.shift` pass.
 pub fn exact_redshift(crossing: &DiskCrossing, observer: StaticObserver, doppler: f64) -> f32 {
     let p = crossing.position;

@@ -187,16 +187,18 @@ impl Starfield {
 struct StarShift(f32);
 
 impl StarShift {
-    /// The colour times relative brightness of `star`'s light, seen shifted.
+    /// The colour times relative brightness of `star`'s light, seen shifted. (ln g is
+    /// taken here, per star seen, rather than per sample: most samples see no star.)
     #[inline]
     fn colour(self, star: &IndexedStar) -> Vec3 {
         if self.0 == 1.0 {
             return star.colour;
         }
         let table = blackbody_table();
-        let own = f64::from(star.temperature);
-        let seen = own * f64::from(self.0);
-        table.colour(seen) * (table.luminance(seen) / table.luminance(own)) as f32
+        let own = f64::from(star.ln_temperature);
+        let seen = own + f64::from(self.0.ln());
+        let brightening = (table.ln_luminance_of_ln(seen) - table.ln_luminance_of_ln(own)).exp();
+        table.colour_of_ln(seen) * brightening as f32
     }
 }
 
@@ -314,7 +316,7 @@ mod tests {
             direction: Vec3::Z,
             flux: 1.0,
             colour: blackbody_table().colour(own),
-            temperature: own as f32,
+            ln_temperature: (own as f32).ln(),
         };
         assert_eq!(StarShift(1.0).colour(&star), star.colour);
         for g in [0.5, 0.8, 1.3, 2.5] {

@@ -56,10 +56,14 @@ pub struct IndexedStar {
     pub direction: Vec3,
     /// Flux relative to a star of magnitude zero.
     pub flux: f32,
-    /// Linear RGB colour of the star's temperature.
+    /// Linear RGB colour of the star's temperature, as the index's builder chose it. A
+    /// shifted sky shows the blackbody colour of the shifted temperature instead
+    /// ([`crate::scene::sky::Sky::radiance`]), so for a sky that may be shifted this should
+    /// be the blackbody colour too (as the format's star sky has it).
     pub colour: Vec3,
-    /// The star's effective temperature in kelvin, from its B−V.
-    pub temperature: f32,
+    /// ln of the star's effective temperature in kelvin (from its B−V), which a shift of
+    /// its light adds ln g to.
+    pub ln_temperature: f32,
 }
 
 /// Stars brighter than a magnitude limit, indexed for cone queries.
@@ -168,7 +172,7 @@ fn indexed_star(star: &CatalogueStar, colour_of: &impl Fn(f32) -> Vec3) -> Index
         direction: equatorial_direction(star.right_ascension, star.declination).as_vec3(),
         flux: relative_flux(star.magnitude),
         colour: colour_of(temperature_from_b_v(star.b_v)),
-        temperature: temperature_from_b_v(star.b_v),
+        ln_temperature: temperature_from_b_v(star.b_v).ln(),
     }
 }
 

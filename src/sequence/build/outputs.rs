@@ -201,7 +201,8 @@ fn output(
     ctx.require(
         views.count() == 2 || layout.is_none(),
         &format!("{field}.layout"),
-        "a layout needs two views: a stereo camera (camera.stereo) or a comparison (compare)",
+        "a layout needs two views: a stereo camera (camera.stereo) or a comparison (compare or \
+         camera.compare_motion)",
     )?;
     ctx.require(
         !matches!(views, ViewSet::Comparison(_)) || *layout != Some(Layout::Anaglyph),

@@ -36,6 +36,15 @@ fn syntax_error(text: &str, file: &Path, error: &SpannedError) -> Error {
                         `integrator: (scheme: …, max_steps: …)`)";
         }
     }
+    if matches!(
+        error.code,
+        ron::Error::ExpectedIdentifier | ron::Error::SuggestRawIdentifier(_)
+    ) && let Some(name) = variant_opened_before(text, line, column)
+    {
+        message = format!(
+            "`{name}` takes its settings by name, as `{name}(name: value, …)` (see docs/FORMAT.md)"
+        );
+    }
     if matches!(error.code, ron::Error::ExpectedStructLike)
         && let Some(name) = name_before(text, line, column)
     {
@@ -109,6 +118,16 @@ fn variant_before_parenthesis(text: &str, line: usize, column: usize) -> Option<
         return None;
     }
     name_before(text, line, column)
+}
+
+/// The name before the `(` just before `line`, `column` (1-based), as the `Velocity` of
+/// `Velocity(0.5`, where a setting's name was expected.
+fn variant_opened_before(text: &str, line: usize, column: usize) -> Option<String> {
+    let chars: Vec<char> = text.lines().nth(line - 1)?.chars().collect();
+    if column < 2 || chars.get(column - 2) != Some(&'(') {
+        return None;
+    }
+    name_before(text, line, column - 1)
 }
 
 /// The name ending just before `line`, `column` (1-based), spaces between allowed, as the
@@ -242,6 +261,22 @@ mod tests {
             error.contains("expected a position: (x, y, z) or Spherical("),
             "{error}"
         );
+    }
+
+    #[test]
+    fn settings_written_without_their_names_get_a_hint() {
+        for text in [
+            "(camera: (motion: Velocity(0.5, 0.0, 0.0)), outputs: [])",
+            "(camera: (motion: Velocity((0.5, 0.0, 0.0))), outputs: [])",
+        ] {
+            let error = parse(text, Path::new("unnamed.ron"))
+                .unwrap_err()
+                .to_string();
+            assert!(
+                error.contains("`Velocity` takes its settings by name, as `Velocity(name: value"),
+                "{error}"
+            );
+        }
     }
 
     #[test]

@@ -35,9 +35,11 @@ use lensing::encode::video::{VideoSettings, padded_size};
 use lensing::encode::{FrameRate, Output, OutputKind};
 use lensing::render::display::Display;
 use lensing::run::{Progress, RunOptions, Summary, run};
+use lensing::scene::sky::SkyKind;
 use lensing::sequence::camera_path::to_spherical;
 use lensing::sequence::schema::{AdaptiveConfig, SamplesConfig};
 use lensing::sequence::{CameraMotion, Overrides, Sequence, ViewSet};
+use lensing::spacetime::static_blueshift;
 use lensing::tracer::{Integrator, Scheme, TableBuild, TracerMode};
 
 /// Renders a Schwarzschild black hole by tracing light backwards along null geodesics.
@@ -831,6 +833,33 @@ fn print_camera_path(sequence: &Sequence) {
     }
     print_motion(sequence);
     say!("  gravity: {g_min} to {g_max}");
+    print_sky_shift(sequence);
+}
+
+/// Whether the sky is seen shifted, and by how much for a static observer along the path
+/// (of the first view: the main camera, or the left eye).
+fn print_sky_shift(sequence: &Sequence) {
+    let first = sequence.frame(0);
+    let sky = &first.views[0].scene.sky;
+    if matches!(sky.kind, SkyKind::Black | SkyKind::Grid(_)) {
+        return;
+    }
+    if !sky.shifted {
+        say!("  sky shift: off (the sky as seen from far away, at rest)");
+        return;
+    }
+    let shifts = (0..sequence.frames()).map(|i| {
+        let view = &sequence.frame(i).views[0];
+        static_blueshift(view.camera.position.length(), view.gravity)
+    });
+    let shift = Extent::of(shifts);
+    say!(
+        "  sky shift: on, {:.4} (frame {}) to {:.4} (frame {}) as a static observer there sees it, times each ray's Doppler factor",
+        shift.least.0,
+        shift.least.1,
+        shift.greatest.0,
+        shift.greatest.1
+    );
 }
 
 /// How the camera's observer moves, and for a comparison how the second one does: the kind

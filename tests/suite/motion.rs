@@ -364,6 +364,11 @@ fn check_says_how_the_camera_moves() {
         stdout.contains("comparison's motion: adiabatic"),
         "{stdout}"
     );
+    // 1/sqrt(1 − 1/r) at r = 30 and r = 2.
+    assert!(
+        stdout.contains("sky shift: on, 1.0171 (frame 0) to 1.4142 (frame 89)"),
+        "{stdout}"
+    );
 }
 
 #[test]

@@ -7,8 +7,7 @@ use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use exr::prelude::{ReadChannels, ReadLayers, read};
-
+use crate::common::exr::exr_channels;
 use crate::common::harness::{Scratch, lensing};
 use crate::common::oracle::run_oracle;
 
@@ -25,18 +24,8 @@ fn a_disk_brighter_than_half_floats_hold_is_written_finite_at_65504() {
     lensing(["render"]).arg(&file).dir(dir.path()).ok();
     let path = dir.join("out/bright.exr");
     // Read back with the exr crate: every sample finite, and the clipped red at 65504.
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(&path)
-        .unwrap();
     let mut red_max = 0.0_f32;
-    for channel in &image.layer_data.channel_data.list {
-        let name = channel.name.to_string();
-        let values: Vec<f32> = channel.sample_data.values_as_f32().collect();
+    for (name, values) in exr_channels(&path) {
         let bad = values.iter().filter(|v| !v.is_finite()).count();
         assert_eq!(bad, 0, "{name}: {bad} non-finite samples");
         if name == "R" || name == "disk.R" {

@@ -3,12 +3,12 @@
 //! D × the static g of PHYSICS.md, the shadow as the static Synge cone seen through the
 //! aberration, and the sky's shift D/sqrt(1 − 1/r).
 
-use exr::prelude::{ReadChannels, ReadLayers, read};
 use glam::DVec3;
 use lensing::camera::Camera;
 use lensing::render::Film;
 
 use crate::blackbody::{lambda_at_camera, one_plus_z};
+use crate::common::exr::exr_channels;
 use crate::common::harness::{Scratch, lensing, load, render_view};
 
 /// What a camera moving at `velocity` sees along its own direction `moving`: the static
@@ -36,24 +36,17 @@ fn pixel_direction(camera: &Camera, film: &Film, x: u32, y: u32) -> DVec3 {
 }
 
 /// The channels `names` of the EXR at `path`, decoded by the exr crate, row by row.
-fn exr_channels(path: &std::path::Path, names: &[&str]) -> Vec<Vec<f32>> {
-    let image = read()
-        .no_deep_data()
-        .largest_resolution_level()
-        .all_channels()
-        .first_valid_layer()
-        .all_attributes()
-        .from_file(path)
-        .unwrap();
-    let channels = &image.layer_data.channel_data.list;
+fn channels_named(path: &std::path::Path, names: &[&str]) -> Vec<Vec<f32>> {
+    let channels = exr_channels(path);
     names
         .iter()
         .map(|name| {
-            let channel = channels
+            channels
                 .iter()
-                .find(|c| c.name.to_string() == *name)
-                .unwrap_or_else(|| panic!("the EXR has no channel {name}"));
-            channel.sample_data.values_as_f32().collect()
+                .find(|(n, _)| n == name)
+                .unwrap_or_else(|| panic!("the EXR has no channel {name}"))
+                .1
+                .clone()
         })
         .collect()
 }
@@ -67,7 +60,7 @@ fn in_flat_space_a_moving_camera_sees_the_sky_crowd_forward_by_the_aberration_fo
         outputs: [Exr(path: \"out/sky.exr\", precision: Float, passes: [Sky])])";
     let file = dir.write("moving.ron", ron);
     lensing(["render"]).arg(&file).dir(dir.path()).ok();
-    let sky = exr_channels(
+    let sky = channels_named(
         &dir.join("out/sky.exr"),
         &["skydir.x", "skydir.y", "skydir.z"],
     );

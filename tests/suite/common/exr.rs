@@ -1,7 +1,28 @@
 //! What an EXR file written from a film must hold, as the JSON expectation
-//! `tests/oracles/check_exr.py` reads.
+//! `tests/oracles/check_exr.py` reads; and an EXR file's channels read back by the exr crate.
 
+use exr::prelude::{ReadChannels, ReadLayers, read};
 use lensing::render::{Film, PixelValue};
+
+/// Every channel of the first layer of the EXR at `path`, decoded by the exr crate: its
+/// name and its samples as f32, row by row.
+pub fn exr_channels(path: &std::path::Path) -> Vec<(String, Vec<f32>)> {
+    let image = read()
+        .no_deep_data()
+        .largest_resolution_level()
+        .all_channels()
+        .first_valid_layer()
+        .all_attributes()
+        .from_file(path)
+        .unwrap_or_else(|e| panic!("{} does not decode: {e}", path.display()));
+    image
+        .layer_data
+        .channel_data
+        .list
+        .iter()
+        .map(|c| (c.name.to_string(), c.sample_data.values_as_f32().collect()))
+        .collect()
+}
 
 /// The value of EXR channel `name` at one pixel of the film, and whether it is stored as
 /// 32-bit float (data channels) rather than at the chosen precision.

@@ -114,7 +114,7 @@ impl Camera {
         }
     }
 
-    /// The left and right eyes of a stereo rig on this camera: static observers at
+    /// The left and right eyes of a stereo rig on this camera: observers (moving as it does) at
     /// ∓ baseline/2 along the right axis, with parallel axes and image windows shifted
     /// towards each other so that their frustums converge at distance `convergence`
     /// (objects there have zero parallax).

@@ -533,28 +533,25 @@ fn comparison(
     fps: f64,
     stereo: bool,
 ) -> Result<Option<Comparison>, Error> {
+    let own_motion = config.camera.compare_motion.is_some();
+    if config.compare.is_none() && !own_motion {
+        return Ok(None);
+    }
+    ctx.require(
+        !stereo,
+        if config.compare.is_some() {
+            "compare"
+        } else {
+            "camera.compare_motion"
+        },
+        "a comparison cannot be combined with a stereo camera (camera.stereo): both need \
+         the two images of each frame",
+    )?;
     let motion = match config.camera.compare_motion {
         Some(motion) => build::motion(ctx, motion, "camera.compare_motion")?,
         None => main.2,
     };
-    let own_motion = config.camera.compare_motion.is_some();
-    let field = if config.compare.is_some() {
-        "compare"
-    } else {
-        "camera.compare_motion"
-    };
-    if config.compare.is_some() || config.camera.compare_motion.is_some() {
-        ctx.require(
-            !stereo,
-            field,
-            "a comparison cannot be combined with a stereo camera (camera.stereo): both need \
-             the two images of each frame",
-        )?;
-    }
     let Some(compare) = &config.compare else {
-        if config.camera.compare_motion.is_none() {
-            return Ok(None);
-        }
         return Ok(Some(Comparison {
             scene: main.0.clone(),
             animation: main.1.clone(),

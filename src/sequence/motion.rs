@@ -51,12 +51,13 @@ pub enum MotionError {
     /// Neither the path nor `direction` gives a direction across the radial one.
     #[error(
         "a circular orbit needs a direction of motion across the radial direction, and the \
-         camera path moves along none here (a still, or a pure dolly){given}; give one with \
-         CircularOrbit(direction: (x, y, z))"
+         camera path moves along none here (a still, or a pure dolly){}; give one with \
+         CircularOrbit(direction: (x, y, z))",
+        radial_given(given.as_ref())
     )]
     NoOrbitDirection {
-        /// What was wrong with the `direction` given, if one was.
-        given: String,
+        /// The `direction` given, along the radial direction, if one was.
+        given: Option<DVec3>,
     },
 }
 
@@ -126,20 +127,23 @@ fn orbit_direction(
         return Ok(moving.normalize());
     }
     let Some(given) = given else {
-        return Err(MotionError::NoOrbitDirection {
-            given: String::new(),
-        });
+        return Err(MotionError::NoOrbitDirection { given: None });
     };
     let projected = across(given);
     if projected.length() <= 1e-9 * given.length() {
-        return Err(MotionError::NoOrbitDirection {
-            given: format!(
-                ", and the direction given, ({}, {}, {}), is along the radial direction",
-                given.x, given.y, given.z
-            ),
-        });
+        return Err(MotionError::NoOrbitDirection { given: Some(given) });
     }
     Ok(projected.normalize())
+}
+
+/// What [`MotionError::NoOrbitDirection`] says of a `direction` given along r̂.
+fn radial_given(given: Option<&DVec3>) -> String {
+    given.map_or_else(String::new, |d| {
+        format!(
+            ", and the direction given, ({}, {}, {}), is along the radial direction",
+            d.x, d.y, d.z
+        )
+    })
 }
 
 #[cfg(test)]

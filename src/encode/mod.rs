@@ -9,6 +9,7 @@ pub mod frame_rate;
 pub mod gif;
 pub mod layout;
 pub(crate) mod naming;
+pub(crate) mod own_files;
 pub mod png;
 pub mod video;
 pub mod writer;

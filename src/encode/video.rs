@@ -196,6 +196,12 @@ impl VideoEncoder {
             fs::create_dir_all(parent)?;
         }
         let temporary = temporary_path(path);
+        // Made here, new, so that ffmpeg writes into a regular file of this run's and never
+        // through a link planted at the name.
+        File::options()
+            .write(true)
+            .create_new(true)
+            .open(&temporary)?;
         let (padded_width, padded_height) = padded_size(width, height);
         let fps = settings.fps;
         let mut command = Command::new(program);
@@ -220,7 +226,9 @@ impl VideoEncoder {
             .stdin(Stdio::piped())
             .stdout(Stdio::null())
             .stderr(Stdio::piped());
-        let mut child = command.spawn()?;
+        let mut child = command.spawn().inspect_err(|_| {
+            let _ = fs::remove_file(&temporary);
+        })?;
         let stdin = child.stdin.take();
         let stderr = child.stderr.take().map(|mut pipe| {
             std::thread::spawn(move || {

@@ -12,9 +12,9 @@ use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use image::{ExtendedColorType, ImageEncoder, ImageReader};
 
 use super::manifest::{Manifest, Verdict};
-use crate::encode::Output;
 use crate::encode::atomic::write_atomically;
 use crate::encode::writer::Srgb8Image;
+use crate::encode::{Output, own_files};
 
 /// The kept frames of one GIF or video.
 #[derive(Debug)]
@@ -25,9 +25,13 @@ pub(super) struct KeptFrames {
 
 impl KeptFrames {
     /// The kept frames of `output`, if any are there; with `compact` their manifest is
-    /// rewritten with only the files still there.
+    /// rewritten with only the files still there. Refuses a link or anything but a folder
+    /// at the folder's name.
     pub(super) fn open(output: &Output, compact: bool) -> io::Result<KeptFrames> {
         let folder = output.sidecar("frames");
+        if let Some(what) = own_files::unexpected_at(&folder, true) {
+            return Err(own_files::unexpected(&folder, what));
+        }
         let manifest = Manifest::open(folder.join("frames.manifest"), compact)?;
         Ok(KeptFrames { folder, manifest })
     }
@@ -75,6 +79,7 @@ impl KeptFrames {
         images: &[Srgb8Image],
         settings: u64,
     ) -> io::Result<()> {
+        own_files::create_folder(&self.folder)?;
         for (place, image) in images.iter().enumerate() {
             let file = self.file(index, place);
             write_atomically(&file, |out| {

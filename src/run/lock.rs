@@ -19,7 +19,7 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
-use crate::encode::Output;
+use crate::encode::{Output, own_files};
 use crate::error::{Error, write_error};
 
 /// The locks a run holds on its outputs, released when dropped.
@@ -157,13 +157,15 @@ fn lock(path: &Path, mode: Mode) -> Result<Lock, Failure> {
 
 /// Opens (creating it if need be) and locks the file at `path` without waiting.
 fn open_and_lock(path: &Path, mode: Mode) -> Result<File, Failure> {
-    let file = File::options()
-        .read(true)
-        .write(true)
-        .create(true)
-        .truncate(false)
-        .open(path)
-        .map_err(Failure::Io)?;
+    let file = own_files::open(
+        path,
+        File::options()
+            .read(true)
+            .write(true)
+            .create(true)
+            .truncate(false),
+    )
+    .map_err(Failure::Io)?;
     let taken = match mode {
         Mode::Shared => file.try_lock_shared(),
         Mode::Exclusive => file.try_lock(),
@@ -193,7 +195,7 @@ fn record_holder(file: &mut File) -> io::Result<()> {
 /// What the lock file at `path` says of its holder.
 fn holder(path: &Path) -> String {
     let mut text = String::new();
-    let said = File::open(path).and_then(|mut f| f.read_to_string(&mut text));
+    let said = own_files::open_to_read(path).and_then(|mut f| f.read_to_string(&mut text));
     match said.ok().map(|_| text.trim()).filter(|t| !t.is_empty()) {
         Some(text) => format!("{text}; lock file {}", path.display()),
         None => format!("lock file {}", path.display()),
@@ -214,7 +216,8 @@ fn lock_range(range: &Path) -> Result<Lock, Failure> {
 
 /// Whether `lock` is held by another process (a shared probe, let go at once).
 fn is_held(lock: &Path) -> bool {
-    File::open(lock).is_ok_and(|f| matches!(f.try_lock_shared(), Err(TryLockError::WouldBlock)))
+    own_files::open_to_read(lock)
+        .is_ok_and(|f| matches!(f.try_lock_shared(), Err(TryLockError::WouldBlock)))
 }
 
 /// The range locks beside the output lock `whole` (`.NAME.frames-A-B.lock`), with the

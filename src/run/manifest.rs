@@ -18,6 +18,7 @@ use std::io::{self, BufRead, BufReader, Read, Seek, SeekFrom, Write};
 use std::path::{Path, PathBuf};
 
 use crate::encode::atomic::write_atomically;
+use crate::encode::own_files;
 use crate::fingerprint::Fingerprint;
 
 /// The records of one output's files.
@@ -73,7 +74,7 @@ impl Manifest {
     /// file is rewritten (atomically) with only the last record of each file that still
     /// exists, so that it does not grow with every run.
     pub(super) fn open(path: PathBuf, compact: bool) -> io::Result<Manifest> {
-        let records = match File::open(&path) {
+        let records = match own_files::open_to_read(&path) {
             Ok(file) => read_records(BufReader::new(file))?,
             Err(e) if e.kind() == io::ErrorKind::NotFound => HashMap::new(),
             Err(e) => return Err(e),
@@ -147,11 +148,10 @@ impl Manifest {
     /// written first if a killed run left its last line torn.
     fn open_for_appending(&self) -> io::Result<File> {
         std::fs::create_dir_all(self.folder())?;
-        let mut file = File::options()
-            .create(true)
-            .read(true)
-            .append(true)
-            .open(&self.path)?;
+        let mut file = own_files::open(
+            &self.path,
+            File::options().create(true).read(true).append(true),
+        )?;
         let length = file.metadata()?.len();
         if length > 0 {
             let mut last = [0];

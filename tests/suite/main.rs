@@ -12,6 +12,7 @@ mod disk;
 mod exr_attributes;
 mod format_doc;
 mod geodesics;
+mod guards;
 mod input_bounds;
 mod motion;
 mod quality;

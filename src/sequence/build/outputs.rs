@@ -9,6 +9,7 @@ use crate::encode::exr::ExrSettings;
 use crate::encode::gif::GifSettings;
 use crate::encode::layout::Layout;
 use crate::encode::naming::{FileNames, numbering_rule};
+use crate::encode::own_files::unexpected_at;
 use crate::encode::video::{VideoCodec, VideoSettings, find_ffmpeg};
 use crate::encode::{FrameRate, Output, OutputKind};
 use crate::sequence::ViewSet;
@@ -162,29 +163,7 @@ fn check_names(ctx: &Context, outputs: &[Output], frames: &Range<u32>, total: u3
             }
             seen.push((i, normalised, numbers));
         }
-        for (sidecar, extra) in sidecars(output, frames, total) {
-            let name = sidecar.file_name().map_or(0, std::ffi::OsStr::len);
-            ctx.require(
-                name + extra <= MAX_NAME_BYTES,
-                &field,
-                format!(
-                    "is too long: the run's record file {} would have a name (with its \
-                     temporary name while it is written) longer than the {MAX_NAME_BYTES} \
-                     bytes file systems take; shorten the name",
-                    sidecar.display()
-                ),
-            )?;
-            let path = sidecar.as_os_str().len() + extra;
-            ctx.require(
-                path <= MAX_PATH_BYTES,
-                &field,
-                format!(
-                    "is too long: the run's record file beside it would have a path of {path} \
-                     bytes (with its temporary name while it is written), more than the \
-                     {MAX_PATH_BYTES} bytes this system takes; shorten the path"
-                ),
-            )?;
-        }
+        check_own_files(ctx, output, &field, frames, total)?;
         let lock =
             FileNames::new(&output.sidecar("lock").to_string_lossy(), false).normalised(&cwd);
         for (j, other) in outputs[..i].iter().enumerate() {
@@ -202,6 +181,68 @@ fn check_names(ctx: &Context, outputs: &[Output], frames: &Range<u32>, total: u3
         }
     }
     Ok(())
+}
+
+/// Checks the names of the files and folder a run of `frames` (of `total`) keeps of its own
+/// beside `output` (lock and manifest files, kept frames): short enough for file systems
+/// and the system's paths, and with nothing but what the run makes at them (a planted link
+/// is refused, never written through).
+fn check_own_files(
+    ctx: &Context,
+    output: &Output,
+    field: &str,
+    frames: &Range<u32>,
+    total: u32,
+) -> Result<()> {
+    for (sidecar, extra) in sidecars(output, frames, total) {
+        let name = sidecar.file_name().map_or(0, std::ffi::OsStr::len);
+        ctx.require(
+            name + extra <= MAX_NAME_BYTES,
+            field,
+            format!(
+                "is too long: the run's record file {} would have a name (with its \
+                 temporary name while it is written) longer than the {MAX_NAME_BYTES} \
+                 bytes file systems take; shorten the name",
+                sidecar.display()
+            ),
+        )?;
+        if let Some(what) = unexpected_at(&sidecar, false) {
+            return Err(ctx.invalid(field, own_name_taken(&sidecar, what)));
+        }
+        let path = sidecar.as_os_str().len() + extra;
+        ctx.require(
+            path <= MAX_PATH_BYTES,
+            field,
+            format!(
+                "is too long: the run's record file beside it would have a path of {path} \
+                 bytes (with its temporary name while it is written), more than the \
+                 {MAX_PATH_BYTES} bytes this system takes; shorten the path"
+            ),
+        )?;
+    }
+    if output.kind().is_sequence_wide() {
+        let kept = output.sidecar("frames");
+        let taken = unexpected_at(&kept, true)
+            .map(|what| (kept.clone(), what))
+            .or_else(|| {
+                let manifest = kept.join("frames.manifest");
+                unexpected_at(&manifest, false).map(|what| (manifest, what))
+            });
+        if let Some((path, what)) = taken {
+            return Err(ctx.invalid(field, own_name_taken(&path, what)));
+        }
+    }
+    Ok(())
+}
+
+/// The rule broken when `what` (a link, a folder…) stands at the name `path` of one of the
+/// run's own files or folders.
+fn own_name_taken(path: &Path, what: &str) -> String {
+    format!(
+        "the run keeps its own records at {}, where there is {what}; lensing does not write \
+         through it: remove it, or render to another path",
+        path.display()
+    )
 }
 
 fn output(

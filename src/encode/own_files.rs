@@ -1,0 +1,163 @@
+//! The files and folders a run keeps of its own beside the outputs (locks, manifests, the
+//! kept frames of a GIF or a video): never opened through a symbolic link, never written
+//! through a device, FIFO or socket, and refused with a clear error when something other
+//! than what the run makes stands at their name. A link planted at such a name cannot
+//! turn the run's writes against a file elsewhere. Links the user made to the outputs'
+//! folders are followed as usual: only the last component of these paths is guarded.
+
+use std::fs::{File, OpenOptions};
+use std::io;
+use std::path::Path;
+
+/// Opens the run's own file `path` with `options`, without following a link at its name
+/// and without waiting on a FIFO; refuses anything but a regular file.
+pub(crate) fn open(path: &Path, options: &mut OpenOptions) -> io::Result<File> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK);
+    }
+    let file = options.open(path).map_err(|e| explained(path, e))?;
+    let kind = file.metadata()?.file_type();
+    if !kind.is_file() {
+        return Err(unexpected(path, describe(kind)));
+    }
+    Ok(file)
+}
+
+/// Opens the run's own file `path` to read, if it is there.
+pub(crate) fn open_to_read(path: &Path) -> io::Result<File> {
+    open(path, File::options().read(true))
+}
+
+/// Makes the run's own folder `path` (its parent must exist), or finds it made by an
+/// earlier run; refuses a link, a file or anything else at its name.
+pub(crate) fn create_folder(path: &Path) -> io::Result<()> {
+    match std::fs::create_dir(path) {
+        Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
+            let kind = std::fs::symlink_metadata(path)?.file_type();
+            if kind.is_dir() {
+                Ok(())
+            } else {
+                Err(unexpected(path, describe(kind)))
+            }
+        }
+        made => made,
+    }
+}
+
+/// What stands at the run's own name `path` that the run would not write (a link, a
+/// folder, a device…), if anything: for `check`, which refuses it before a run does.
+pub(crate) fn unexpected_at(path: &Path, folder: bool) -> Option<&'static str> {
+    let kind = std::fs::symlink_metadata(path).ok()?.file_type();
+    let expected = if folder {
+        kind.is_dir()
+    } else {
+        kind.is_file()
+    };
+    (!expected).then(|| describe(kind))
+}
+
+/// The error for a `what` found at the run's own name `path`.
+pub(crate) fn unexpected(path: &Path, what: &str) -> io::Error {
+    io::Error::new(
+        io::ErrorKind::AlreadyExists,
+        format!(
+            "{} is {what}, where this run keeps a file of its own; lensing does not write \
+             through it: remove it, or render to another path",
+            path.display()
+        ),
+    )
+}
+
+/// The error of opening `path`, explained when it failed because a link is at its name.
+fn explained(path: &Path, error: io::Error) -> io::Error {
+    let is_link = std::fs::symlink_metadata(path).is_ok_and(|m| m.file_type().is_symlink());
+    if is_link {
+        unexpected(path, "a symbolic link")
+    } else {
+        error
+    }
+}
+
+/// What a file of type `kind` is, in words with an article.
+fn describe(kind: std::fs::FileType) -> &'static str {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if kind.is_fifo() {
+            return "a FIFO";
+        }
+        if kind.is_socket() {
+            return "a socket";
+        }
+        if kind.is_block_device() || kind.is_char_device() {
+            return "a device";
+        }
+    }
+    if kind.is_symlink() {
+        "a symbolic link"
+    } else if kind.is_dir() {
+        "a folder"
+    } else if kind.is_file() {
+        "a file"
+    } else {
+        "something other than a file"
+    }
+}
+
+#[cfg(all(test, unix))]
+mod tests {
+    use super::*;
+    use crate::testing::Scratch;
+    use std::io::Write;
+    use std::os::unix::fs::symlink;
+
+    #[test]
+    fn a_planted_link_is_refused_and_its_target_untouched() {
+        let dir = Scratch::new("own-link");
+        let target = dir.join("precious.txt");
+        std::fs::write(&target, b"keep me").unwrap();
+        let lock = dir.join(".a.png.lock");
+        symlink(&target, &lock).unwrap();
+        let error = open(&lock, File::options().write(true).create(true)).unwrap_err();
+        assert!(error.to_string().contains("is a symbolic link"), "{error}");
+        assert!(open_to_read(&lock).is_err());
+        assert_eq!(std::fs::read(&target).unwrap(), b"keep me");
+        assert_eq!(unexpected_at(&lock, false), Some("a symbolic link"));
+    }
+
+    #[test]
+    fn a_fifo_or_folder_is_refused_without_waiting() {
+        let dir = Scratch::new("own-fifo");
+        let fifo = dir.join(".a.png.manifest");
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        assert!(made.unwrap().success(), "mkfifo makes the FIFO");
+        let error = open_to_read(&fifo).unwrap_err();
+        assert!(error.to_string().contains("is a FIFO"), "{error}");
+        let folder = dir.join(".b.png.lock");
+        std::fs::create_dir(&folder).unwrap();
+        assert!(open(&folder, File::options().read(true).write(true)).is_err());
+        assert_eq!(unexpected_at(&folder, false), Some("a folder"));
+        assert_eq!(unexpected_at(&folder, true), None);
+    }
+
+    #[test]
+    fn a_regular_file_opens_and_a_folder_is_made_once_but_never_through_a_link() {
+        let dir = Scratch::new("own-ok");
+        let file = dir.join(".a.png.lock");
+        let mut opened = open(&file, File::options().write(true).create(true)).unwrap();
+        opened.write_all(b"pid").unwrap();
+        assert_eq!(std::fs::read(&file).unwrap(), b"pid");
+        let kept = dir.join(".a.gif.frames");
+        create_folder(&kept).unwrap();
+        create_folder(&kept).unwrap();
+        let elsewhere = dir.join("elsewhere");
+        std::fs::create_dir(&elsewhere).unwrap();
+        let linked = dir.join(".b.gif.frames");
+        symlink(&elsewhere, &linked).unwrap();
+        let error = create_folder(&linked).unwrap_err();
+        assert!(error.to_string().contains("is a symbolic link"), "{error}");
+        assert_eq!(unexpected_at(&linked, true), Some("a symbolic link"));
+    }
+}

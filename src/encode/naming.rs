@@ -177,31 +177,66 @@ impl FileNames {
         &self,
         numbers: &std::ops::Range<u32>,
     ) -> Option<(PathBuf, &'static str)> {
+        self.existing(numbers)
+            .into_iter()
+            .find_map(|(path, kind)| Some((path, non_file_kind(kind)?)))
+    }
+
+    /// These files for frame numbers `numbers` that exist, in order, each with its type
+    /// seen through any link: found by listing the folder they are in once, not by looking
+    /// up every name.
+    pub(crate) fn existing(
+        &self,
+        numbers: &std::ops::Range<u32>,
+    ) -> Vec<(PathBuf, std::fs::FileType)> {
         let pattern = PathBuf::from(self.pattern());
         let parent = pattern.parent().filter(|p| !p.as_os_str().is_empty());
-        let entries = std::fs::read_dir(parent.unwrap_or(Path::new("."))).ok()?;
-        let mut found: Vec<(u32, PathBuf, &'static str)> = entries
+        let Ok(entries) = std::fs::read_dir(parent.unwrap_or(Path::new("."))) else {
+            return Vec::new();
+        };
+        let mut found: Vec<(u32, PathBuf, std::fs::FileType)> = entries
             .filter_map(|entry| {
                 let entry = entry.ok()?;
                 let path = parent.map_or_else(
                     || PathBuf::from(entry.file_name()),
                     |p| p.join(entry.file_name()),
                 );
+                let number = self.number_of_file(&path, numbers)?;
                 let mut kind = entry.file_type().ok()?;
                 if kind.is_symlink() {
                     kind = std::fs::metadata(&path).ok()?.file_type();
                 }
-                let what = non_file_kind(kind)?;
-                let number = if self.padding == 0 {
-                    (path == self.file(0, None)).then_some(0)?
-                } else {
-                    self.number_of(&path.to_string_lossy(), numbers)?
-                };
-                Some((number, path, what))
+                Some((number, path, kind))
             })
             .collect();
-        found.sort();
-        found.into_iter().next().map(|(_, path, what)| (path, what))
+        found.sort_by_key(|(number, _, _)| *number);
+        found
+            .into_iter()
+            .map(|(_, path, kind)| (path, kind))
+            .collect()
+    }
+
+    /// The frame number in `numbers` whose file is `path` (0 for a single file), if
+    /// `path` is one of these files, as written (compare normalised names with a resolved
+    /// path).
+    pub(crate) fn number_of_file(
+        &self,
+        path: &Path,
+        numbers: &std::ops::Range<u32>,
+    ) -> Option<u32> {
+        if self.padding == 0 {
+            (path == self.file(0, None)).then_some(0)
+        } else {
+            self.number_of(path.to_str()?, numbers)
+        }
+    }
+
+    /// The folder of these files, as written (absolute for [`FileNames::normalised`] names).
+    pub(crate) fn folder(&self) -> PathBuf {
+        let pattern = PathBuf::from(self.pattern());
+        pattern
+            .parent()
+            .map_or_else(PathBuf::new, Path::to_path_buf)
     }
 
     /// The frame number in `numbers` whose file is `name`, if `name` is one of these.
@@ -213,6 +248,12 @@ impl FileNames {
         let written = format!("{number:0width$}", width = self.padding);
         (written == digits && numbers.contains(&number)).then_some(number)
     }
+}
+
+/// `path` made absolute (from `cwd`), without `.` and `..` components, and with the part
+/// of it that exists resolved through symbolic links: a path to compare with others.
+pub(crate) fn normalised_path(path: &Path, cwd: &Path) -> PathBuf {
+    resolved(&lexically_clean(&cwd.join(path)))
 }
 
 /// `path` without `.` components, and with each `..` taking away the component before it.

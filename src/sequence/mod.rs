@@ -162,6 +162,8 @@ pub struct Sequence {
     integrator: Integrator,
     look: Look,
     outputs: Vec<Output>,
+    /// The files the render reads: the RON file, then every texture it names.
+    inputs: Vec<PathBuf>,
     /// What every frame depends on beyond its camera and animated parameters.
     fingerprint: Fingerprint,
 }
@@ -230,6 +232,9 @@ impl Sequence {
             look,
             outputs: build::outputs(&ctx, &config.outputs, frames, fps, &view_set)?,
             view_set,
+            inputs: std::iter::once(file.to_path_buf())
+                .chain(ctx.textures())
+                .collect(),
             fingerprint: static_fingerprint(&config, &ctx.textures()),
         };
         sequence.checked()
@@ -384,8 +389,8 @@ impl Sequence {
         build::check_writable(
             &self.context(),
             &self.outputs_for(frames),
-            frames,
-            self.frames,
+            (frames, self.frames),
+            &self.inputs,
         )
     }
 

@@ -90,3 +90,118 @@ fn an_output_folder_the_user_linked_is_followed() {
     assert!(dir.join("real/a.gif").is_file());
     assert!(!dir.join("real/.a.gif.frames").exists(), "kept frames left");
 }
+
+/// Writes `shot.ron` into `dir`: 2 frames of 16×12 (1 if `outputs` has no `#`) with a disk, `disk` added to the
+/// disk's fields, writing `outputs`.
+fn textured_shot(dir: &Scratch, disk: &str, outputs: &str) {
+    let frames = if outputs.contains('#') { 2 } else { 1 };
+    dir.write(
+        "shot.ron",
+        format!(
+            "(frames: {frames}, resolution: (16, 12), samples: 1,
+              camera: (orbit: (radius: 12.0, inclination: 12.0)),
+              scene: (disk: (inner: 3.0, outer: 9.0{disk})),
+              outputs: [{outputs}])"
+        ),
+    );
+}
+
+/// A small PNG texture at `name` in `dir`.
+fn texture(dir: &Scratch, name: &str) -> Vec<u8> {
+    let image = image::RgbImage::from_fn(8, 4, |x, y| image::Rgb([x as u8 * 30, y as u8 * 60, 90]));
+    let path = dir.join(name);
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    image.save(&path).unwrap();
+    std::fs::read(&path).unwrap()
+}
+
+#[test]
+fn an_output_that_is_an_input_of_its_render_is_refused() {
+    // (texture, RON file, output, what it is): a texture among a PNG sequence's files
+    // (named another way), the RON file itself (named as a PNG), and a texture reached
+    // through a link to its folder.
+    let mut cases = vec![
+        (
+            "f.0002.png",
+            "shot.ron",
+            "./out/../f.####.png",
+            "a texture this render reads",
+        ),
+        (
+            "tex.png",
+            "self.png",
+            "self.png",
+            "the RON file being rendered",
+        ),
+    ];
+    if cfg!(unix) {
+        cases.push((
+            "real/t.png",
+            "shot.ron",
+            "linked/t.png",
+            "a texture this render reads",
+        ));
+    }
+    for (texture_name, file, output, what) in cases {
+        let dir = Scratch::new("input-output");
+        let before = texture(&dir, texture_name);
+        #[cfg(unix)]
+        {
+            std::fs::create_dir_all(dir.join("real")).unwrap();
+            std::os::unix::fs::symlink(dir.join("real"), dir.join("linked")).unwrap();
+        }
+        let disk = format!(", shading: Image(path: \"{texture_name}\")");
+        textured_shot(&dir, &disk, &format!("Png(path: \"{output}\")"));
+        std::fs::rename(dir.join("shot.ron"), dir.join(file)).unwrap();
+        let before_ron = std::fs::read(dir.join(file)).unwrap();
+        for command in ["check", "render"] {
+            let stderr = lensing([command, file])
+                .dir(dir.path())
+                .refused(2, "outputs[0].path: would write over");
+            assert!(stderr.contains(what), "{output}: {stderr}");
+        }
+        assert_eq!(std::fs::read(dir.join(texture_name)).unwrap(), before);
+        assert_eq!(std::fs::read(dir.join(file)).unwrap(), before_ron);
+    }
+}
+
+#[test]
+#[cfg(unix)]
+fn an_output_that_is_a_hard_link_to_an_input_is_refused() {
+    let dir = Scratch::new("hard-link-input");
+    let before = texture(&dir, "tex/t.png");
+    std::fs::create_dir(dir.join("out")).unwrap();
+    std::fs::hard_link(dir.join("tex/t.png"), dir.join("out/f.0001.png")).unwrap();
+    textured_shot(
+        &dir,
+        ", shading: Image(path: \"tex/t.png\")",
+        "Png(path: \"out/f.####.png\")",
+    );
+    lensing(["render", "shot.ron"]).dir(dir.path()).refused(
+        2,
+        "would write over tex/t.png, which is a texture this render reads",
+    );
+    assert_eq!(std::fs::read(dir.join("tex/t.png")).unwrap(), before);
+}
+
+#[test]
+fn an_output_inside_another_outputs_kept_frames_is_refused() {
+    let dir = Scratch::new("inside-kept");
+    orbit_shot(
+        &dir,
+        "shot",
+        2,
+        (16, 12),
+        "Gif(path: \"o/a.gif\"), Png(path: \"o/.a.gif.frames/still.####.png\")",
+    );
+    for command in ["check", "render"] {
+        let stderr = lensing([command, "shot.ron"])
+            .dir(dir.path())
+            .refused(2, "outputs[1].path: lies inside o/.a.gif.frames");
+        assert!(
+            stderr.contains("where outputs[0] keeps its frames"),
+            "{stderr}"
+        );
+    }
+    assert!(!dir.join("o").exists(), "something was written");
+}

@@ -4,6 +4,7 @@
 mod camera;
 mod look;
 mod outputs;
+mod overwrites;
 mod scene;
 mod tracks;
 

@@ -3,6 +3,7 @@
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
+use super::overwrites::{check_no_input_overwritten, check_none_in_kept_frames};
 use super::{Context, Result};
 use crate::encode::atomic::{MAX_NAME_BYTES, MAX_PATH_BYTES, TEMPORARY_EXTRA_BYTES};
 use crate::encode::exr::ExrSettings;
@@ -37,17 +38,20 @@ pub(crate) fn outputs(
 }
 
 /// Checks, before anything is rendered and without creating anything, that every file a
-/// run of `frames` (of `total`) writes can be written ([`check_names`]), and that every output's folder
-/// can take files: the nearest existing folder on its path must be a folder in which a file
+/// run of `frames` (of `total`) writes can be written ([`check_names`]), that none is one of
+/// the render's `inputs` (the RON file, then its textures) nor lies inside another output's
+/// kept frames ([`super::overwrites`]), and that every output's folder can take files: the nearest existing folder on its path must be a folder in which a file
 /// can be created (tried with a probe file, removed at once). A video needs ffmpeg with its
 /// encoder. Missing folders below it are created when the first file is written.
 pub(crate) fn check_writable(
     ctx: &Context,
     outputs: &[Output],
-    frames: &Range<u32>,
-    total: u32,
+    (frames, total): (&Range<u32>, u32),
+    inputs: &[PathBuf],
 ) -> Result<()> {
     check_names(ctx, outputs, frames, total)?;
+    check_no_input_overwritten(ctx, outputs, frames, inputs)?;
+    check_none_in_kept_frames(ctx, outputs, frames)?;
     for (i, output) in outputs.iter().enumerate() {
         if let OutputKind::Video(settings) = output.kind() {
             find_ffmpeg(settings.codec).map_err(|rule| {

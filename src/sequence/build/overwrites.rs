@@ -1,0 +1,132 @@
+//! Outputs that would destroy what a render needs: no output may write over one of the
+//! render's inputs (its RON file and every texture it names), compared by resolved path
+//! and by device and inode, and none may lie inside another output's kept-frames folder
+//! (`.NAME.frames/`), which is removed once that output is written.
+
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+
+use super::{Context, Result};
+use crate::encode::Output;
+use crate::encode::naming::normalised_path;
+
+/// One input of a render, as found on disk.
+struct Input<'a> {
+    /// As the render names it.
+    path: &'a Path,
+    /// Resolved through every link, absolute.
+    real: PathBuf,
+    /// Its device and inode, where it has other hard links; `None` where it has not (no
+    /// other name can then be the same file) or the system does not tell.
+    linked: Option<(u64, u64)>,
+}
+
+/// Checks that no file a run of `frames` writes is one of `inputs` (the RON file first,
+/// then its textures): a path resolved to the same file, or another hard link to it.
+pub(crate) fn check_no_input_overwritten(
+    ctx: &Context,
+    outputs: &[Output],
+    frames: &Range<u32>,
+    inputs: &[PathBuf],
+) -> Result<()> {
+    let cwd = std::env::current_dir().unwrap_or_default();
+    let found: Vec<Input> = inputs.iter().filter_map(|p| input(p)).collect();
+    for (i, output) in outputs.iter().enumerate() {
+        for (names, numbers) in output.file_sets(frames) {
+            let normalised = names.normalised(&cwd);
+            for input in &found {
+                let same_path = normalised.number_of_file(&input.real, &numbers).is_some();
+                let same_file = same_path || is_among(&names, &numbers, input);
+                if same_file {
+                    let what = if input.path == inputs[0] {
+                        "the RON file being rendered"
+                    } else {
+                        "a texture this render reads"
+                    };
+                    return Err(ctx.invalid(
+                        &format!("outputs[{i}].path"),
+                        format!(
+                            "would write over {}, which is {what}; an output may not be one \
+                             of its render's inputs: render to another path",
+                            input.path.display()
+                        ),
+                    ));
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// The input at `path`, if it is there.
+fn input(path: &Path) -> Option<Input<'_>> {
+    let real = path.canonicalize().ok()?;
+    Some(Input {
+        path,
+        linked: hard_linked(&real),
+        real,
+    })
+}
+
+/// The device and inode of the file at `path`, if it has more than one name.
+fn hard_linked(path: &Path) -> Option<(u64, u64)> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        let metadata = std::fs::metadata(path).ok()?;
+        (metadata.nlink() > 1).then(|| (metadata.dev(), metadata.ino()))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = path;
+        None
+    }
+}
+
+/// Whether one of the existing files of `names` for `numbers` is the hard-linked `input`.
+fn is_among(names: &crate::encode::naming::FileNames, numbers: &Range<u32>, input: &Input) -> bool {
+    let Some(inode) = input.linked else {
+        return false;
+    };
+    names
+        .existing(numbers)
+        .into_iter()
+        .any(|(path, _)| hard_linked(&path) == Some(inode))
+}
+
+/// Checks that no output's files lie inside the kept-frames folder of a GIF or a video
+/// of the same run, comparing the folders made absolute and resolved.
+pub(crate) fn check_none_in_kept_frames(
+    ctx: &Context,
+    outputs: &[Output],
+    frames: &Range<u32>,
+) -> Result<()> {
+    let cwd = std::env::current_dir().unwrap_or_default();
+    let kept: Vec<(usize, PathBuf, PathBuf)> = outputs
+        .iter()
+        .enumerate()
+        .filter(|(_, output)| output.kind().is_sequence_wide())
+        .map(|(j, output)| {
+            let folder = output.sidecar("frames");
+            (j, normalised_path(&folder, &cwd), folder)
+        })
+        .collect();
+    for (i, output) in outputs.iter().enumerate() {
+        for (names, _) in output.file_sets(frames) {
+            let folder = names.normalised(&cwd).folder();
+            let inside = kept.iter().find(|(_, real, _)| folder.starts_with(real));
+            if let Some((j, _, kept)) = inside {
+                return Err(ctx.invalid(
+                    &format!("outputs[{i}].path"),
+                    format!(
+                        "lies inside {}, the folder where outputs[{j}] keeps its frames while \
+                         it is made, which is removed once it is written: render to another \
+                         path",
+                        kept.display()
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(())
+}

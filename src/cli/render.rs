@@ -33,8 +33,8 @@ pub fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
         stop: Arc::new(AtomicBool::new(false)),
     };
     let stop = Arc::clone(&options.stop);
-    // If no handler can be installed, Ctrl-C simply ends the process; no file is left
-    // half-written under its final name either way.
+    // Ctrl-C, SIGTERM and SIGHUP stop the run alike. If no handler can be installed, they
+    // simply end the process; no file is left half-written under its final name either way.
     let _ = ctrlc::set_handler(move || stop.store(true, Ordering::Relaxed));
     let bar = if verbosity == Verbosity::Quiet {
         ProgressBar::hidden()

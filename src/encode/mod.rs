@@ -11,6 +11,7 @@ pub mod layout;
 pub(crate) mod naming;
 pub(crate) mod own_files;
 pub mod png;
+pub(crate) mod supervise;
 pub mod video;
 pub mod writer;
 

@@ -30,9 +30,13 @@ pub(crate) fn open_to_read(path: &Path) -> io::Result<File> {
     open(path, File::options().read(true))
 }
 
-/// Makes the run's own folder `path` (its parent must exist), or finds it made by an
-/// earlier run; refuses a link, a file or anything else at its name.
+/// Makes the run's own folder `path` (and the output's folders it is in, following links
+/// there), or finds it made by an earlier run; refuses a link, a file or anything else at
+/// its name.
 pub(crate) fn create_folder(path: &Path) -> io::Result<()> {
+    if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
+        std::fs::create_dir_all(parent)?;
+    }
     match std::fs::create_dir(path) {
         Err(e) if e.kind() == io::ErrorKind::AlreadyExists => {
             let kind = std::fs::symlink_metadata(path)?.file_type();

@@ -11,13 +11,16 @@
 
 use std::borrow::Cow;
 use std::fs::{self, File};
-use std::io::{self, Read, Write};
+use std::io::{self, Read};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::thread::JoinHandle;
+use std::process::{Child, Command, Stdio};
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
+use std::time::Duration;
 
 use super::FrameRate;
 use super::atomic::temporary_path;
+use super::supervise::{self, BoundedInput};
 
 /// The video codecs, each in its usual container.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,6 +37,14 @@ impl VideoCodec {
         match self {
             VideoCodec::H264 => "libx264",
             VideoCodec::Vp9 => "libvpx-vp9",
+        }
+    }
+
+    /// ffprobe's name for the codec.
+    fn probe_name(self) -> &'static str {
+        match self {
+            VideoCodec::H264 => "h264",
+            VideoCodec::Vp9 => "vp9",
         }
     }
 
@@ -103,19 +114,20 @@ pub struct VideoSettings {
 }
 
 /// The ffmpeg program on PATH, if it has `codec`'s encoder; otherwise a sentence saying
-/// what is missing and how to install it.
+/// what is missing and how to install it. The probe of its encoders is bounded by
+/// [`supervise::timeout`].
 pub fn find_ffmpeg(codec: VideoCodec) -> Result<PathBuf, String> {
     let install = "install ffmpeg with the system's package manager (apt install ffmpeg, dnf \
                    install ffmpeg, brew install ffmpeg, winget install ffmpeg) or from \
                    ffmpeg.org, and make sure it is on PATH";
     let program = program_on_path("ffmpeg")
         .ok_or_else(|| format!("needs the ffmpeg program, which is not on PATH: {install}"))?;
-    let listing = Command::new(&program)
-        .args(["-hide_banner", "-encoders"])
-        .stdin(Stdio::null())
-        .stderr(Stdio::null())
-        .output()
-        .map_err(|e| format!("cannot run {}: {e}", program.display()))?;
+    let limit = supervise::timeout().map_err(|e| format!("cannot be encoded: {e}"))?;
+    let listing = supervise::run_bounded(
+        Command::new(&program).args(["-hide_banner", "-encoders"]),
+        limit,
+    )
+    .map_err(|e| format!("cannot run {}: {e}", program.display()))?;
     let listing = String::from_utf8_lossy(&listing.stdout);
     let has_encoder = listing
         .lines()
@@ -166,14 +178,27 @@ fn padded(rgb: &[u8], width: u32, height: u32) -> Cow<'_, [u8]> {
     Cow::Owned(out)
 }
 
-/// One video being encoded by an ffmpeg process.
+/// The ffprobe program on PATH, which reads every finished video back; without it a
+/// video is checked only by its container's signature and its size.
+pub fn find_ffprobe() -> Option<PathBuf> {
+    program_on_path("ffprobe")
+}
+
+/// How many threads ffmpeg's encoders use, whatever the machine: x264 and VP9 make other
+/// bytes at another thread count, so a video resumed or assembled elsewhere would differ.
+/// It is part of a video's fingerprint in the manifest.
+pub const ENCODER_THREADS: u32 = 4;
+
+/// One video being encoded by an ffmpeg process, supervised ([`supervise`]): a write that
+/// ffmpeg does not take, or a finish it does not reach, for the timeout is an error, and
+/// so is a stop of the run.
 pub struct VideoEncoder {
     /// The ffmpeg process, until it has finished.
     child: Option<Child>,
     /// Its standard input, fed the frames.
-    stdin: Option<ChildStdin>,
+    stdin: Option<BoundedInput>,
     /// Collects what ffmpeg says on its standard error, for error messages.
-    stderr: Option<JoinHandle<String>>,
+    stderr: Option<supervise::Collected>,
     /// The finished video's name.
     path: PathBuf,
     /// Where ffmpeg writes it.
@@ -181,17 +206,26 @@ pub struct VideoEncoder {
     /// The pictures' size.
     width: u32,
     height: u32,
+    /// Frames sent.
+    frames: u64,
+    codec: VideoCodec,
+    /// How long ffmpeg may go without progress.
+    limit: Duration,
+    /// Set when the run is asked to stop.
+    stop: Arc<AtomicBool>,
 }
 
 impl VideoEncoder {
     /// Starts ffmpeg (`program`) encoding `width`×`height` frames into `path`, creating
-    /// its folder.
+    /// its folder; `stop` set (Ctrl-C, SIGTERM, SIGHUP) ends it.
     pub fn start(
         program: &Path,
         path: &Path,
         (width, height): (u32, u32),
         settings: &VideoSettings,
+        stop: Arc<AtomicBool>,
     ) -> io::Result<VideoEncoder> {
+        let limit = supervise::timeout().map_err(io::Error::other)?;
         if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
             fs::create_dir_all(parent)?;
         }
@@ -202,26 +236,8 @@ impl VideoEncoder {
             .write(true)
             .create_new(true)
             .open(&temporary)?;
-        let (padded_width, padded_height) = padded_size(width, height);
-        let fps = settings.fps;
-        let mut command = Command::new(program);
+        let mut command = ffmpeg_command(program, padded_size(width, height), settings);
         command
-            .args(["-hide_banner", "-loglevel", "error", "-y"])
-            .args(["-f", "rawvideo", "-pixel_format", "rgb24"])
-            .args(["-video_size", &format!("{padded_width}x{padded_height}")])
-            .args([
-                "-framerate",
-                &format!("{}/{}", fps.numerator(), fps.denominator()),
-            ])
-            .args(["-i", "pipe:0"])
-            .args(["-vf", "scale=out_color_matrix=bt709:out_range=tv"])
-            .args(settings.codec.arguments(settings.quality))
-            .args(["-pix_fmt", "yuv420p"])
-            .args(["-color_range", "tv", "-colorspace", "bt709"])
-            .args(["-color_primaries", "bt709", "-color_trc", "bt709"])
-            // No random container IDs or encoder tags: the same frames give the same bytes.
-            .args(["-fflags", "+bitexact"])
-            .args(["-f", settings.codec.extension()])
             .arg(&temporary)
             .stdin(Stdio::piped())
             .stdout(Stdio::null())
@@ -229,14 +245,11 @@ impl VideoEncoder {
         let mut child = command.spawn().inspect_err(|_| {
             let _ = fs::remove_file(&temporary);
         })?;
-        let stdin = child.stdin.take();
-        let stderr = child.stderr.take().map(|mut pipe| {
-            std::thread::spawn(move || {
-                let mut text = String::new();
-                let _ = pipe.read_to_string(&mut text);
-                text
-            })
-        });
+        let stderr = Some(supervise::collect(child.stderr.take()));
+        let stdin = child
+            .stdin
+            .take()
+            .map(|pipe| BoundedInput::new(pipe, limit, Arc::clone(&stop)));
         Ok(VideoEncoder {
             child: Some(child),
             stdin,
@@ -245,6 +258,10 @@ impl VideoEncoder {
             temporary,
             width,
             height,
+            frames: 0,
+            codec: settings.codec,
+            limit,
+            stop,
         })
     }
 
@@ -264,32 +281,66 @@ impl VideoEncoder {
         }
         let frame = padded(rgb, self.width, self.height);
         let stdin = self.stdin.as_mut().expect("open until finished");
-        if let Err(error) = stdin.write_all(&frame) {
+        match stdin.write_all(frame.into_owned()) {
+            Ok(()) => {
+                self.frames += 1;
+                Ok(())
+            }
+            Err(e) if e.kind() == io::ErrorKind::TimedOut => Err(supervise::hung(
+                "ffmpeg",
+                "read none of the frames sent",
+                self.limit,
+            )),
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => Err(e),
             // ffmpeg stopped reading: its own message says why.
-            return Err(self.failure().unwrap_or(error));
+            Err(error) => Err(self.failure().unwrap_or(error)),
         }
-        Ok(())
     }
 
-    /// Ends the stream, waits for ffmpeg to finish the file, and renames it into place.
+    /// Ends the stream, waits for ffmpeg to finish the file, reads it back, and renames it
+    /// into place.
     pub fn finish(mut self) -> io::Result<PathBuf> {
-        drop(self.stdin.take());
         if let Some(error) = self.failure() {
             return Err(error);
         }
+        check_video(
+            &self.temporary,
+            self.codec,
+            padded_size(self.width, self.height),
+            self.frames,
+            self.limit,
+        )?;
         File::open(&self.temporary)?.sync_all()?;
         fs::rename(&self.temporary, &self.path)?;
         Ok(self.path.clone())
     }
 
-    /// Waits for ffmpeg to exit and returns an error with its message unless it succeeded.
+    /// Closes ffmpeg's input, waits for it to exit (while it keeps writing its file, up to
+    /// the timeout after it stops), and returns an error with its message unless it
+    /// succeeded.
     fn failure(&mut self) -> Option<io::Error> {
         drop(self.stdin.take());
-        let status = self.child.take()?.wait();
+        let mut child = self.child.take()?;
+        let temporary = self.temporary.clone();
+        let mut size = supervise::size_of(&temporary);
+        let status = supervise::wait_bounded(&mut child, self.limit, &self.stop, || {
+            let now = supervise::size_of(&temporary);
+            std::mem::replace(&mut size, now) != now
+        });
+        if status.is_err() {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+        // What a killed ffmpeg said is not waited for: only its message after an exit.
+        let wait = if status.is_ok() {
+            self.limit
+        } else {
+            Duration::ZERO
+        };
         let said = self
             .stderr
             .take()
-            .and_then(|handle| handle.join().ok())
+            .map(|said| String::from_utf8_lossy(&said.within(wait)).into_owned())
             .unwrap_or_default();
         match status {
             Ok(status) if status.success() => None,
@@ -297,6 +348,11 @@ impl VideoEncoder {
                 "ffmpeg failed ({status}): {}",
                 said.trim()
             ))),
+            Err(e) if e.kind() == io::ErrorKind::TimedOut => Some(supervise::hung(
+                "ffmpeg",
+                "did not finish the video after its last frame",
+                self.limit,
+            )),
             Err(error) => Some(error),
         }
     }
@@ -314,6 +370,117 @@ impl Drop for VideoEncoder {
         if self.temporary.exists() {
             let _ = fs::remove_file(&self.temporary);
         }
+    }
+}
+
+/// The ffmpeg command that encodes raw RGB frames of `(width, height)` from its standard
+/// input with `settings`, its output file to be added.
+fn ffmpeg_command(
+    program: &Path,
+    (width, height): (u32, u32),
+    settings: &VideoSettings,
+) -> Command {
+    let fps = settings.fps;
+    let mut command = Command::new(program);
+    command
+        .args(["-hide_banner", "-loglevel", "error", "-y"])
+        .args(["-f", "rawvideo", "-pixel_format", "rgb24"])
+        .args(["-video_size", &format!("{width}x{height}")])
+        .args([
+            "-framerate",
+            &format!("{}/{}", fps.numerator(), fps.denominator()),
+        ])
+        .args(["-i", "pipe:0"])
+        .args(["-vf", "scale=out_color_matrix=bt709:out_range=tv"])
+        .args(settings.codec.arguments(settings.quality))
+        .args(["-threads", &ENCODER_THREADS.to_string()])
+        .args(["-pix_fmt", "yuv420p"])
+        .args(["-color_range", "tv", "-colorspace", "bt709"])
+        .args(["-color_primaries", "bt709", "-color_trc", "bt709"])
+        // No random container IDs or encoder tags: the same frames give the same bytes.
+        .args(["-fflags", "+bitexact"])
+        .args(["-f", settings.codec.extension()]);
+    command
+}
+
+/// Checks the video ffmpeg says it wrote at `path`: read back by ffprobe (its codec, its
+/// size and its number of frames) where ffprobe is on PATH, else by its container's
+/// signature and a size above zero.
+fn check_video(
+    path: &Path,
+    codec: VideoCodec,
+    (width, height): (u32, u32),
+    frames: u64,
+    limit: Duration,
+) -> io::Result<()> {
+    let Some(ffprobe) = find_ffprobe() else {
+        return check_signature(path, codec);
+    };
+    let mut command = Command::new(ffprobe);
+    command
+        .args(["-v", "error", "-select_streams", "v:0", "-count_packets"])
+        .args([
+            "-show_entries",
+            "stream=codec_name,width,height,nb_read_packets",
+        ])
+        .args(["-of", "default=noprint_wrappers=1"])
+        .arg(path);
+    let probed = supervise::run_bounded(&mut command, limit)?;
+    let text = String::from_utf8_lossy(&probed.stdout);
+    let field = |key: &str| {
+        text.lines()
+            .find_map(|line| line.strip_prefix(key)?.strip_prefix('='))
+            .unwrap_or("none")
+            .trim()
+            .to_string()
+    };
+    let expected = [
+        codec.probe_name().to_string(),
+        width.to_string(),
+        height.to_string(),
+        frames.to_string(),
+    ];
+    let found = [
+        field("codec_name"),
+        field("width"),
+        field("height"),
+        field("nb_read_packets"),
+    ];
+    if probed.status.success() && found == expected {
+        return Ok(());
+    }
+    let said = probed.stderr.trim();
+    let message = if probed.status.success() && said.is_empty() {
+        format!(
+            "ffmpeg said it finished, but ffprobe reads {} frames of {} {}×{} in what it \
+             wrote, where {frames} frames of {} {width}×{height} were sent",
+            found[3], found[0], found[1], found[2], expected[0]
+        )
+    } else {
+        format!("ffmpeg said it finished, but ffprobe cannot read what it wrote: {said}")
+    };
+    Err(io::Error::new(io::ErrorKind::InvalidData, message))
+}
+
+/// Checks that the file at `path` begins as `codec`'s container does and is not empty.
+fn check_signature(path: &Path, codec: VideoCodec) -> io::Result<()> {
+    let mut start = [0_u8; 8];
+    let read = File::open(path)?.read(&mut start)?;
+    let signed = match codec {
+        VideoCodec::H264 => read == 8 && &start[4..8] == b"ftyp",
+        VideoCodec::Vp9 => read >= 4 && start[..4] == [0x1A, 0x45, 0xDF, 0xA3],
+    };
+    if signed {
+        Ok(())
+    } else {
+        Err(io::Error::new(
+            io::ErrorKind::InvalidData,
+            format!(
+                "ffmpeg said it finished, but what it wrote ({} bytes) is not {} video",
+                supervise::size_of(path),
+                codec.extension().to_uppercase()
+            ),
+        ))
     }
 }
 

@@ -19,6 +19,8 @@ use crate::camera::Camera;
 use crate::color::tone::ToneTransform;
 use crate::error::{Error, write_error};
 use crate::render::Film;
+use std::sync::Arc;
+use std::sync::atomic::AtomicBool;
 
 /// The images of one frame for one output.
 pub struct FrameImages<'a> {
@@ -86,8 +88,9 @@ pub fn srgb8_images(frame: &FrameImages) -> Vec<Srgb8Image> {
 }
 
 impl Output {
-    /// A writer for this output.
-    pub fn begin(&self) -> Box<dyn Writer + '_> {
+    /// A writer for this output; `stop` set (Ctrl-C, SIGTERM, SIGHUP) ends what a video's
+    /// ffmpeg is doing.
+    pub fn begin(&self, stop: &Arc<AtomicBool>) -> Box<dyn Writer + '_> {
         match self.kind() {
             OutputKind::Png {
                 compression,
@@ -110,6 +113,7 @@ impl Output {
                 output: self,
                 settings,
                 encoders: Vec::new(),
+                stop: Arc::clone(stop),
             }),
         }
     }
@@ -258,6 +262,8 @@ struct VideoWriter<'a> {
     settings: &'a VideoSettings,
     /// One per image, started with the first frame (which sets the size).
     encoders: Vec<VideoEncoder>,
+    /// Set when the run is asked to stop.
+    stop: Arc<AtomicBool>,
 }
 
 impl Writer for VideoWriter<'_> {
@@ -290,8 +296,14 @@ impl Srgb8Writer for VideoWriter<'_> {
             })?;
             for (image, path) in images.iter().zip(&files) {
                 let size = (image.width, image.height);
-                let encoder = VideoEncoder::start(&program, path, size, self.settings)
-                    .map_err(write_error(path))?;
+                let encoder = VideoEncoder::start(
+                    &program,
+                    path,
+                    size,
+                    self.settings,
+                    Arc::clone(&self.stop),
+                )
+                .map_err(write_error(path))?;
                 self.encoders.push(encoder);
             }
         }

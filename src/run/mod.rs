@@ -17,9 +17,10 @@ use std::sync::{Arc, OnceLock};
 use std::time::{Instant, SystemTime};
 
 use crate::color::tone::ToneTransform;
-use crate::encode::Output;
 use crate::encode::layout::arrange;
+use crate::encode::video::ENCODER_THREADS;
 use crate::encode::writer::{FrameImages, Writer, srgb8_images};
+use crate::encode::{Output, OutputKind};
 use crate::error::{Error, write_error};
 use crate::fingerprint::Fingerprint;
 use crate::render::{Film, Stats, render_frame};
@@ -103,12 +104,15 @@ fn program_fingerprint() -> Fingerprint {
 }
 
 /// The fingerprint of the program and of `output`'s own settings (its kind's settings,
-/// layout and frame numbers, but not its path, which may be written in other ways).
+/// layout and frame numbers, and for a video ffmpeg's thread count, but not its path,
+/// which may be written in other ways).
 fn output_fingerprint(output: &Output) -> Fingerprint {
+    let threads = matches!(output.kind(), OutputKind::Video(_)).then_some(ENCODER_THREADS);
     program_fingerprint()
         .debug(output.kind())
         .debug(&output.layout())
         .debug(&output.start_number())
+        .debug(&threads)
 }
 
 /// The settings fingerprint of `output`'s files of a frame whose
@@ -176,7 +180,7 @@ fn targets<'a>(
                     whole,
                     &mut summary.rendered_again,
                 );
-            let mut writer = (!done).then(|| output.begin());
+            let mut writer = (!done).then(|| output.begin(&options.stop));
             let kept = match writer.as_mut().and_then(|w| w.as_srgb8()) {
                 Some(_) => Some(
                     KeptFrames::open(output, true)
@@ -332,9 +336,11 @@ pub fn run(
                 cameras: frame.cameras(),
             };
             let settings = frame_settings(target.output, fingerprint);
-            summary
-                .written
-                .extend(add_rendered_frame(target, &images, settings)?);
+            match add_rendered_frame(target, &images, settings) {
+                Ok(written) => summary.written.extend(written),
+                Err(_) if stopped(options) => return Err(interrupted(&summary, &targets)),
+                Err(error) => return Err(error),
+            }
         }
         summary.frames += 1;
         progress(Progress {
@@ -347,11 +353,18 @@ pub fn run(
         });
         crate::testing::hold_after_frame(index, &options.stop);
     }
-    for mut target in targets {
+    for i in 0..targets.len() {
+        // What a stop while this output is finished leaves unwritten: it and those after it.
+        let if_stopped = interrupted(&summary, &targets);
+        let target = &mut targets[i];
         if let Some(writer) = target.writer.take() {
-            let written = writer.finish()?;
+            let written = match writer.finish() {
+                Ok(written) => written,
+                Err(_) if stopped(options) => return Err(if_stopped),
+                Err(error) => return Err(error),
+            };
             let whole = target.whole;
-            record(&mut target, &written, whole)?;
+            record(target, &written, whole)?;
             summary.written.extend(written);
         }
         if let Some(kept) = target.kept.take() {
@@ -361,6 +374,11 @@ pub fn run(
     }
     summary.seconds = started.elapsed().as_secs_f64();
     Ok(summary)
+}
+
+/// Whether the run has been asked to stop (Ctrl-C, SIGTERM, SIGHUP).
+fn stopped(options: &RunOptions) -> bool {
+    options.stop.load(std::sync::atomic::Ordering::Relaxed)
 }
 
 /// The error of a run stopped after `summary`'s frames: which files it kept, and which GIFs

@@ -4,6 +4,7 @@
 
 use std::borrow::Cow;
 use std::path::PathBuf;
+use std::sync::Arc;
 
 use super::images_for;
 use crate::color::tone::ToneTransform;
@@ -29,7 +30,7 @@ impl<'a> OutputWriter<'a> {
         OutputWriter {
             sequence,
             output,
-            writer: output.begin(),
+            writer: output.begin(&Arc::default()),
         }
     }
 

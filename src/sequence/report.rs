@@ -14,7 +14,7 @@ use super::camera_path::to_spherical;
 use super::{CameraMotion, FrameRange, MotionBlur, Sequence, ViewSet};
 use crate::color::tone::ToneMap;
 use crate::encode::gif::playing_rate;
-use crate::encode::video::padded_size;
+use crate::encode::video::{find_ffprobe, padded_size};
 use crate::encode::{FrameRate, Output, OutputKind};
 use crate::error::Error;
 use crate::render::bloom::Bloom;
@@ -279,6 +279,9 @@ pub enum Warning {
         /// The stretches of frames (first, last) over which the path's radius grows.
         stretches: Vec<(u32, u32)>,
     },
+    /// Videos are written but ffprobe is not on PATH: each finished video is checked only
+    /// by its container's signature and its size, not read back.
+    VideosNotReadBack,
 }
 
 /// Most stretches of frames a warning names; the rest are counted.
@@ -310,6 +313,12 @@ impl fmt::Display for Warning {
                      hole does)"
                 )
             }
+            Warning::VideosNotReadBack => write!(
+                f,
+                "ffprobe is not on PATH, so each video written is checked only by its \
+                 container's signature and its size, not read back (frames, size); install \
+                 ffprobe (it comes with ffmpeg) for the full check"
+            ),
         }
     }
 }
@@ -374,6 +383,19 @@ impl SequenceReport {
 
 /// The warnings about `sequence`: things it allows but probably does not mean.
 pub fn warnings(sequence: &Sequence) -> Vec<Warning> {
+    let mut warnings = free_fall_warnings(sequence);
+    let videos = sequence
+        .outputs()
+        .iter()
+        .any(|output| matches!(output.kind(), OutputKind::Video(_)));
+    if videos && find_ffprobe().is_none() {
+        warnings.push(Warning::VideosNotReadBack);
+    }
+    warnings
+}
+
+/// The warnings of `FreeFall` observers on paths that move outwards.
+fn free_fall_warnings(sequence: &Sequence) -> Vec<Warning> {
     let radii: Vec<f64> = (0..sequence.frames())
         .map(|i| sequence.camera_path().at(f64::from(i)).position.length())
         .collect();

@@ -10,6 +10,7 @@ mod blackbody;
 mod cli;
 mod disk;
 mod exr_attributes;
+mod ffmpeg_faults;
 mod format_doc;
 mod geodesics;
 mod guards;

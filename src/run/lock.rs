@@ -104,6 +104,7 @@ pub(super) fn lock_outputs(
                 Failure::Held => refuse(holders_of_parts(&whole).unwrap_or_else(|| holder(&whole))),
                 other @ Failure::Io(_) => lock_error(&whole, other, &refuse),
             })?;
+            remove_stale_range_locks(&whole);
             files.push(locked);
         }
     }
@@ -262,6 +263,17 @@ fn overlapping_range_held(whole: &Path, frames: &Range<u32>) -> Option<PathBuf> 
         })
         .map(|(_, path)| path)
         .find(|path| is_held(path))
+}
+
+/// Removes the range locks beside the output lock `whole`, held exclusively, that no run
+/// holds: left by killed `--frames` runs. None can be taken meanwhile, since a `--frames`
+/// run takes `whole` shared first.
+fn remove_stale_range_locks(whole: &Path) {
+    for (_, path) in range_locks(whole) {
+        if !is_held(&path) {
+            let _ = std::fs::remove_file(path);
+        }
+    }
 }
 
 /// The runs of part of the frames that hold their range locks beside the lock `whole`, if

@@ -3,6 +3,7 @@
 //! ([`lock`]) and recording what each file was rendered from ([`manifest`]).
 
 mod kept;
+mod leftovers;
 mod lock;
 mod manifest;
 mod output_writer;
@@ -295,6 +296,7 @@ pub fn run(
     sequence.check_outputs_writable(&frames)?;
     let outputs = sequence.outputs_for(&frames);
     let _locks = lock_outputs(sequence.file(), &outputs, &frames, sequence.frames())?;
+    leftovers::remove_partials(&outputs, &frames, frames == (0..sequence.frames()));
     let started = Instant::now();
     let mut summary = Summary::default();
     let mut targets = targets(sequence, &outputs, &frames, options, &mut summary)?;

@@ -91,14 +91,22 @@ fn a_killed_render_resumes_to_the_same_bytes_as_an_uninterrupted_one() {
 
 #[cfg(unix)]
 #[test]
-fn ctrl_c_stops_cleanly_keeping_finished_frames() {
+fn ctrl_c_sigterm_and_sighup_stop_cleanly_keeping_finished_frames() {
+    for signal in ["INT", "TERM", "HUP"] {
+        stops_cleanly_at(signal);
+    }
+}
+
+/// A render sent `signal` after its first frame stops as at Ctrl-C.
+#[cfg(unix)]
+fn stops_cleanly_at(signal: &str) {
     let dir = Scratch::new("interrupt");
     let file = shot(&dir, "out");
     let output = lensing(["render"])
         .arg(&file)
         .dir(dir.path())
         .spawn_held(0, dir.join("hold"))
-        .interrupt();
+        .signal(signal);
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(

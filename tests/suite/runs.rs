@@ -387,3 +387,72 @@ fn resume_renders_again_when_a_texture_changes_even_with_its_size_and_time_kept(
     );
     assert_ne!(std::fs::read(dir.join("out/f.0001.png")).unwrap(), first);
 }
+
+/// The names in `folder` that end in `suffix`, sorted.
+fn names_ending(folder: &Path, suffix: &str) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(folder)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| name.ends_with(suffix))
+        .collect();
+    names.sort();
+    names
+}
+
+#[test]
+fn a_later_run_removes_the_partial_files_and_range_locks_killed_runs_left() {
+    let dir = Scratch::new("leftovers");
+    orbit_shot(
+        &dir,
+        "shot",
+        4,
+        (16, 12),
+        "Png(path: \"out/f.####.png\"), Gif(path: \"out/a.gif\")",
+    );
+    // A --frames run killed while it runs leaves its range lock.
+    lensing(["render", "shot.ron", "--frames", "0..2"])
+        .dir(dir.path())
+        .spawn_held(0, dir.join("hold"))
+        .kill();
+    assert_eq!(
+        names_ending(&dir.join("out"), "-2.lock"),
+        [".f.####.png.frames-0-2.lock"]
+    );
+    // What killed runs leave while writing: frames' temporary files, a manifest's, a
+    // GIF's, and a kept frame's; and one litter file that is not a temporary name.
+    let id = "0000000100000000";
+    for name in [
+        format!(".f.0002.png.{id}.partial"),
+        format!(".f.0004.png.{id}.partial"),
+        format!("..f.####.png.manifest.{id}.partial"),
+        format!(".a.gif.{id}.partial"),
+        format!(".a.gif.frames/.0000000003.0.png.{id}.partial"),
+        ".f.0004.png.partial".into(),
+    ] {
+        let path = dir.join("out").join(name);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, b"half").unwrap();
+    }
+    // A range run removes the partial files of its own frames only.
+    lensing(["render", "shot.ron", "--frames", "1..2"])
+        .dir(dir.path())
+        .ok();
+    assert_eq!(
+        names_ending(&dir.join("out"), ".partial"),
+        [
+            format!("..f.####.png.manifest.{id}.partial"),
+            format!(".a.gif.{id}.partial"),
+            format!(".f.0004.png.{id}.partial"),
+            ".f.0004.png.partial".into(),
+        ]
+    );
+    // A run of every frame removes all of its outputs' partial files and the range lock
+    // no run holds; the file that is not a temporary name stays.
+    lensing(["render", "shot.ron"]).dir(dir.path()).ok();
+    assert_eq!(
+        names_ending(&dir.join("out"), ".partial"),
+        [".f.0004.png.partial"]
+    );
+    assert!(names_ending(&dir.join("out"), "-2.lock").is_empty());
+    assert!(!dir.join("out/.a.gif.frames").exists());
+}

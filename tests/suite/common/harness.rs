@@ -165,12 +165,23 @@ impl Held {
     /// Sends the render SIGINT (what Ctrl-C sends) while it holds, which stops it before the
     /// next frame; returns what it printed.
     #[cfg(unix)]
-    pub fn interrupt(mut self) -> Output {
+    pub fn interrupt(self) -> Output {
+        self.signal("INT")
+    }
+
+    /// Sends the render the signal `name` (`INT`, `TERM`, `HUP`) while it holds, and
+    /// waits for it to end.
+    pub fn signal(mut self, name: &str) -> Output {
         let status = Command::new("kill")
-            .args(["-INT", &self.id().to_string()])
+            .args([&format!("-{name}"), &self.id().to_string()])
             .status()
             .expect("kill runs");
-        assert!(status.success(), "kill -INT {} ({})", self.id(), self.shown);
+        assert!(
+            status.success(),
+            "kill -{name} {} ({})",
+            self.id(),
+            self.shown
+        );
         self.take().wait_with_output().unwrap()
     }
 

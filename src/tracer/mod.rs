@@ -103,6 +103,21 @@ pub struct TracerCache {
     builds: Mutex<Vec<TableBuild>>,
 }
 
+/// Low bits of a radius's mantissa that [`table_radius`] rounds away.
+const TABLE_RADIUS_DROPPED_BITS: u32 = 12;
+
+/// The radius a ray table is built at for an observer at `radius`: `radius` rounded to 41
+/// significant bits (a relative step of 9·10⁻¹³, far below anything a picture shows).
+/// Radii equal to rounding (an orbit's |position| wobbles in its last bits) so share one
+/// table, and which table a frame uses depends on its own radius alone, never on the
+/// frames rendered before it: every `--frames` range and every resume renders the same
+/// bytes.
+fn table_radius(radius: f64) -> f64 {
+    let half = 1_u64 << (TABLE_RADIUS_DROPPED_BITS - 1);
+    let bits = (radius.to_bits() + half) >> TABLE_RADIUS_DROPPED_BITS;
+    f64::from_bits(bits << TABLE_RADIUS_DROPPED_BITS)
+}
+
 impl TracerCache {
     /// Back-ends for `mode`, integrating with `integrator`.
     pub fn new(mode: TracerMode, integrator: Integrator) -> TracerCache {
@@ -125,12 +140,11 @@ impl TracerCache {
         if !self.uses_table(radius, strength) {
             return Tracer::Integrate(self.integrator);
         }
+        let radius = table_radius(radius);
         let mut tables = lock(&self.tables);
-        // Radii equal to rounding (an orbit's |position| wobbles in its last bits) share a
-        // table.
-        let cached = tables.iter().position(|t| {
-            (t.radius() - radius).abs() <= 1e-12 * radius && t.strength() == strength
-        });
+        let cached = tables
+            .iter()
+            .position(|t| t.radius() == radius && t.strength() == strength);
         let table = match cached {
             Some(i) => tables.remove(i),
             None => self.build(radius, strength),
@@ -174,6 +188,33 @@ mod tests {
     use super::*;
 
     #[test]
+    fn radii_equal_to_rounding_get_one_table_radius_close_to_theirs() {
+        let step = 2.0_f64.powi(-(52 - TABLE_RADIUS_DROPPED_BITS as i32));
+        for radius in [3.1_f64, 12.000000000001, 20.024984394500787, 1.0e4 + 0.3] {
+            let snapped = table_radius(radius);
+            assert!((snapped - radius).abs() <= radius * step, "{radius}");
+            assert_eq!(table_radius(snapped), snapped, "a grid point stays");
+        }
+        // Radii on the grid (few significant bits) wobbled by a few ulps either way.
+        for radius in [2.0_f64, 12.0, 37.25, 1.0e4] {
+            for ulps in 1..64 {
+                for wobbled in [radius.to_bits() + ulps, radius.to_bits() - ulps] {
+                    assert_eq!(table_radius(f64::from_bits(wobbled)), radius, "{radius}");
+                }
+            }
+        }
+        // An orbit at r = 12 whose |position| wobbles in its last bits: one radius.
+        let orbit: Vec<f64> = (0..64)
+            .map(|i| {
+                let angle = f64::from(i) * 0.1;
+                DVec3::new(12.0 * angle.cos(), 0.0, 12.0 * angle.sin()).length()
+            })
+            .collect();
+        assert!(orbit.iter().any(|&r| r != 12.0), "the radii wobble");
+        assert!(orbit.iter().all(|&r| table_radius(r) == 12.0), "{orbit:?}");
+    }
+
+    #[test]
     fn the_cache_reports_each_table_it_builds_once() {
         let cache = TracerCache::new(TracerMode::Auto, Integrator::default());
         let here = DVec3::new(0.0, 1.0, -20.0);
@@ -182,7 +223,7 @@ mod tests {
         let builds = cache.take_builds();
         assert_eq!(builds.len(), 1, "{builds:?}");
         assert_eq!(builds[0].strength, 1.0);
-        assert!((builds[0].radius - here.length()).abs() < 1e-12);
+        assert!((builds[0].radius - here.length()).abs() < 1e-12 * here.length());
         assert!(builds[0].seconds > 0.0);
         assert!(
             cache.take_builds().is_empty(),

@@ -223,3 +223,56 @@ fn mangled_sequence_files_never_make_the_loader_or_a_frame_panic() {
         "only {loaded} mutated files were valid: the test exercises too little"
     );
 }
+
+/// The files of `folder` and their bytes, the run's hidden files left out.
+fn finished_files(folder: &Path) -> Vec<(String, Vec<u8>)> {
+    visible(contents(folder))
+}
+
+#[test]
+fn every_frames_range_and_every_resume_writes_the_bytes_of_a_whole_render() {
+    // An orbit traced through ray tables, every EXR pass written: the tables' radius must
+    // not depend on which frame a run starts at.
+    let dir = Scratch::new("ranges-identical");
+    let shot = |out: &str| {
+        dir.write(
+            &format!("{out}.ron"),
+            format!(
+                "(frames: 30, resolution: (40, 30), samples: 1,
+                  camera: (orbit: (radius: 11.0, inclination: 17.0, turns: 0.6)),
+                  scene: (disk: (inner: 3.0, outer: 9.0)),
+                  outputs: [Exr(path: \"{out}/f.####.exr\", precision: Float),
+                            Png(path: \"{out}/f.####.png\")])"
+            ),
+        )
+    };
+    lensing(["render"]).arg(shot("whole")).dir(dir.path()).ok();
+    let parts = shot("parts");
+    for range in ["14..30", "0..14"] {
+        lensing(["render"])
+            .arg(&parts)
+            .args(["--frames", range])
+            .dir(dir.path())
+            .ok();
+    }
+    let resumed = shot("resumed");
+    lensing(["render"])
+        .arg(&resumed)
+        .dir(dir.path())
+        .spawn_held(4, dir.join("hold"))
+        .kill();
+    lensing(["render"])
+        .arg(&resumed)
+        .arg("--resume")
+        .dir(dir.path())
+        .ok();
+    let whole = finished_files(&dir.join("whole"));
+    assert_eq!(whole.len(), 60);
+    for other in ["parts", "resumed"] {
+        let files = finished_files(&dir.join(other));
+        assert_eq!(names(&files), names(&whole), "{other}");
+        for ((name, a), (_, b)) in whole.iter().zip(&files) {
+            assert!(a == b, "{other}/{name} differs from the whole render's");
+        }
+    }
+}

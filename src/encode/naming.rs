@@ -231,6 +231,25 @@ impl FileNames {
         }
     }
 
+    /// The frame number in `numbers` whose file has the name (last component) `name`, if
+    /// one has; `None` also where the frame number is in a folder's name.
+    pub(crate) fn number_of_name(
+        &self,
+        name: &std::ffi::OsStr,
+        numbers: &std::ops::Range<u32>,
+    ) -> Option<u32> {
+        let name = name.to_str()?;
+        let start = self.prefix.rsplit('/').next().unwrap_or_default();
+        if self.suffix.contains('/') {
+            return None;
+        }
+        let names = FileNames {
+            prefix: start.to_string(),
+            ..self.clone()
+        };
+        names.number_of_file(Path::new(name), numbers)
+    }
+
     /// The folder of these files, as written (absolute for [`FileNames::normalised`] names).
     pub(crate) fn folder(&self) -> PathBuf {
         let pattern = PathBuf::from(self.pattern());

@@ -724,7 +724,20 @@ fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Resul
                 config.outputs.len()
             ),
         )?;
-        *output_path(&mut config.outputs[0]) = output.to_string_lossy().into_owned();
+        // Never rewritten: a name that is not UTF-8 cannot be written into the run's
+        // records (manifests, lock files) as it is, so it is refused.
+        let Some(output) = output.to_str() else {
+            return Err(ctx.invalid(
+                "--output",
+                format!(
+                    "the path {} is not valid UTF-8 (shown with � for the bytes that are \
+                     not); lensing names every file it writes in UTF-8, so give a path in \
+                     UTF-8",
+                    output.display()
+                ),
+            ));
+        };
+        *output_path(&mut config.outputs[0]) = output.to_string();
     }
     if overrides.preview {
         let (width, height) = config.resolution;

@@ -205,3 +205,47 @@ fn an_output_inside_another_outputs_kept_frames_is_refused() {
     }
     assert!(!dir.join("o").exists(), "something was written");
 }
+
+#[test]
+#[cfg(unix)]
+fn paths_that_are_not_utf8_are_written_where_said_or_refused_never_rewritten() {
+    use std::ffi::OsStr;
+    use std::os::unix::ffi::OsStrExt;
+    let dir = Scratch::new("non-utf8");
+    // A folder named in Latin-1 ("café"), not UTF-8: the render runs in it and reads its
+    // texture from it.
+    let folder = dir.join(OsStr::from_bytes(b"caf\xe9"));
+    std::fs::create_dir(&folder).unwrap();
+    let image = image::RgbImage::from_pixel(8, 4, image::Rgb([200, 100, 50]));
+    image.save(folder.join("t.png")).unwrap();
+    let shot = "(frames: 1, resolution: (16, 12), samples: 1,
+                  scene: (disk: (inner: 3.0, outer: 9.0, shading: Image(path: \"t.png\"))),
+                  outputs: [Png(path: \"out/still.png\")])";
+    std::fs::write(folder.join("shot.ron"), shot).unwrap();
+    lensing(["render", "shot.ron"]).dir(&folder).ok();
+    assert!(
+        folder.join("out/still.png").is_file(),
+        "not written where said"
+    );
+    // The texture, reached from the non-UTF-8 folder, is still known as an input.
+    std::fs::write(
+        folder.join("over.ron"),
+        shot.replace("out/still.png", "t.png"),
+    )
+    .unwrap();
+    lensing(["render", "over.ron"])
+        .dir(&folder)
+        .refused(2, "which is a texture this render reads");
+    // An --output that is not UTF-8 is refused, not written under another name.
+    let stderr = lensing(["render", "shot.ron", "--output"])
+        .arg(OsStr::from_bytes(b"out/\xff.png"))
+        .dir(&folder)
+        .refused(2, "--output: the path out/\u{fffd}.png is not valid UTF-8");
+    assert!(stderr.contains("shot.ron"), "{stderr}");
+    let written: Vec<_> = std::fs::read_dir(folder.join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name())
+        .filter(|name| !name.as_bytes().starts_with(b"."))
+        .collect();
+    assert_eq!(written, [OsStr::new("still.png")], "{written:?}");
+}

@@ -33,9 +33,14 @@ pub(crate) fn check_no_input_overwritten(
     let found: Vec<Input> = inputs.iter().filter_map(|p| input(p)).collect();
     for (i, output) in outputs.iter().enumerate() {
         for (names, numbers) in output.file_sets(frames) {
-            let normalised = names.normalised(&cwd);
+            let folder = normalised_path(&names.folder(), &cwd);
             for input in &found {
-                let same_path = normalised.number_of_file(&input.real, &numbers).is_some();
+                let same_path = input.real.parent() == Some(folder.as_path())
+                    && input
+                        .real
+                        .file_name()
+                        .and_then(|name| names.number_of_name(name, &numbers))
+                        .is_some();
                 let same_file = same_path || is_among(&names, &numbers, input);
                 if same_file {
                     let what = if input.path == inputs[0] {
@@ -113,7 +118,7 @@ pub(crate) fn check_none_in_kept_frames(
         .collect();
     for (i, output) in outputs.iter().enumerate() {
         for (names, _) in output.file_sets(frames) {
-            let folder = names.normalised(&cwd).folder();
+            let folder = normalised_path(&names.folder(), &cwd);
             let inside = kept.iter().find(|(_, real, _)| folder.starts_with(real));
             if let Some((j, _, kept)) = inside {
                 return Err(ctx.invalid(

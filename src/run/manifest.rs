@@ -27,8 +27,6 @@ pub(super) struct Manifest {
     path: PathBuf,
     /// By file name.
     records: HashMap<OsString, Record>,
-    /// Open for appending, once the first record is added.
-    appending: Option<File>,
 }
 
 /// What one file was rendered from, and what it held.
@@ -79,11 +77,7 @@ impl Manifest {
             Err(e) if e.kind() == io::ErrorKind::NotFound => HashMap::new(),
             Err(e) => return Err(e),
         };
-        let mut manifest = Manifest {
-            path,
-            records,
-            appending: None,
-        };
+        let mut manifest = Manifest { path, records };
         if compact && !manifest.records.is_empty() {
             let folder = manifest.folder();
             manifest
@@ -134,11 +128,10 @@ impl Manifest {
             settings,
             contents: Fingerprint::of_file(file)?,
         };
-        if self.appending.is_none() {
-            self.appending = Some(self.open_for_appending()?);
-        }
-        if let (Some(out), Some(line)) = (&mut self.appending, line(name, record)) {
-            out.write_all(line.as_bytes())?;
+        // Opened for each record and closed after it, so that a run of many outputs does
+        // not hold a file open for each manifest.
+        if let Some(line) = line(name, record) {
+            self.open_for_appending()?.write_all(line.as_bytes())?;
         }
         self.records.insert(name.to_os_string(), record);
         Ok(())

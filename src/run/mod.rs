@@ -2,6 +2,7 @@
 //! writer (begin, add each frame, finish), holding a lock on the outputs
 //! ([`lock`]) and recording what each file was rendered from ([`manifest`]).
 
+pub(crate) mod file_limit;
 mod kept;
 mod leftovers;
 mod lock;
@@ -295,6 +296,7 @@ pub fn run(
 ) -> Result<Summary, Error> {
     sequence.check_outputs_writable(&frames)?;
     let outputs = sequence.outputs_for(&frames);
+    file_limit::raise_to_hard_limit();
     let _locks = lock_outputs(sequence.file(), &outputs, &frames, sequence.frames())?;
     leftovers::remove_partials(&outputs, &frames, frames == (0..sequence.frames()));
     let started = Instant::now();

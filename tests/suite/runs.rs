@@ -456,3 +456,57 @@ fn a_later_run_removes_the_partial_files_and_range_locks_killed_runs_left() {
     assert!(names_ending(&dir.join("out"), "-2.lock").is_empty());
     assert!(!dir.join("out/.a.gif.frames").exists());
 }
+
+/// A one-frame sequence of `outputs` PNG outputs, `out/o0.png` to `out/oN.png`, in `dir`.
+fn many_outputs(dir: &Scratch, outputs: usize) {
+    let list: Vec<String> = (0..outputs)
+        .map(|i| format!("Png(path: \"out/o{i}.png\")"))
+        .collect();
+    dir.write(
+        "many.ron",
+        format!(
+            "(frames: 1, resolution: (8, 6), samples: 1, outputs: [{}])",
+            list.join(", ")
+        ),
+    );
+}
+
+/// `lensing COMMAND many.ron` in `dir` under the shell's `ulimit` arguments `limit`.
+#[cfg(unix)]
+fn under_ulimit(dir: &Scratch, limit: &str, command: &str) -> std::process::Output {
+    std::process::Command::new("sh")
+        .arg("-c")
+        .arg(format!("ulimit {limit} && exec \"$0\" {command} many.ron"))
+        .arg(env!("CARGO_BIN_EXE_lensing"))
+        .current_dir(dir.path())
+        .output()
+        .unwrap()
+}
+
+#[test]
+#[cfg(unix)]
+fn many_outputs_render_under_a_low_soft_limit_and_check_refuses_what_cannot_fit() {
+    let dir = Scratch::new("many-outputs");
+    many_outputs(&dir, 600);
+    // A soft limit of 256 open files, the hard one as the system has it (at least the
+    // run's needs on any usual system): the run raises its soft limit.
+    let rendered = under_ulimit(&dir, "-S -n 256", "render");
+    let stderr = String::from_utf8_lossy(&rendered.stderr);
+    assert!(rendered.status.success(), "{stderr}");
+    assert_eq!(pngs_in(&dir.join("out")), 600);
+    // A hard limit of 300: no run of 600 outputs can hold its locks; check says so, and
+    // render refuses before writing anything.
+    std::fs::remove_dir_all(dir.join("out")).unwrap();
+    for command in ["check", "render"] {
+        let refused = under_ulimit(&dir, "-n 300", command);
+        let stderr = String::from_utf8_lossy(&refused.stderr);
+        assert_eq!(refused.status.code(), Some(2), "{command}: {stderr}");
+        assert!(
+            stderr.contains(
+                "a run of these 600 outputs holds up to 664 files open at once, more than the 300"
+            ),
+            "{command}: {stderr}"
+        );
+    }
+    assert!(!dir.join("out").exists(), "something was written");
+}

@@ -13,6 +13,7 @@ use crate::encode::naming::{FileNames, numbering_rule};
 use crate::encode::own_files::unexpected_at;
 use crate::encode::video::{VideoCodec, VideoSettings, find_ffmpeg};
 use crate::encode::{FrameRate, Output, OutputKind};
+use crate::run::file_limit::{files_needed, most_files};
 use crate::sequence::ViewSet;
 use crate::sequence::schema::OutputConfig;
 
@@ -52,6 +53,20 @@ pub(crate) fn check_writable(
     check_names(ctx, outputs, frames, total)?;
     check_no_input_overwritten(ctx, outputs, frames, inputs)?;
     check_none_in_kept_frames(ctx, outputs, frames)?;
+    let needed = files_needed(outputs, frames, total);
+    if let Some(most) = most_files() {
+        ctx.require(
+            needed <= most,
+            "outputs",
+            format!(
+                "a run of these {} outputs holds up to {needed} files open at once, more \
+                 than the {most} this system allows a process (its hard limit of open \
+                 files, RLIMIT_NOFILE, which `ulimit -Hn` shows): write fewer outputs, or \
+                 have the limit raised",
+                outputs.len()
+            ),
+        )?;
+    }
     for (i, output) in outputs.iter().enumerate() {
         if let OutputKind::Video(settings) = output.kind() {
             find_ffmpeg(settings.codec).map_err(|rule| {

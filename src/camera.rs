@@ -54,13 +54,13 @@ impl StereoRig {
         require(
             baseline.is_finite() && baseline > 0.0 && baseline < 10.0,
             "baseline",
-            format!("must be between 0 and 10 r_s, got {baseline}"),
+            format_args!("must be between 0 and 10 r_s, got {baseline}"),
         )?;
         if let Some(c) = convergence {
             require(
                 c.is_finite() && c >= baseline,
                 "convergence",
-                format!("must be at least the baseline ({baseline}), got {c}"),
+                format_args!("must be at least the baseline ({baseline}), got {c}"),
             )?;
         }
         Ok(StereoRig {

@@ -61,11 +61,11 @@ pub use error::{Error, with_causes};
 pub use render::bloom::Bloom;
 pub use render::look::Look;
 pub use render::{
-    Adaptive, Beauty, Film, Passes, PixelData, PixelValue, RenderedFrame, Sampling, Settings,
-    Stats, View, render, render_frame, render_unless_stopped,
+    Adaptive, Beauty, Film, Passes, PixelData, PixelValue, RenderedFrame, RowProgress, Sampling,
+    Settings, Stats, View, render, render_frame, render_unless_stopped,
 };
 pub use rules::{Checked, Invalid};
-pub use run::{OutputWriter, Progress, RunOptions, Summary, run};
+pub use run::{Event, OutputWriter, Progress, RunOptions, Summary, run};
 pub use scene::Scene;
 pub use scene::disk::blackbody::{Blackbody, TemperatureProfile};
 pub use scene::disk::{Checker, Disk, DiskShading};

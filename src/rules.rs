@@ -55,33 +55,38 @@ pub(crate) fn require(ok: bool, field: &str, rule: impl std::fmt::Display) -> Ch
     }
 }
 
-/// `x` must be finite and within [low, high].
+/// `x` must be finite and within [low, high]. (These rules are checked for every frame of
+/// long sequences: their messages are made only when a value breaks them.)
 pub(crate) fn in_range(x: f64, (low, high): (f64, f64), field: &str) -> Checked<()> {
-    require(
-        x.is_finite() && x >= low && x <= high,
+    if x.is_finite() && x >= low && x <= high {
+        return Ok(());
+    }
+    Err(Invalid::new(
         field,
         format!("must be between {low} and {high}, got {x}"),
-    )
+    ))
 }
 
 /// A linear RGB colour: finite and not negative.
 pub(crate) fn colour(c: Vec3, field: &str) -> Checked<Vec3> {
-    require(
-        c.is_finite() && c.min_element() >= 0.0,
+    if c.is_finite() && c.min_element() >= 0.0 {
+        return Ok(c);
+    }
+    Err(Invalid::new(
         field,
         format!("must be finite and not negative, got {c}"),
-    )?;
-    Ok(c)
+    ))
 }
 
 /// A vector of finite numbers.
 pub(crate) fn finite_vector(v: DVec3, field: &str) -> Checked<DVec3> {
-    require(
-        v.is_finite(),
+    if v.is_finite() {
+        return Ok(v);
+    }
+    Err(Invalid::new(
         field,
         format!("must be finite numbers, got {v}"),
-    )?;
-    Ok(v)
+    ))
 }
 
 #[cfg(test)]

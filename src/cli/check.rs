@@ -6,7 +6,7 @@ use lensing::Error;
 use lensing::ToneMap;
 use lensing::report::{
     CameraExtent, Extent, Files, LookReport, MotionReport, OneFile, OutputReport, RangeFiles,
-    SequenceReport, SkyShift, Timing, VideoReport, Views,
+    RayCount, SequenceReport, SkyShift, Timing, VideoReport, Views,
 };
 use lensing::{CameraMotion, FrameRange, Overrides, Sequence};
 
@@ -20,7 +20,11 @@ pub fn run_check(
     frames: Option<FrameRange>,
     verbosity: Verbosity,
 ) -> Result<(), Error> {
-    let sequence = Sequence::load(file, &Overrides::default())?;
+    let overrides = Overrides {
+        frames,
+        ..Overrides::default()
+    };
+    let sequence = Sequence::load(file, &overrides)?;
     let range = sequence.frame_range(frames)?;
     sequence.check_outputs_writable(&range)?;
     if verbosity == Verbosity::Quiet {
@@ -42,6 +46,7 @@ pub fn run_check(
             blur.shutter() * 360.0
         );
     }
+    print_work(&report.rays, sequence.calibrate());
     print_camera(&report);
     print_look(&report.look);
     for output in &report.outputs {
@@ -54,6 +59,54 @@ pub fn run_check(
         say!("  tracer: {}", describe_tracer(&sequence));
     }
     Ok(())
+}
+
+/// The rays a run traces and how long that takes at `rays_per_second`, this machine's rate
+/// from a quick calibration.
+fn print_work(rays: &RayCount, rays_per_second: f64) {
+    let time = |rays: u64| duration(rays as f64 / rays_per_second);
+    let (count, time) = if rays.least == rays.most {
+        (
+            format!("{} rays", count(rays.least)),
+            format!("about {}", time(rays.least)),
+        )
+    } else {
+        (
+            format!(
+                "{} to {} rays (no pixel to every pixel refined)",
+                count(rays.least),
+                count(rays.most)
+            ),
+            format!("about {} to {}", time(rays.least), time(rays.most)),
+        )
+    };
+    say!(
+        "  work: {count}; {time} on this machine ({:.2} Mrays/s in a quick calibration on \
+         frame 0)",
+        rays_per_second / 1e6
+    );
+}
+
+/// `n` in words of thousands, millions, billions and trillions, to three figures.
+fn count(n: u64) -> String {
+    let n = n as f64;
+    match n {
+        n if n >= 1e12 => format!("{:.3} trillion", n / 1e12),
+        n if n >= 1e9 => format!("{:.3} billion", n / 1e9),
+        n if n >= 1e6 => format!("{:.3} million", n / 1e6),
+        n => format!("{n:.0}"),
+    }
+}
+
+/// `seconds` in seconds, minutes, hours or days.
+fn duration(seconds: f64) -> String {
+    match seconds {
+        s if s >= 2.0 * 86_400.0 => format!("{:.1} days", s / 86_400.0),
+        s if s >= 2.0 * 3600.0 => format!("{:.1} hours", s / 3600.0),
+        s if s >= 120.0 => format!("{:.0} minutes", s / 60.0),
+        s if s >= 1.0 => format!("{s:.0} s"),
+        s => format!("{s:.2} s"),
+    }
 }
 
 /// The frame count and exact rate, and a note when a decimal rate stands in for an NTSC one.

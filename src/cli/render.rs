@@ -11,9 +11,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use lensing::Error;
 use lensing::report::warnings;
+use lensing::{Event, Progress, RunOptions, Summary, run};
 use lensing::{Integrator, Scheme, TableBuild, TracerMode};
 use lensing::{Overrides, Sequence};
-use lensing::{Progress, RunOptions, Summary, run};
 
 use crate::{RenderArgs, Verbosity, set_threads};
 
@@ -24,6 +24,7 @@ pub fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
         samples: args.samples,
         output: args.output,
         preview: args.preview,
+        frames: args.frames,
     };
     let sequence = Sequence::load(&args.file, &overrides)?;
     let frames = sequence.frame_range(args.frames)?;
@@ -50,12 +51,28 @@ pub fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
             tell!("warning: {warning}");
         }
     }
-    let summary = run(&sequence, frames, &options, |p: Progress| {
-        bar.set_position(u64::from(p.done));
-        bar.set_message(format!("{:.2} Mrays/s", p.rays_per_second / 1e6));
-        if verbosity == Verbosity::Verbose {
-            // Above the bar, which redraws below.
-            bar.suspend(|| report_frame(&sequence, &p));
+    let total = frames.len() as u64;
+    let mut finished = 0;
+    let mut rate = String::new();
+    let summary = run(&sequence, frames, &options, |event| match event {
+        Event::Rows(rows) => {
+            let part = BAR_STEPS * rows.done / rows.rows.max(1);
+            bar.set_position(finished * BAR_STEPS + part);
+            bar.set_message(format!(
+                "frame {}/{total}: {}%{rate}",
+                finished + 1,
+                100 * rows.done / rows.rows.max(1)
+            ));
+        }
+        Event::Frame(p) => {
+            finished = u64::from(p.done);
+            rate = format!("  {:.2} Mrays/s", p.rays_per_second / 1e6);
+            bar.set_position(finished * BAR_STEPS);
+            bar.set_message(format!("{finished}/{total} frames{rate}"));
+            if verbosity == Verbosity::Verbose {
+                // Above the bar, which redraws below.
+                bar.suspend(|| report_frame(&sequence, &p));
+            }
         }
     });
     bar.finish_and_clear();
@@ -172,12 +189,14 @@ fn progress_bar(frames: u64) -> ProgressBar {
     if !std::io::stderr().is_terminal() {
         return ProgressBar::hidden();
     }
-    let style = ProgressStyle::with_template(
-        "{bar:32.cyan/blue} frame {pos}/{len}  {msg}  elapsed {elapsed}  ETA {eta}",
-    )
-    .expect("the template is valid");
-    ProgressBar::new(frames).with_style(style)
+    let style =
+        ProgressStyle::with_template("{bar:32.cyan/blue} {msg}  elapsed {elapsed}  ETA {eta}")
+            .expect("the template is valid");
+    ProgressBar::new(frames * BAR_STEPS).with_style(style)
 }
+
+/// Steps of the progress bar per frame: it moves within a frame, as its rows are rendered.
+const BAR_STEPS: u64 = 1000;
 
 /// Most files `--resume` names as rendered again; the rest are counted.
 const RENDERED_AGAIN_SHOWN: usize = 10;

@@ -3,7 +3,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use super::{Film, Sampling, Settings, Stats, View, render_unless_stopped};
+use super::{Film, Sampling, Settings, Stats, View, render_reporting};
 use crate::camera::Camera;
 use crate::sequence::{FrameSpec, Sequence};
 use crate::tracer::TracerCache;
@@ -39,22 +39,74 @@ impl RenderedFrame {
     }
 }
 
+/// The pixel rows a render of frame `index` traces: the image's height for each view, at
+/// each of motion blur's sub-frames and once more for the data passes.
+fn rows_of_frame(sequence: &Sequence, index: u32) -> u64 {
+    let views = sequence.view_set().count() as u64;
+    let renders = if sequence.motion_blur().is_none() {
+        1
+    } else {
+        let data = u64::from(sequence.settings().passes());
+        sequence.exposure_times(index).len() as u64 + data
+    };
+    views * renders * u64::from(sequence.settings().height())
+}
+
 /// Renders frame `index` of `sequence` with the back-ends of `cache`, or gives up once
 /// `stop` is set. Without motion blur each view is rendered at the frame's time; with it,
 /// each view is the mean of its renders at the sub-frame times
 /// ([`Sequence::exposure_times`]), and its data passes (disk coordinates, sky directions)
-/// come from a ray through each pixel's centre at the frame's own time.
+/// come from a ray through each pixel's centre at the frame's own time. `None` also for a
+/// frame whose sub-frames were not checked when the sequence was loaded
+/// ([`crate::Overrides::frames`]) and break a rule ([`Sequence::check_frames`] says which).
 pub fn render_frame(
     sequence: &Sequence,
     index: u32,
     cache: &TracerCache,
     stop: &AtomicBool,
 ) -> Option<RenderedFrame> {
+    render_frame_reporting(sequence, index, cache, stop, &mut |_| {})
+}
+
+/// How far the render of a frame has got: pixel rows finished of all the rows its views
+/// (and motion blur's sub-frames) need.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RowProgress {
+    /// The frame (numbered from 0).
+    pub index: u32,
+    /// Rows finished so far.
+    pub done: u64,
+    /// Rows the frame needs in all.
+    pub rows: u64,
+}
+
+/// [`render_frame`], calling `progress` after every chunk of rows rendered.
+pub(crate) fn render_frame_reporting(
+    sequence: &Sequence,
+    index: u32,
+    cache: &TracerCache,
+    stop: &AtomicBool,
+    progress: &mut dyn FnMut(RowProgress),
+) -> Option<RenderedFrame> {
+    let unchecked = sequence.motion_blur().is_some() && !sequence.sub_frames_were_checked(index);
+    if unchecked && sequence.check_frames(&(index..index + 1)).is_err() {
+        return None;
+    }
     let settings = sequence.settings();
     let own = sequence.frame(index);
     let mut stats = Stats::default();
+    let mut rows = RowProgress {
+        index,
+        done: 0,
+        rows: rows_of_frame(sequence, index),
+    };
     let mut render = |view: &View, settings: &Settings| {
-        let (film, counts) = render_unless_stopped(view, &view.tracer(cache), settings, stop)?;
+        let before = rows.done;
+        let (film, counts) =
+            render_reporting(view, &view.tracer(cache), settings, stop, &mut |done| {
+                rows.done = before + u64::from(done);
+                progress(rows);
+            })?;
         stats.add(&counts);
         Some(film)
     };

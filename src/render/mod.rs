@@ -13,14 +13,14 @@
 
 pub mod bloom;
 mod film;
-mod frame;
+pub(crate) mod frame;
 pub mod look;
 mod pixel;
 mod refine;
 mod samples;
 
 pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
-pub use frame::{RenderedFrame, render_frame};
+pub use frame::{RenderedFrame, RowProgress, render_frame};
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -131,7 +131,7 @@ impl Sampling {
             require(
                 (1..=MAX_SAMPLES).contains(&k),
                 field,
-                format!("must be between 1 and {MAX_SAMPLES}, got {k}"),
+                format_args!("must be between 1 and {MAX_SAMPLES}, got {k}"),
             )
         };
         match *self {
@@ -146,12 +146,12 @@ impl Sampling {
                 require(
                     min <= max,
                     "min",
-                    format!("must be at most max ({max}), got {min}"),
+                    format_args!("must be at most max ({max}), got {min}"),
                 )?;
                 require(
                     threshold.is_finite() && threshold >= 0.0,
                     "threshold",
-                    format!("must be a number of at least 0, got {threshold}"),
+                    format_args!("must be a number of at least 0, got {threshold}"),
                 )
             }
         }
@@ -225,7 +225,7 @@ impl Settings {
         require(
             (1..=MAX_SIDE).contains(&width) && (1..=MAX_SIDE).contains(&height),
             field,
-            format!("width and height must be between 1 and {MAX_SIDE}, got {width}x{height}"),
+            format_args!("width and height must be between 1 and {MAX_SIDE}, got {width}x{height}"),
         )
     }
 
@@ -331,6 +331,18 @@ pub fn render_unless_stopped(
     settings: &Settings,
     stop: &AtomicBool,
 ) -> Option<(Film, Stats)> {
+    render_reporting(view, tracer, settings, stop, &mut |_| {})
+}
+
+/// [`render_unless_stopped`], calling `rows_done` with the number of pixel rows finished
+/// after each chunk of rows.
+pub(crate) fn render_reporting(
+    view: &View,
+    tracer: &Tracer,
+    settings: &Settings,
+    stop: &AtomicBool,
+    rows_done: &mut dyn FnMut(u32),
+) -> Option<(Film, Stats)> {
     let k = settings.sampling.first_pass();
     let rows_per_chunk = (CHUNK_SAMPLE_ROWS / k).max(1);
     let mut window = SampleWindow::new(view, tracer, settings);
@@ -349,6 +361,7 @@ pub fn render_unless_stopped(
         let pixels = start as usize * width..end as usize * width;
         let chunk_passes = settings.passes.then(|| &mut passes[pixels.clone()]);
         window.fill(start, &mut beauty[pixels], chunk_passes);
+        rows_done(end);
     }
     let film = Film {
         width: settings.width,

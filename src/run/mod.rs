@@ -25,7 +25,9 @@ use crate::encode::writer::{FrameImages, Writer, srgb8_images};
 use crate::encode::{Output, OutputKind};
 use crate::error::{Error, write_error};
 use crate::fingerprint::Fingerprint;
-use crate::render::{Film, Stats, render_frame};
+use crate::render::RowProgress;
+use crate::render::frame::render_frame_reporting;
+use crate::render::{Film, Stats};
 use crate::sequence::Sequence;
 use crate::tracer::TableBuild;
 use kept::KeptFrames;
@@ -47,6 +49,17 @@ pub struct Progress {
     pub rays: u64,
     /// The ray tables built for that frame.
     pub tables: Vec<TableBuild>,
+}
+
+/// What a run reports as it goes: rows finished within a frame (after every chunk of
+/// rows, so that the first frame of a long render shows its progress), and each frame
+/// finished.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Event {
+    /// How far the frame being rendered has got.
+    Rows(RowProgress),
+    /// A frame rendered, its files written.
+    Frame(Progress),
 }
 
 /// What a run did.
@@ -284,7 +297,8 @@ fn record(target: &mut Target, files: &[PathBuf], settings: u64) -> Result<(), E
 }
 
 /// Renders `frames` of `sequence` into its outputs (a GIF or video of part of the frames
-/// named for them, [`Sequence::outputs_for`]), calling `progress` after each frame. Holds
+/// named for them, [`Sequence::outputs_for`]), calling `progress` within each frame and
+/// after it ([`Event`]). Holds
 /// the outputs' locks while it runs, and records every file it writes in its output's
 /// manifest. For tests only, the environment variable `LENSING_TEST_HOLD_AFTER_FRAME` holds
 /// the run after a frame ([`crate::testing::HOLD_AFTER_FRAME`]).
@@ -292,7 +306,7 @@ pub fn run(
     sequence: &Sequence,
     frames: Range<u32>,
     options: &RunOptions,
-    mut progress: impl FnMut(Progress),
+    mut progress: impl FnMut(Event),
 ) -> Result<Summary, Error> {
     sequence.check_outputs_writable(&frames)?;
     let outputs = sequence.outputs_for(&frames);
@@ -314,7 +328,9 @@ pub fn run(
             continue;
         }
         let frame_started = Instant::now();
-        let Some(frame) = render_frame(sequence, index, &cache, &options.stop) else {
+        let rows = &mut |rows| progress(Event::Rows(rows));
+        let Some(frame) = render_frame_reporting(sequence, index, &cache, &options.stop, rows)
+        else {
             return Err(interrupted(&summary, &targets));
         };
         summary.stats.add(frame.stats());
@@ -347,14 +363,14 @@ pub fn run(
             }
         }
         summary.frames += 1;
-        progress(Progress {
+        progress(Event::Frame(Progress {
             done: summary.frames + summary.skipped,
             rays_per_second: summary.stats.rays as f64 / started.elapsed().as_secs_f64(),
             index,
             seconds: frame_started.elapsed().as_secs_f64(),
             rays: frame.stats().rays,
             tables: cache.take_builds(),
-        });
+        }));
         crate::testing::hold_after_frame(index, &options.stop);
     }
     for i in 0..targets.len() {

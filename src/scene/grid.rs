@@ -24,7 +24,7 @@ impl LatLongGrid {
         require(
             width > 0.0 && width < spacing,
             "width",
-            format!("must be positive and less than the spacing ({spacing}), got {width}"),
+            format_args!("must be positive and less than the spacing ({spacing}), got {width}"),
         )?;
         Ok(LatLongGrid {
             spacing,

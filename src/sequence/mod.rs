@@ -10,6 +10,7 @@
 pub mod animation;
 pub(crate) mod build;
 pub mod camera_path;
+pub mod cost;
 pub mod frame_range;
 pub mod keys;
 pub mod motion;
@@ -17,6 +18,7 @@ pub(crate) mod parse;
 pub mod report;
 pub(crate) mod schema;
 
+use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -51,6 +53,10 @@ pub struct Overrides {
     /// Small and fast: a quarter of the resolution, one sample per pixel, and outputs
     /// renamed `name.preview.ext` so they never overwrite a full render.
     pub preview: bool,
+    /// The frames a run renders (`--frames`): with motion blur, only their sub-frames are
+    /// checked when the file is loaded (every frame is checked at its own time), so that
+    /// setting up a run of a few frames of a long sequence takes time for those frames.
+    pub frames: Option<FrameRange>,
 }
 
 /// What each frame shows: one view, or two that the outputs arrange by their layouts.
@@ -110,7 +116,7 @@ impl MotionBlur {
         crate::rules::require(
             shutter.is_finite() && shutter > 0.0 && shutter <= 1.0,
             "shutter",
-            format!(
+            format_args!(
                 "must be more than 0 and at most 1 (the fraction of the frame interval the \
                  shutter is open), got {shutter}"
             ),
@@ -118,7 +124,7 @@ impl MotionBlur {
         crate::rules::require(
             (1..=MAX_BLUR_SAMPLES).contains(&samples),
             "samples",
-            format!("must be between 1 and {MAX_BLUR_SAMPLES}, got {samples}"),
+            format_args!("must be between 1 and {MAX_BLUR_SAMPLES}, got {samples}"),
         )?;
         Ok(MotionBlur { shutter, samples })
     }
@@ -164,6 +170,8 @@ pub struct Sequence {
     outputs: Vec<Output>,
     /// The files the render reads: the RON file, then every texture it names.
     inputs: Vec<PathBuf>,
+    /// The frames whose motion blur sub-frames were checked when the file was loaded.
+    sub_frames_checked: Range<u32>,
     /// What every frame depends on beyond its camera and animated parameters.
     fingerprint: Fingerprint,
 }
@@ -192,7 +200,8 @@ impl Sequence {
     }
 
     /// Parses and validates RON `text` as if read from `file` (relative texture paths are
-    /// resolved against `file`'s folder). Every frame is evaluated and checked.
+    /// resolved against `file`'s folder). Every frame is evaluated and checked (with motion
+    /// blur, the sub-frames of the frames of [`Overrides::frames`], or of all).
     pub fn from_ron(text: &str, file: &Path, overrides: &Overrides) -> Result<Sequence, Error> {
         let mut config = parse::parse(text, file)?;
         apply(&mut config, overrides, file)?;
@@ -232,6 +241,9 @@ impl Sequence {
             look,
             outputs: build::outputs(&ctx, &config.outputs, frames, fps, &view_set)?,
             view_set,
+            sub_frames_checked: overrides.frames.map_or(0..frames, |asked| {
+                asked.start().min(frames)..asked.end().min(frames)
+            }),
             inputs: std::iter::once(file.to_path_buf())
                 .chain(ctx.textures())
                 .collect(),
@@ -247,7 +259,8 @@ impl Sequence {
         if tracer == TracerMode::Table {
             let ctx = self.context();
             for index in 0..self.frames {
-                for (time, place) in self.checked_times(index) {
+                for (time, place) in self.checked_times(index, self.sub_frames_were_checked(index))
+                {
                     for (i, view) in self.frame_at(time).views.iter().enumerate() {
                         build::check_table_serves(&ctx, view, &self.place_of_view(&place, i))?;
                     }
@@ -359,16 +372,31 @@ impl Sequence {
         Ok(frames)
     }
 
-    /// Checks that `frames` is a part of this sequence: at least one frame, and none past
-    /// its end.
+    /// Checks that `frames` is a part of this sequence (at least one frame, and none past
+    /// its end) and, with motion blur, that their sub-frames keep the file's rules where
+    /// loading did not check them ([`Overrides::frames`]).
     pub fn check_frames(&self, frames: &Range<u32>) -> Result<(), Error> {
         match FrameRange::new(frames.clone()) {
-            Some(asked) => self.frame_range(Some(asked)).map(drop),
-            None => Err(self.context().invalid(
-                "--frames",
-                format!("the frame range {}..{} is empty", frames.start, frames.end),
-            )),
+            Some(asked) => self.frame_range(Some(asked)).map(drop)?,
+            None => {
+                return Err(self.context().invalid(
+                    "--frames",
+                    format!("the frame range {}..{} is empty", frames.start, frames.end),
+                ));
+            }
         }
+        let checked = &self.sub_frames_checked;
+        if self.motion_blur.is_some()
+            && !(checked.start <= frames.start && frames.end <= checked.end)
+        {
+            self.check_each(frames.clone(), true)?;
+        }
+        Ok(())
+    }
+
+    /// Whether the sub-frames of frame `index` were checked when the file was loaded.
+    pub(crate) fn sub_frames_were_checked(&self, index: u32) -> bool {
+        self.sub_frames_checked.contains(&index)
     }
 
     /// The outputs of a run of `frames`: a GIF or a video of part of the sequence is named
@@ -404,8 +432,10 @@ impl Sequence {
         self.frame_at(f64::from(index))
     }
 
-    /// The frame at `time` (in frames), which must be a frame's own time or one of
-    /// [`Sequence::exposure_times`]: the times checked when the sequence was built.
+    /// The frame at `time` (in frames), which must be a frame's own time or one of the
+    /// [`Sequence::exposure_times`] of a frame whose sub-frames were checked: when the
+    /// sequence was built (all frames, or those of [`Overrides::frames`]) or by
+    /// [`Sequence::check_frames`].
     pub fn frame_at(&self, time: f64) -> FrameSpec {
         let cameras = self
             .cameras(time)
@@ -453,14 +483,35 @@ impl Sequence {
     /// (memory, for a run of one frame: the least any run holds; a run of more checks again,
     /// see [`Sequence::check_outputs_writable`]) and of each frame.
     fn checked(self) -> Result<Sequence, Error> {
-        let ctx = self.context();
-        self.check_memory(&ctx, 1)?;
-        for index in 0..self.frames {
-            for (time, place) in self.checked_times(index) {
-                self.check_frame(&ctx, time, &place)?;
-            }
-        }
+        self.check_memory(&self.context(), 1)?;
+        let (before, checked, after) = (
+            0..self.sub_frames_checked.start,
+            self.sub_frames_checked.clone(),
+            self.sub_frames_checked.end..self.frames,
+        );
+        self.check_each(before, false)?;
+        self.check_each(checked, true)?;
+        self.check_each(after, false)?;
         Ok(self)
+    }
+
+    /// Checks each frame of `frames` at its own time and, with `sub_frames`, at its sub-frames
+    /// (in parallel, the error being that of the first frame that breaks a rule).
+    fn check_each(&self, frames: Range<u32>, sub_frames: bool) -> Result<(), Error> {
+        use rayon::prelude::*;
+        let check = |index: u32| {
+            let ctx = self.context();
+            self.checked_times(index, sub_frames)
+                .into_iter()
+                .try_for_each(|(time, place)| self.check_frame(&ctx, time, &place))
+        };
+        match frames
+            .into_par_iter()
+            .find_first(|&index| check(index).is_err())
+        {
+            Some(index) => check(index),
+            None => Ok(()),
+        }
     }
 
     /// Checks that a run of `frames` frames fits in memory ([`build::check_memory`]).
@@ -476,14 +527,15 @@ impl Sequence {
     }
 
     /// The times frame `index` is seen at, each with its name in messages: its own time, and
-    /// with motion blur every sub-frame's.
-    fn checked_times(&self, index: u32) -> Vec<(f64, String)> {
-        let mut times = vec![(f64::from(index), format!("at frame {index}"))];
-        if self.motion_blur.is_some() {
-            times.extend(self.exposure_times(index).into_iter().map(|time| {
-                let place = format!("at frame {index} (its sub-frame at {time:.4})");
-                (time, place)
-            }));
+    /// with motion blur and `sub_frames` every sub-frame's.
+    fn checked_times(&self, index: u32, sub_frames: bool) -> Vec<(f64, Place)> {
+        let mut times = vec![(f64::from(index), Place::Frame(index))];
+        if sub_frames && self.motion_blur.is_some() {
+            times.extend(
+                self.exposure_times(index)
+                    .into_iter()
+                    .map(|time| (time, Place::SubFrame(index, time))),
+            );
         }
         times
     }
@@ -491,7 +543,7 @@ impl Sequence {
     /// Checks the frame at `time`, named `place` in messages: its cameras can be built and
     /// are outside the horizon, its animated parameters are consistent, and the table
     /// serves it if it must.
-    fn check_frame(&self, ctx: &Context, time: f64, place: &str) -> Result<(), Error> {
+    fn check_frame(&self, ctx: &Context, time: f64, place: &Place) -> Result<(), Error> {
         let cameras = self
             .cameras(time)
             .map_err(|e| ctx.invalid("camera", format!("{place}: {e}")))?;
@@ -525,7 +577,7 @@ impl Sequence {
     }
 
     /// `place` (a frame) in messages about view `view` of it.
-    fn place_of_view(&self, place: &str, view: usize) -> String {
+    fn place_of_view(&self, place: &Place, view: usize) -> String {
         match &self.view_set {
             ViewSet::Comparison(comparison) if view == 1 && comparison.own_scene => {
                 format!("{place}, in the comparison scene")
@@ -697,6 +749,26 @@ fn scene_at(base: &Scene, params: &SceneParams) -> Checked<Scene> {
 }
 
 /// Why a frame cannot be as its file asks.
+/// A frame, or one of motion blur's sub-frames, as messages name it.
+#[derive(Clone, Copy, Debug)]
+enum Place {
+    /// A frame at its own time.
+    Frame(u32),
+    /// A frame's sub-frame at a time.
+    SubFrame(u32, f64),
+}
+
+impl fmt::Display for Place {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Place::Frame(index) => write!(f, "at frame {index}"),
+            Place::SubFrame(index, time) => {
+                write!(f, "at frame {index} (its sub-frame at {time:.4})")
+            }
+        }
+    }
+}
+
 #[derive(Debug)]
 enum FrameProblem {
     /// The camera cannot move as asked.

@@ -11,6 +11,7 @@ use std::path::PathBuf;
 use glam::DVec3;
 
 use super::camera_path::to_spherical;
+pub use super::cost::RayCount;
 use super::{CameraMotion, FrameRange, MotionBlur, Sequence, ViewSet};
 use crate::color::tone::ToneMap;
 use crate::encode::gif::playing_rate;
@@ -48,6 +49,8 @@ pub struct SequenceReport {
     pub look: LookReport,
     /// What each output writes, in the file's order.
     pub outputs: Vec<OutputReport>,
+    /// The rays a run of the frames reported traces.
+    pub rays: RayCount,
     /// Things allowed but probably not meant.
     pub warnings: Vec<Warning>,
 }
@@ -376,6 +379,7 @@ impl SequenceReport {
                 .iter()
                 .map(|output| output_report(sequence, output, range.as_ref()))
                 .collect(),
+            rays: sequence.rays(&range.clone().unwrap_or(0..sequence.frames())),
             warnings: warnings(sequence),
         })
     }

@@ -59,7 +59,9 @@ impl Boost {
         require(
             speed < 1.0,
             field,
-            format!("a speed below light's (|v| < 1, in units of c) is needed, got |v| = {speed}"),
+            format_args!(
+                "a speed below light's (|v| < 1, in units of c) is needed, got |v| = {speed}"
+            ),
         )
     }
 

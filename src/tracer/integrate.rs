@@ -92,7 +92,7 @@ impl Integrator {
         require(
             max_steps >= 1,
             "max_steps",
-            format!("must be at least 1, got {max_steps}"),
+            format_args!("must be at least 1, got {max_steps}"),
         )?;
         match scheme {
             Scheme::DormandPrince { tolerance } => {

@@ -15,6 +15,7 @@ mod format_doc;
 mod geodesics;
 mod guards;
 mod input_bounds;
+mod long_work;
 mod motion;
 mod quality;
 mod reliability;

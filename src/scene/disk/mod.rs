@@ -66,12 +66,12 @@ impl Disk {
         require(
             inner.is_finite() && inner > 0.0,
             "inner",
-            format!("must be a positive number, got {inner}"),
+            format_args!("must be a positive number, got {inner}"),
         )?;
         require(
             outer.is_finite() && outer > inner,
             "outer",
-            format!("must be greater than inner ({inner}), got {outer}"),
+            format_args!("must be greater than inner ({inner}), got {outer}"),
         )?;
         in_range(f64::from(opacity), (0.0, 1.0), "opacity")?;
         check_shading(&shading).map_err(|e| e.under("shading"))?;
@@ -336,12 +336,12 @@ impl Checker {
         require(
             self.rings >= 1,
             "rings",
-            format!("must be at least 1, got {}", self.rings),
+            format_args!("must be at least 1, got {}", self.rings),
         )?;
         require(
             self.sectors >= 1,
             "sectors",
-            format!("must be at least 1, got {}", self.sectors),
+            format_args!("must be at least 1, got {}", self.sectors),
         )?;
         for c in self.top {
             colour(c, "top")?;

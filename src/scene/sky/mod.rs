@@ -65,7 +65,7 @@ impl Sky {
         require(
             angles.is_finite(),
             "rotation",
-            format!("must be finite numbers, got {angles}"),
+            format_args!("must be finite numbers, got {angles}"),
         )?;
         Ok(Sky {
             rotation: Sky::rotation_from_degrees(angles),

@@ -1,6 +1,8 @@
 //! The camera: its tracks (from keys and generators), the stereo rig, and the views of
 //! one frame.
 
+use std::fmt;
+
 use glam::DVec3;
 
 use super::tracks::{KeyTimes, track};
@@ -282,23 +284,36 @@ pub(crate) fn stereo(ctx: &Context, config: &CameraConfig) -> Result<Option<Ster
 
 /// Every camera of a frame must be outside the horizon. `place` names the frame in
 /// messages.
-pub(crate) fn check_outside_horizon(ctx: &Context, cameras: &[Camera], place: &str) -> Result<()> {
+/// The message is made only for a camera that breaks the rule (every frame of a long
+/// sequence is checked).
+pub(crate) fn check_outside_horizon(
+    ctx: &Context,
+    cameras: &[Camera],
+    place: &dyn fmt::Display,
+) -> Result<()> {
     for camera in cameras {
         let r = camera.position().length();
-        ctx.require(
-            r > HORIZON_RADIUS,
-            "camera",
-            format!("{place}: the observer must be outside the horizon (r > 1), got r = {r}"),
-        )?;
+        if r <= HORIZON_RADIUS {
+            return Err(ctx.invalid(
+                "camera",
+                format!("{place}: the observer must be outside the horizon (r > 1), got r = {r}"),
+            ));
+        }
     }
     Ok(())
 }
 
 /// With `tracer: Table`, every view of a frame must be one the table can serve.
-pub(crate) fn check_table_serves(ctx: &Context, view: &View, place: &str) -> Result<()> {
+pub(crate) fn check_table_serves(
+    ctx: &Context,
+    view: &View,
+    place: &dyn fmt::Display,
+) -> Result<()> {
     let (r, gravity) = (view.camera().position().length(), view.gravity());
-    ctx.require(
-        RayTable::serves(r, gravity),
+    if RayTable::serves(r, gravity) {
+        return Ok(());
+    }
+    Err(ctx.invalid(
         "tracer",
         format!(
             "{place}: the ray table serves observers with {} < r < {} in gravity {gravity} \
@@ -306,5 +321,5 @@ pub(crate) fn check_table_serves(ctx: &Context, view: &View, place: &str) -> Res
             RayTable::served_radii(gravity).start,
             RayTable::served_radii(gravity).end
         ),
-    )
+    ))
 }

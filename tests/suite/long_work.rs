@@ -1,0 +1,165 @@
+//! Long work is visible before it is done, and set-up costs what it examines: a run
+//! reports its progress within a frame, `check` says how many rays a run traces and how
+//! long that takes here, and a run of a few frames of a long sequence with motion blur
+//! checks only those frames' sub-frames.
+
+use lensing::{Event, Overrides, RunOptions, Sequence, render_frame, run};
+
+use crate::common::harness::{Scratch, lensing};
+
+/// The events of a run of the RON `text`'s first frame, its output in `dir`.
+fn events_of(dir: &Scratch, text: &str) -> Vec<Event> {
+    let file = dir.write("events.ron", text);
+    let sequence = Sequence::load(&file, &Overrides::default()).unwrap();
+    let mut events = Vec::new();
+    let options = RunOptions::default();
+    run(&sequence, 0..1, &options, |event| events.push(event)).unwrap();
+    events
+}
+
+#[test]
+fn progress_is_reported_within_a_frame_for_every_band_of_rows() {
+    let dir = Scratch::new("row-progress");
+    let out = dir.join("out");
+    // (extra fields, rows the frame traces): one view of 200 rows; a stereo pair; and
+    // motion blur's 3 sub-frames plus the centre render of the data passes, EXR written.
+    let cases = [
+        ("", "Png", 200),
+        (
+            "camera: (orbit: (radius: 12.0), stereo: (baseline: 0.5, convergence: 12.0)),",
+            "Png",
+            400,
+        ),
+        ("motion_blur: (shutter: 0.5, samples: 3),", "Exr", 800),
+    ];
+    for (extra, kind, rows) in cases {
+        let ext = kind.to_lowercase();
+        let text = format!(
+            "(frames: 2, resolution: (24, 200), samples: 1, {extra}
+              outputs: [{kind}(path: \"{}/f.####.{ext}\")])",
+            out.display()
+        );
+        let events = events_of(&dir, &text);
+        let (last, within) = events.split_last().expect("events");
+        assert!(matches!(last, Event::Frame(p) if p.index == 0), "{last:?}");
+        let done: Vec<u64> = within
+            .iter()
+            .map(|event| match event {
+                Event::Rows(r) if r.index == 0 && r.rows == rows => r.done,
+                other => panic!("{extra}: {other:?}"),
+            })
+            .collect();
+        assert!(done.len() >= 4, "{extra}: only {} row events", done.len());
+        assert!(done.windows(2).all(|w| w[0] < w[1]), "{extra}: {done:?}");
+        assert_eq!(done.last(), Some(&rows), "{extra}");
+    }
+}
+
+/// The rays a render of `text`'s first frame traced, and what the sequence says it traces.
+fn rays_of(dir: &Scratch, text: &str) -> (u64, lensing::report::RayCount) {
+    let file = dir.write("rays.ron", text);
+    let sequence = Sequence::load(&file, &Overrides::default()).unwrap();
+    let cache = sequence.tracer_cache();
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let frame = render_frame(&sequence, 0, &cache, &stop).expect("rendered");
+    (frame.stats().rays, sequence.rays(&(0..1)))
+}
+
+#[test]
+fn the_rays_a_run_traces_are_those_the_sequence_counts() {
+    let dir = Scratch::new("ray-count");
+    // A 3×3 grid of a stereo pair with motion blur's 4 sub-frames and the centre render
+    // of the data passes: exactly 2 × 30×20 × (4 × 9 + 1) rays.
+    let grid = "(frames: 2, resolution: (30, 20), samples: 3,
+                 motion_blur: (shutter: 0.5, samples: 4),
+                 camera: (orbit: (radius: 12.0), stereo: (baseline: 0.5, convergence: 12.0)),
+                 outputs: [Exr(path: \"out/f.####.exr\")])";
+    let (traced, counted) = rays_of(&dir, grid);
+    assert_eq!(counted.least, 2 * 30 * 20 * (4 * 9 + 1));
+    assert_eq!((traced, counted.most), (counted.least, counted.least));
+    // Adaptive sampling traces between its first pass and every pixel refined.
+    let adaptive = "(frames: 1, resolution: (60, 40), samples: Adaptive(min: 1, max: 4),
+                     outputs: [Png(path: \"out/a.png\")])";
+    let (traced, counted) = rays_of(&dir, adaptive);
+    assert_eq!((counted.least, counted.most), (2400, 2400 * 17));
+    assert!(
+        counted.least < traced && traced < counted.most,
+        "{traced} {counted:?}"
+    );
+}
+
+#[test]
+fn check_says_how_many_rays_a_run_traces_and_how_long_it_takes_here() {
+    let dir = Scratch::new("check-work");
+    dir.write(
+        "shot.ron",
+        "(frames: 10, resolution: (40, 30), samples: 2, outputs: [Png(path: \"out/f.####.png\")])",
+    );
+    let output = lensing(["check", "shot.ron"]).dir(dir.path()).ok();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    // 10 frames × 40×30 pixels × 4 rays.
+    let line = stdout
+        .lines()
+        .find(|line| line.trim_start().starts_with("work: "))
+        .unwrap_or_else(|| panic!("no work line in:\n{stdout}"));
+    assert!(line.contains("work: 48000 rays; about "), "{line}");
+    assert!(
+        line.contains("Mrays/s in a quick calibration on frame 0"),
+        "{line}"
+    );
+    let output = lensing(["check", "shot.ron", "--frames", "2..5"])
+        .dir(dir.path())
+        .ok();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("work: 14400 rays;"), "{stdout}");
+}
+
+/// A 12-frame sequence with motion blur whose camera dives through the hole between frames
+/// 8 and 9: every frame is outside the horizon at its own time, but sub-frames of frame 8
+/// are not.
+fn diving_shot(dir: &Scratch) -> std::path::PathBuf {
+    dir.write(
+        "dive.ron",
+        "(frames: 12, resolution: (16, 12), samples: 1, motion_blur: (shutter: 1.0, samples: 8),
+          camera: (interpolation: (position: Linear), look_at: (1.0, 0.0, 0.0), keys: [
+              (frame: 0, position: (0.0, 0.0, -10.0)),
+              (frame: 8, position: (0.0, 0.0, -1.5)),
+              (frame: 9, position: (0.0, 0.0, 1.5)),
+              (frame: 11, position: (0.0, 0.0, 10.0))]),
+          outputs: [Png(path: \"out/f.####.png\")])",
+    )
+}
+
+#[test]
+fn a_run_of_some_frames_checks_the_sub_frames_of_those_frames_only() {
+    let dir = Scratch::new("sub-frames-checked");
+    let file = diving_shot(&dir);
+    for command in [
+        &["check", "dive.ron"][..],
+        &["render", "dive.ron", "--frames", "7..10"],
+    ] {
+        lensing(command)
+            .dir(dir.path())
+            .refused(2, "camera: at frame 8 (its sub-frame at");
+    }
+    assert!(!dir.join("out").exists(), "a refused run wrote something");
+    lensing(["check", "dive.ron", "--frames", "0..3"])
+        .dir(dir.path())
+        .ok();
+    lensing(["render", "dive.ron", "--frames", "0..3"])
+        .dir(dir.path())
+        .ok();
+    assert!(dir.join("out/f.0003.png").is_file());
+    // Loaded for frames 0..3, frame 8's sub-frames are checked when it is asked for: it
+    // is refused, not rendered and never a panic.
+    let overrides = Overrides {
+        frames: lensing::FrameRange::new(0..3),
+        ..Overrides::default()
+    };
+    let sequence = Sequence::load(&file, &overrides).unwrap();
+    assert!(sequence.check_frames(&(8..9)).is_err());
+    let stop = std::sync::atomic::AtomicBool::new(false);
+    let cache = sequence.tracer_cache();
+    assert!(render_frame(&sequence, 8, &cache, &stop).is_none());
+    assert!(render_frame(&sequence, 2, &cache, &stop).is_some());
+}

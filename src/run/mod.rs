@@ -3,6 +3,7 @@
 //! ([`lock`]) and recording what each file was rendered from ([`manifest`]).
 
 pub(crate) mod file_limit;
+mod folders;
 mod kept;
 mod leftovers;
 mod lock;
@@ -318,7 +319,9 @@ pub fn run(
     let mut targets = targets(sequence, &outputs, &frames, options, &mut summary)?;
     let cache = sequence.tracer_cache();
     let display_referred = outputs.iter().any(Output::is_display_referred);
+    let folders = folders::OutputFolders::watch(&outputs);
     for index in frames.clone() {
+        folders.check()?;
         let fingerprint = sequence.frame_fingerprint(index);
         if options.resume
             && frame_is_done(&targets, (index, fingerprint), &mut summary.rendered_again)
@@ -373,6 +376,7 @@ pub fn run(
         }));
         crate::testing::hold_after_frame(index, &options.stop);
     }
+    folders.check()?;
     for i in 0..targets.len() {
         // What a stop while this output is finished leaves unwritten: it and those after it.
         let if_stopped = interrupted(&summary, &targets);

@@ -510,3 +510,28 @@ fn many_outputs_render_under_a_low_soft_limit_and_check_refuses_what_cannot_fit(
     }
     assert!(!dir.join("out").exists(), "something was written");
 }
+
+#[test]
+fn a_run_whose_output_folder_is_removed_stops_at_the_next_frame() {
+    let dir = Scratch::new("folder-removed");
+    orbit_shot(
+        &dir,
+        "shot",
+        6,
+        (16, 12),
+        "Png(path: \"out/f.####.png\"), Gif(path: \"out/a.gif\")",
+    );
+    let held = lensing(["render", "shot.ron"])
+        .dir(dir.path())
+        .spawn_held(1, dir.join("hold"));
+    assert!(dir.join("out/f.0002.png").is_file(), "frame 1 written");
+    std::fs::remove_dir_all(dir.join("out")).unwrap();
+    let output = held.release();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("out: cannot write: this output folder was removed or replaced"),
+        "{stderr}"
+    );
+    assert!(!dir.join("out").exists(), "frames went on into a re-created folder");
+}

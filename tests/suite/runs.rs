@@ -533,5 +533,8 @@ fn a_run_whose_output_folder_is_removed_stops_at_the_next_frame() {
         stderr.contains("out: cannot write: this output folder was removed or replaced"),
         "{stderr}"
     );
-    assert!(!dir.join("out").exists(), "frames went on into a re-created folder");
+    assert!(
+        !dir.join("out").exists(),
+        "frames went on into a re-created folder"
+    );
 }

@@ -67,6 +67,7 @@ pub(crate) fn check_writable(
             ),
         )?;
     }
+    let mut probed: Vec<PathBuf> = Vec::new();
     for (i, output) in outputs.iter().enumerate() {
         if let OutputKind::Video(settings) = output.kind() {
             find_ffmpeg(settings.codec).map_err(|rule| {
@@ -82,6 +83,11 @@ pub(crate) fn check_writable(
             .ancestors()
             .find(|p| p.exists())
             .unwrap_or(Path::new("."));
+        // Each folder once: a sequence may have hundreds of outputs in one.
+        if probed.iter().any(|done| done == existing) {
+            continue;
+        }
+        probed.push(existing.to_path_buf());
         let probe = existing.join(format!(".lensing-write-probe-{}", std::process::id()));
         let result = std::fs::write(&probe, b"").and_then(|()| std::fs::remove_file(&probe));
         if let Err(e) = result {
@@ -134,6 +140,7 @@ fn longest_path(output: &Output, names: &FileNames, numbers: &Range<u32>) -> usi
 fn check_names(ctx: &Context, outputs: &[Output], frames: &Range<u32>, total: u32) -> Result<()> {
     let cwd = std::env::current_dir().unwrap_or_default();
     let mut seen: Vec<(usize, FileNames, Range<u32>)> = Vec::new();
+    let mut locks: Vec<FileNames> = Vec::new();
     for (i, output) in outputs.iter().enumerate() {
         let field = format!("outputs[{i}].path");
         for (names, numbers) in output.file_sets(frames) {
@@ -185,19 +192,17 @@ fn check_names(ctx: &Context, outputs: &[Output], frames: &Range<u32>, total: u3
         check_own_files(ctx, output, &field, frames, total)?;
         let lock =
             FileNames::new(&output.sidecar("lock").to_string_lossy(), false).normalised(&cwd);
-        for (j, other) in outputs[..i].iter().enumerate() {
-            let other_lock =
-                FileNames::new(&other.sidecar("lock").to_string_lossy(), false).normalised(&cwd);
-            ctx.require(
-                lock != other_lock,
+        if let Some(j) = locks.iter().position(|other| *other == lock) {
+            return Err(ctx.invalid(
                 &field,
                 format!(
                     "is the same path as outputs[{j}]'s ({}), so they would share the run's \
                      lock and manifest files; give each output its own path",
                     output.pattern()
                 ),
-            )?;
+            ));
         }
+        locks.push(lock);
     }
     Ok(())
 }

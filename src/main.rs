@@ -160,7 +160,7 @@ fn parse_quality_size(text: &str) -> Result<(u32, u32), String> {
 
 fn main() -> ExitCode {
     std::panic::set_hook(Box::new(|info| {
-        eprintln!("lensing: internal error (a bug, please report it): {info}");
+        tell!("lensing: internal error (a bug, please report it): {info}");
     }));
     let cli = Cli::parse();
     let verbosity = match (cli.quiet, cli.verbose) {
@@ -195,7 +195,8 @@ fn main() -> ExitCode {
     match result {
         Ok(()) => output::status(),
         Err(error) => {
-            eprintln!("error: {}", with_causes(&error));
+            // Never a panic on a standard error that is gone (a closed terminal's SIGHUP).
+            tell!("error: {}", with_causes(&error));
             ExitCode::from(error.exit_code() as u8)
         }
     }

@@ -35,7 +35,7 @@ pub fn status() -> ExitCode {
     match failed.as_deref() {
         None => ExitCode::SUCCESS,
         Some(error) => {
-            eprintln!("error: cannot write to standard output: {error}");
+            tell!("error: cannot write to standard output: {error}");
             ExitCode::FAILURE
         }
     }

@@ -1,7 +1,7 @@
 //! The files and folders a run keeps of its own beside the outputs (locks, manifests, the
 //! kept frames of a GIF or a video): never opened through a symbolic link, never written
-//! through a device, FIFO or socket, and refused with a clear error when something other
-//! than what the run makes stands at their name. A link planted at such a name cannot
+//! through a device, FIFO or socket or into a file with other hard links, and refused with
+//! a clear error when something other than what the run makes stands at their name. A link planted at such a name cannot
 //! turn the run's writes against a file elsewhere. Links the user made to the outputs'
 //! folders are followed as usual: only the last component of these paths is guarded.
 
@@ -18,11 +18,31 @@ pub(crate) fn open(path: &Path, options: &mut OpenOptions) -> io::Result<File> {
         options.custom_flags(libc::O_NOFOLLOW | libc::O_NONBLOCK);
     }
     let file = options.open(path).map_err(|e| explained(path, e))?;
-    let kind = file.metadata()?.file_type();
-    if !kind.is_file() {
-        return Err(unexpected(path, describe(kind)));
+    let metadata = file.metadata()?;
+    if !metadata.is_file() {
+        return Err(unexpected(path, describe(metadata.file_type())));
+    }
+    if has_other_names(&metadata) {
+        return Err(unexpected(path, HARD_LINK));
     }
     Ok(file)
+}
+
+/// What a file with other names is, in words: one of the run's own files never has any.
+const HARD_LINK: &str = "a hard link to a file that has other names";
+
+/// Whether the file of `metadata` has other hard links than the one opened.
+fn has_other_names(metadata: &std::fs::Metadata) -> bool {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        metadata.nlink() > 1
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = metadata;
+        false
+    }
 }
 
 /// Opens the run's own file `path` to read, if it is there.
@@ -53,13 +73,17 @@ pub(crate) fn create_folder(path: &Path) -> io::Result<()> {
 /// What stands at the run's own name `path` that the run would not write (a link, a
 /// folder, a device…), if anything: for `check`, which refuses it before a run does.
 pub(crate) fn unexpected_at(path: &Path, folder: bool) -> Option<&'static str> {
-    let kind = std::fs::symlink_metadata(path).ok()?.file_type();
+    let metadata = std::fs::symlink_metadata(path).ok()?;
+    let kind = metadata.file_type();
     let expected = if folder {
         kind.is_dir()
     } else {
         kind.is_file()
     };
-    (!expected).then(|| describe(kind))
+    if !expected {
+        return Some(describe(kind));
+    }
+    (!folder && has_other_names(&metadata)).then_some(HARD_LINK)
 }
 
 /// The error for a `what` found at the run's own name `path`.
@@ -129,6 +153,19 @@ mod tests {
         assert!(open_to_read(&lock).is_err());
         assert_eq!(std::fs::read(&target).unwrap(), b"keep me");
         assert_eq!(unexpected_at(&lock, false), Some("a symbolic link"));
+    }
+
+    #[test]
+    fn a_planted_hard_link_is_refused_and_its_file_untouched() {
+        let dir = Scratch::new("own-hard-link");
+        let precious = dir.join("precious.txt");
+        std::fs::write(&precious, b"keep me").unwrap();
+        let lock = dir.join(".a.png.lock");
+        std::fs::hard_link(&precious, &lock).unwrap();
+        let error = open(&lock, File::options().write(true).create(true)).unwrap_err();
+        assert!(error.to_string().contains("a hard link"), "{error}");
+        assert_eq!(unexpected_at(&lock, false), Some(HARD_LINK));
+        assert_eq!(std::fs::read(&precious).unwrap(), b"keep me");
     }
 
     #[test]

@@ -97,13 +97,44 @@ impl KeptFrames {
         Ok(())
     }
 
-    /// Removes the folder and everything in it, once the output is written.
+    /// Removes the kept frames, their manifest and temporary files, and then the folder
+    /// if nothing else is in it, once the output is written. A file of another name found
+    /// there is left, with the folder.
     pub(super) fn remove(self) -> io::Result<()> {
-        match std::fs::remove_dir_all(&self.folder) {
-            Err(e) if e.kind() != io::ErrorKind::NotFound => Err(e),
-            _ => Ok(()),
+        let entries = match std::fs::read_dir(&self.folder) {
+            Err(e) if e.kind() == io::ErrorKind::NotFound => return Ok(()),
+            listed => listed?,
+        };
+        for entry in entries {
+            let name = entry?.file_name();
+            if name.to_str().is_some_and(is_kept_name) {
+                std::fs::remove_file(self.folder.join(name))?;
+            }
+        }
+        match std::fs::remove_dir(&self.folder) {
+            Err(e) if e.kind() == io::ErrorKind::DirectoryNotEmpty => Ok(()),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
+            done => done,
         }
     }
+}
+
+/// Whether `name` is one a kept-frames folder holds: a frame's image
+/// (`0000000012.0.png`), the manifest, or a temporary file of either.
+fn is_kept_name(name: &str) -> bool {
+    let name = name
+        .strip_prefix('.')
+        .and_then(|n| n.strip_suffix(".partial"))
+        .and_then(|n| n.rsplit_once('.'))
+        .map_or(name, |(final_name, _)| final_name);
+    let image = name.strip_suffix(".png").and_then(|n| n.split_once('.'));
+    let is_image = image.is_some_and(|(index, place)| {
+        index.len() == 10
+            && index.bytes().all(|b| b.is_ascii_digit())
+            && !place.is_empty()
+            && place.bytes().all(|b| b.is_ascii_digit())
+    });
+    is_image || name == "frames.manifest"
 }
 
 #[cfg(test)]
@@ -150,5 +181,36 @@ mod tests {
         assert_eq!(reopened.load(1, 2).unwrap(), vec![image(1), image(2)]);
         reopened.remove().unwrap();
         assert!(!dir.join("out/.loop.gif.frames").exists());
+    }
+
+    #[test]
+    fn removing_kept_frames_leaves_a_file_of_another_name_and_its_folder() {
+        for (name, kept) in [
+            ("0000000012.0.png", true),
+            ("0000000012.1.png", true),
+            ("frames.manifest", true),
+            (".0000000003.0.png.0000000100000000.partial", true),
+            (".frames.manifest.0000000100000000.partial", true),
+            ("still.0001.png", false),
+            ("12.0.png", false),
+            ("0000000012.png", false),
+        ] {
+            assert_eq!(is_kept_name(name), kept, "{name}");
+        }
+        let dir = Scratch::new("kept-stranger");
+        let folder = dir.join(".a.gif.frames");
+        std::fs::create_dir(&folder).unwrap();
+        std::fs::write(folder.join("0000000000.0.png"), b"frame").unwrap();
+        std::fs::write(folder.join("still.0001.png"), b"the user's").unwrap();
+        let kept = KeptFrames {
+            manifest: Manifest::open(folder.join("frames.manifest"), false).unwrap(),
+            folder: folder.clone(),
+        };
+        kept.remove().unwrap();
+        assert!(!folder.join("0000000000.0.png").exists());
+        assert_eq!(
+            std::fs::read(folder.join("still.0001.png")).unwrap(),
+            b"the user's"
+        );
     }
 }

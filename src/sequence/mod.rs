@@ -416,7 +416,7 @@ impl Sequence {
         self.check_memory(&self.context(), frames.len() as u32)?;
         build::check_writable(
             &self.context(),
-            &self.outputs_for(frames),
+            (&self.outputs_for(frames), &self.outputs),
             (frames, self.frames),
             &self.inputs,
         )

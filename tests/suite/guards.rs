@@ -81,6 +81,22 @@ fn a_link_planted_at_a_runs_own_file_is_refused_and_its_target_untouched() {
 
 #[test]
 #[cfg(unix)]
+fn a_hard_link_planted_at_a_runs_own_file_is_refused_and_its_file_untouched() {
+    let dir = Scratch::new("planted-hard-link");
+    orbit_shot(&dir, "shot", 2, (16, 12), "Png(path: \"out/f.####.png\")");
+    std::fs::write(dir.join("precious.txt"), b"keep me").unwrap();
+    std::fs::create_dir(dir.join("out")).unwrap();
+    std::fs::hard_link(dir.join("precious.txt"), dir.join("out/.f.####.png.lock")).unwrap();
+    for command in ["check", "render"] {
+        lensing([command, "shot.ron"])
+            .dir(dir.path())
+            .refused(2, "out/.f.####.png.lock, where there is a hard link");
+    }
+    assert_eq!(std::fs::read(dir.join("precious.txt")).unwrap(), b"keep me");
+}
+
+#[test]
+#[cfg(unix)]
 fn an_output_folder_the_user_linked_is_followed() {
     let dir = Scratch::new("linked-output");
     orbit_shot(&dir, "shot", 2, (16, 12), "Gif(path: \"out/a.gif\")");
@@ -133,6 +149,13 @@ fn an_output_that_is_an_input_of_its_render_is_refused() {
             "self.png",
             "the RON file being rendered",
         ),
+        // A frame number in a folder's name.
+        (
+            "seq/0001/t.png",
+            "shot.ron",
+            "seq/####/t.png",
+            "a texture this render reads",
+        ),
     ];
     if cfg!(unix) {
         cases.push((
@@ -167,6 +190,29 @@ fn an_output_that_is_an_input_of_its_render_is_refused() {
 
 #[test]
 #[cfg(unix)]
+fn an_output_whose_name_is_a_link_to_a_texture_is_refused() {
+    // The texture is named `out/f.0002.png`, a link to `tex/t.png`: rendering would replace
+    // the link with the frame, which later renders would read as their texture.
+    let dir = Scratch::new("linked-input-name");
+    let before = texture(&dir, "tex/t.png");
+    std::fs::create_dir(dir.join("out")).unwrap();
+    std::os::unix::fs::symlink(dir.join("tex/t.png"), dir.join("out/f.0002.png")).unwrap();
+    textured_shot(
+        &dir,
+        ", shading: Image(path: \"out/f.0002.png\")",
+        "Png(path: \"out/f.####.png\")",
+    );
+    lensing(["render", "shot.ron"]).dir(dir.path()).refused(
+        2,
+        "would write over out/f.0002.png, which is a texture this render reads",
+    );
+    assert_eq!(std::fs::read(dir.join("tex/t.png")).unwrap(), before);
+    let link = std::fs::symlink_metadata(dir.join("out/f.0002.png")).unwrap();
+    assert!(link.file_type().is_symlink(), "the link was replaced");
+}
+
+#[test]
+#[cfg(unix)]
 fn an_output_that_is_a_hard_link_to_an_input_is_refused() {
     let dir = Scratch::new("hard-link-input");
     let before = texture(&dir, "tex/t.png");
@@ -194,8 +240,15 @@ fn an_output_inside_another_outputs_kept_frames_is_refused() {
         (16, 12),
         "Gif(path: \"o/a.gif\"), Png(path: \"o/.a.gif.frames/still.####.png\")",
     );
-    for command in ["check", "render"] {
+    // A run of every frame, and a run of a part (whose GIF is named for its frames, but
+    // whose PNG files would still lie in the whole GIF's folder).
+    for (command, frames) in [
+        ("check", &[][..]),
+        ("render", &[]),
+        ("render", &["--frames", "0..1"]),
+    ] {
         let stderr = lensing([command, "shot.ron"])
+            .args(frames)
             .dir(dir.path())
             .refused(2, "outputs[1].path: lies inside o/.a.gif.frames");
         assert!(

@@ -39,20 +39,21 @@ pub(crate) fn outputs(
 }
 
 /// Checks, before anything is rendered and without creating anything, that every file a
-/// run of `frames` (of `total`) writes can be written ([`check_names`]), that none is one of
+/// run of `frames` (of `total`) writes for `outputs` (the sequence's `sequence_outputs`, a
+/// GIF or a video of part of the frames named for them) can be written ([`check_names`]), that none is one of
 /// the render's `inputs` (the RON file, then its textures) nor lies inside another output's
 /// kept frames ([`super::overwrites`]), and that every output's folder can take files: the nearest existing folder on its path must be a folder in which a file
 /// can be created (tried with a probe file, removed at once). A video needs ffmpeg with its
 /// encoder. Missing folders below it are created when the first file is written.
 pub(crate) fn check_writable(
     ctx: &Context,
-    outputs: &[Output],
+    (outputs, sequence_outputs): (&[Output], &[Output]),
     (frames, total): (&Range<u32>, u32),
     inputs: &[PathBuf],
 ) -> Result<()> {
     check_names(ctx, outputs, frames, total)?;
     check_no_input_overwritten(ctx, outputs, frames, inputs)?;
-    check_none_in_kept_frames(ctx, outputs, frames)?;
+    check_none_in_kept_frames(ctx, outputs, frames, sequence_outputs)?;
     let needed = files_needed(outputs, frames, total);
     if let Some(most) = most_files() {
         ctx.require(

@@ -14,8 +14,10 @@ use crate::encode::naming::normalised_path;
 struct Input<'a> {
     /// As the render names it.
     path: &'a Path,
-    /// Resolved through every link, absolute.
-    real: PathBuf,
+    /// The names it is reached by, absolute: resolved through every link, and with only
+    /// its folder resolved (a link at its own name, which an output's rename would replace,
+    /// is a name of it too).
+    names: [PathBuf; 2],
     /// Its device and inode, where it has other hard links; `None` where it has not (no
     /// other name can then be the same file) or the system does not tell.
     linked: Option<(u64, u64)>,
@@ -34,13 +36,17 @@ pub(crate) fn check_no_input_overwritten(
     for (i, output) in outputs.iter().enumerate() {
         for (names, numbers) in output.file_sets(frames) {
             let folder = normalised_path(&names.folder(), &cwd);
+            let normalised = names.normalised(&cwd);
             for input in &found {
-                let same_path = input.real.parent() == Some(folder.as_path())
-                    && input
-                        .real
-                        .file_name()
-                        .and_then(|name| names.number_of_name(name, &numbers))
-                        .is_some();
+                let same_path = input.names.iter().any(|name| {
+                    let in_folder = name.parent() == Some(folder.as_path())
+                        && name
+                            .file_name()
+                            .and_then(|file| names.number_of_name(file, &numbers))
+                            .is_some();
+                    // A frame number in a folder's name (`seq/####/t.png`).
+                    in_folder || normalised.number_of_file(name, &numbers).is_some()
+                });
                 let same_file = same_path || is_among(&names, &numbers, input);
                 if same_file {
                     let what = if input.path == inputs[0] {
@@ -66,10 +72,15 @@ pub(crate) fn check_no_input_overwritten(
 /// The input at `path`, if it is there.
 fn input(path: &Path) -> Option<Input<'_>> {
     let real = path.canonicalize().ok()?;
+    let folder = match path.parent() {
+        Some(parent) if !parent.as_os_str().is_empty() => parent.canonicalize().ok()?,
+        _ => std::env::current_dir().ok()?.canonicalize().ok()?,
+    };
+    let as_named = folder.join(path.file_name()?);
     Some(Input {
         path,
         linked: hard_linked(&real),
-        real,
+        names: [real, as_named],
     })
 }
 
@@ -99,18 +110,22 @@ fn is_among(names: &crate::encode::naming::FileNames, numbers: &Range<u32>, inpu
         .any(|(path, _)| hard_linked(&path) == Some(inode))
 }
 
-/// Checks that no output's files lie inside the kept-frames folder of a GIF or a video
-/// of the same run, comparing the folders made absolute and resolved.
+/// Checks that no file of a run's `outputs` lies inside the kept-frames folder of a GIF or
+/// a video of the sequence (`sequence_outputs`), under its own name or that of a run of
+/// these `frames`, comparing the folders made absolute and resolved.
 pub(crate) fn check_none_in_kept_frames(
     ctx: &Context,
     outputs: &[Output],
     frames: &Range<u32>,
+    sequence_outputs: &[Output],
 ) -> Result<()> {
     let cwd = std::env::current_dir().unwrap_or_default();
     let kept: Vec<(usize, PathBuf, PathBuf)> = outputs
         .iter()
+        .zip(sequence_outputs)
         .enumerate()
-        .filter(|(_, output)| output.kind().is_sequence_wide())
+        .filter(|(_, (output, _))| output.kind().is_sequence_wide())
+        .flat_map(|(j, (part, whole))| [(j, part), (j, whole)])
         .map(|(j, output)| {
             let folder = output.sidecar("frames");
             (j, normalised_path(&folder, &cwd), folder)

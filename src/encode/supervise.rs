@@ -72,8 +72,12 @@ pub(crate) struct Finished {
 }
 
 /// Runs `command` (its input empty) to its end, killing it if it has not ended within
-/// `limit`.
-pub(crate) fn run_bounded(command: &mut Command, limit: Duration) -> io::Result<Finished> {
+/// `limit` or once `stop` is set.
+pub(crate) fn run_bounded(
+    command: &mut Command,
+    limit: Duration,
+    stop: &AtomicBool,
+) -> io::Result<Finished> {
     let program = command.get_program().to_string_lossy().into_owned();
     let mut child = command
         .stdin(Stdio::null())
@@ -82,8 +86,7 @@ pub(crate) fn run_bounded(command: &mut Command, limit: Duration) -> io::Result<
         .spawn()?;
     let stdout = collect(child.stdout.take());
     let stderr = collect(child.stderr.take());
-    let never = AtomicBool::new(false);
-    let status = wait_bounded(&mut child, limit, &never, || false);
+    let status = wait_bounded(&mut child, limit, stop, || false);
     if status.is_err() {
         let _ = child.kill();
         let _ = child.wait();
@@ -225,9 +228,17 @@ impl BoundedInput {
     }
 }
 
-/// The size of the file at `path` (0 if it cannot be read), to watch a child write it.
+/// The size of the file at `path` (0 if it cannot be read).
 pub(crate) fn size_of(path: &Path) -> u64 {
     std::fs::metadata(path).map_or(0, |m| m.len())
+}
+
+/// The size and modification time of the file at `path`, to watch a child write it: one
+/// or the other changes as long as it writes (moving data within the file, as ffmpeg's
+/// `+faststart` does at the end, changes only the time).
+pub(crate) fn written_state(path: &Path) -> Option<(u64, std::time::SystemTime)> {
+    let metadata = std::fs::metadata(path).ok()?;
+    Some((metadata.len(), metadata.modified().ok()?))
 }
 
 #[cfg(all(test, unix))]
@@ -239,7 +250,8 @@ mod tests {
         let started = Instant::now();
         let mut command = Command::new("sleep");
         command.arg("30");
-        let error = run_bounded(&mut command, Duration::from_millis(200))
+        let never = AtomicBool::new(false);
+        let error = run_bounded(&mut command, Duration::from_millis(200), &never)
             .err()
             .expect("gives up");
         assert_eq!(error.kind(), io::ErrorKind::TimedOut);

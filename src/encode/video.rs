@@ -115,8 +115,8 @@ pub struct VideoSettings {
 
 /// The ffmpeg program on PATH, if it has `codec`'s encoder; otherwise a sentence saying
 /// what is missing and how to install it. The probe of its encoders is bounded by
-/// [`supervise::timeout`].
-pub fn find_ffmpeg(codec: VideoCodec) -> Result<PathBuf, String> {
+/// [`supervise::timeout`] and ends when `stop` is set.
+pub fn find_ffmpeg(codec: VideoCodec, stop: &AtomicBool) -> Result<PathBuf, String> {
     let install = "install ffmpeg with the system's package manager (apt install ffmpeg, dnf \
                    install ffmpeg, brew install ffmpeg, winget install ffmpeg) or from \
                    ffmpeg.org, and make sure it is on PATH";
@@ -126,6 +126,7 @@ pub fn find_ffmpeg(codec: VideoCodec) -> Result<PathBuf, String> {
     let listing = supervise::run_bounded(
         Command::new(&program).args(["-hide_banner", "-encoders"]),
         limit,
+        stop,
     )
     .map_err(|e| format!("cannot run {}: {e}", program.display()))?;
     let listing = String::from_utf8_lossy(&listing.stdout);
@@ -288,7 +289,10 @@ impl VideoEncoder {
             }
             Err(e) if e.kind() == io::ErrorKind::TimedOut => Err(supervise::hung(
                 "ffmpeg",
-                "read none of the frames sent",
+                &format!(
+                    "stopped taking the frames sent to it (after {} of them)",
+                    self.frames
+                ),
                 self.limit,
             )),
             Err(e) if e.kind() == io::ErrorKind::Interrupted => Err(e),
@@ -306,9 +310,8 @@ impl VideoEncoder {
         check_video(
             &self.temporary,
             self.codec,
-            padded_size(self.width, self.height),
-            self.frames,
-            self.limit,
+            (padded_size(self.width, self.height), self.frames),
+            (self.limit, &self.stop),
         )?;
         File::open(&self.temporary)?.sync_all()?;
         fs::rename(&self.temporary, &self.path)?;
@@ -322,10 +325,10 @@ impl VideoEncoder {
         drop(self.stdin.take());
         let mut child = self.child.take()?;
         let temporary = self.temporary.clone();
-        let mut size = supervise::size_of(&temporary);
+        let mut written = supervise::written_state(&temporary);
         let status = supervise::wait_bounded(&mut child, self.limit, &self.stop, || {
-            let now = supervise::size_of(&temporary);
-            std::mem::replace(&mut size, now) != now
+            let now = supervise::written_state(&temporary);
+            std::mem::replace(&mut written, now) != now
         });
         if status.is_err() {
             let _ = child.kill();
@@ -403,15 +406,17 @@ fn ffmpeg_command(
     command
 }
 
+/// The slowest rate ffprobe is given to read a video back at, in bytes per second.
+const PROBE_BYTES_PER_SECOND: u64 = 20 << 20;
+
 /// Checks the video ffmpeg says it wrote at `path`: read back by ffprobe (its codec, its
 /// size and its number of frames) where ffprobe is on PATH, else by its container's
 /// signature and a size above zero.
 fn check_video(
     path: &Path,
     codec: VideoCodec,
-    (width, height): (u32, u32),
-    frames: u64,
-    limit: Duration,
+    ((width, height), frames): ((u32, u32), u64),
+    (limit, stop): (Duration, &AtomicBool),
 ) -> io::Result<()> {
     let Some(ffprobe) = find_ffprobe() else {
         return check_signature(path, codec);
@@ -425,7 +430,9 @@ fn check_video(
         ])
         .args(["-of", "default=noprint_wrappers=1"])
         .arg(path);
-    let probed = supervise::run_bounded(&mut command, limit)?;
+    // Counting the packets reads the whole file: more time for a larger one.
+    let reading = Duration::from_secs(supervise::size_of(path) / PROBE_BYTES_PER_SECOND);
+    let probed = supervise::run_bounded(&mut command, limit + reading, stop)?;
     let text = String::from_utf8_lossy(&probed.stdout);
     let field = |key: &str| {
         text.lines()

@@ -290,10 +290,11 @@ impl Srgb8Writer for VideoWriter<'_> {
     fn add_images(&mut self, images: Vec<Srgb8Image>) -> Result<(), Error> {
         let files = self.output.files(0);
         if self.encoders.is_empty() {
-            let program = find_ffmpeg(self.settings.codec).map_err(|message| Error::Write {
-                path: files[0].clone(),
-                source: io::Error::new(io::ErrorKind::NotFound, message),
-            })?;
+            let program =
+                find_ffmpeg(self.settings.codec, &self.stop).map_err(|message| Error::Write {
+                    path: files[0].clone(),
+                    source: io::Error::new(io::ErrorKind::NotFound, message),
+                })?;
             for (image, path) in images.iter().zip(&files) {
                 let size = (image.width, image.height);
                 let encoder = VideoEncoder::start(

@@ -309,7 +309,11 @@ pub fn run(
     options: &RunOptions,
     mut progress: impl FnMut(Event),
 ) -> Result<Summary, Error> {
-    sequence.check_outputs_writable(&frames)?;
+    let checked = sequence.check_outputs_writable_unless_stopped(&frames, &options.stop);
+    if checked.is_err() && stopped(options) {
+        return Err(interrupted(&Summary::default(), &[]));
+    }
+    checked?;
     let outputs = sequence.outputs_for(&frames);
     file_limit::raise_to_hard_limit();
     let _locks = lock_outputs(sequence.file(), &outputs, &frames, sequence.frames())?;

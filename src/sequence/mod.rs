@@ -21,6 +21,7 @@ pub(crate) mod schema;
 use std::fmt;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
 use glam::DVec3;
 
@@ -412,6 +413,15 @@ impl Sequence {
     /// written, and that what the run holds in memory (its GIFs hold every frame of it)
     /// fits.
     pub fn check_outputs_writable(&self, frames: &Range<u32>) -> Result<(), Error> {
+        self.check_outputs_writable_unless_stopped(frames, &AtomicBool::new(false))
+    }
+
+    /// [`Sequence::check_outputs_writable`], whose probe of ffmpeg ends when `stop` is set.
+    pub(crate) fn check_outputs_writable_unless_stopped(
+        &self,
+        frames: &Range<u32>,
+        stop: &AtomicBool,
+    ) -> Result<(), Error> {
         self.check_frames(frames)?;
         self.check_memory(&self.context(), frames.len() as u32)?;
         build::check_writable(
@@ -419,6 +429,7 @@ impl Sequence {
             (&self.outputs_for(frames), &self.outputs),
             (frames, self.frames),
             &self.inputs,
+            stop,
         )
     }
 

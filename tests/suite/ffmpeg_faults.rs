@@ -123,11 +123,43 @@ fn an_encoders_probe_that_hangs_is_given_up_on_in_check_and_render() {
 }
 
 #[test]
+fn sigterm_during_a_hanging_encoders_probe_stops_the_render_at_once() {
+    let dir = Scratch::new("ffmpeg-probe-sigterm");
+    video_shot(&dir);
+    let mut child = with_fake(&dir, "render", "probe-hangs", 600).spawn();
+    let pid_file = dir.join("ffmpeg.pid");
+    wait_until("the probe runs", Duration::from_secs(30), || {
+        pid_file.exists()
+    });
+    std::thread::sleep(Duration::from_millis(200));
+    let sent = std::process::Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let started = Instant::now();
+    wait_until(
+        "the render ends after SIGTERM",
+        Duration::from_secs(20),
+        || child.try_wait().unwrap().is_some(),
+    );
+    assert!(started.elapsed() < Duration::from_secs(20));
+    let output = child.wait_with_output().unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("interrupted after 0 finished frames"),
+        "{stderr}"
+    );
+    assert!(!fake_running(&dir), "the probe was left running");
+}
+
+#[test]
 fn an_ffmpeg_that_stops_reading_or_never_exits_is_stopped_after_the_timeout() {
     for (mode, said) in [
         (
             "stops-reading",
-            "ffmpeg read none of the frames sent for 1 s",
+            "ffmpeg stopped taking the frames sent to it (after 0 of them) for 1 s",
         ),
         (
             "never-exits",

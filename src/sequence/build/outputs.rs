@@ -2,6 +2,7 @@
 
 use std::ops::Range;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::AtomicBool;
 
 use super::overwrites::{check_no_input_overwritten, check_none_in_kept_frames};
 use super::{Context, Result};
@@ -44,12 +45,13 @@ pub(crate) fn outputs(
 /// the render's `inputs` (the RON file, then its textures) nor lies inside another output's
 /// kept frames ([`super::overwrites`]), and that every output's folder can take files: the nearest existing folder on its path must be a folder in which a file
 /// can be created (tried with a probe file, removed at once). A video needs ffmpeg with its
-/// encoder. Missing folders below it are created when the first file is written.
+/// encoder (its probe ends when `stop` is set). Missing folders below it are created when the first file is written.
 pub(crate) fn check_writable(
     ctx: &Context,
     (outputs, sequence_outputs): (&[Output], &[Output]),
     (frames, total): (&Range<u32>, u32),
     inputs: &[PathBuf],
+    stop: &AtomicBool,
 ) -> Result<()> {
     check_names(ctx, outputs, frames, total)?;
     check_no_input_overwritten(ctx, outputs, frames, inputs)?;
@@ -71,7 +73,7 @@ pub(crate) fn check_writable(
     let mut probed: Vec<PathBuf> = Vec::new();
     for (i, output) in outputs.iter().enumerate() {
         if let OutputKind::Video(settings) = output.kind() {
-            find_ffmpeg(settings.codec).map_err(|rule| {
+            find_ffmpeg(settings.codec, stop).map_err(|rule| {
                 ctx.invalid(&format!("outputs[{i}]"), format!("this video {rule}"))
             })?;
         }

@@ -51,11 +51,13 @@ pub fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
             tell!("warning: {warning}");
         }
     }
-    let total = frames.len() as u64;
+    let (total, start) = (frames.len() as u64, frames.start);
     let mut finished = 0;
     let mut rate = String::new();
     let summary = run(&sequence, frames, &options, |event| match event {
         Event::Rows(rows) => {
+            // Every frame before this one is done, rendered or skipped by --resume.
+            finished = u64::from(rows.index - start);
             let part = BAR_STEPS * rows.done / rows.rows.max(1);
             bar.set_position(finished * BAR_STEPS + part);
             bar.set_message(format!(

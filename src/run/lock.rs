@@ -99,12 +99,13 @@ pub(super) fn lock_outputs(
                     holder(&other)
                 )));
             }
+            remove_stale_range_locks(&whole, Some(&range));
         } else {
             let locked = lock(&whole, Mode::Exclusive).map_err(|e| match e {
                 Failure::Held => refuse(holders_of_parts(&whole).unwrap_or_else(|| holder(&whole))),
                 other @ Failure::Io(_) => lock_error(&whole, other, &refuse),
             })?;
-            remove_stale_range_locks(&whole);
+            remove_stale_range_locks(&whole, None);
             files.push(locked);
         }
     }
@@ -265,12 +266,13 @@ fn overlapping_range_held(whole: &Path, frames: &Range<u32>) -> Option<PathBuf> 
         .find(|path| is_held(path))
 }
 
-/// Removes the range locks beside the output lock `whole`, held exclusively, that no run
-/// holds: left by killed `--frames` runs. None can be taken meanwhile, since a `--frames`
-/// run takes `whole` shared first.
-fn remove_stale_range_locks(whole: &Path) {
+/// Removes the range locks beside the output lock `whole` that no run holds, left by
+/// killed `--frames` runs, but for `own` (the caller's). A run that opened one of them
+/// just before it is removed finds, once it holds it, that it is no longer the file of
+/// that name, and tries again ([`lock`]).
+fn remove_stale_range_locks(whole: &Path, own: Option<&Path>) {
     for (_, path) in range_locks(whole) {
-        if !is_held(&path) {
+        if Some(path.as_path()) != own && !is_held(&path) {
             let _ = std::fs::remove_file(path);
         }
     }

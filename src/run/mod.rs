@@ -340,6 +340,8 @@ pub fn run(
         else {
             return Err(interrupted(&summary, &targets));
         };
+        // The folders may have gone while the frame was rendered.
+        folders.check()?;
         summary.stats.add(frame.stats());
         let films = frame.films();
         let raw: Vec<Cow<Film>> = films.iter().map(Cow::Borrowed).collect();

@@ -759,7 +759,6 @@ fn scene_at(base: &Scene, params: &SceneParams) -> Checked<Scene> {
     Ok(base.clone().with_sky(sky).with_disk(disk).with_dust(dust))
 }
 
-/// Why a frame cannot be as its file asks.
 /// A frame, or one of motion blur's sub-frames, as messages name it.
 #[derive(Clone, Copy, Debug)]
 enum Place {
@@ -780,6 +779,7 @@ impl fmt::Display for Place {
     }
 }
 
+/// Why a frame cannot be as its file asks.
 #[derive(Debug)]
 enum FrameProblem {
     /// The camera cannot move as asked.

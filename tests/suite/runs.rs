@@ -433,10 +433,12 @@ fn a_later_run_removes_the_partial_files_and_range_locks_killed_runs_left() {
         std::fs::create_dir_all(path.parent().unwrap()).unwrap();
         std::fs::write(path, b"half").unwrap();
     }
-    // A range run removes the partial files of its own frames only.
+    // A range run removes the partial files of its own frames only, and the range locks
+    // no run holds.
     lensing(["render", "shot.ron", "--frames", "1..2"])
         .dir(dir.path())
         .ok();
+    assert!(names_ending(&dir.join("out"), "-2.lock").is_empty());
     assert_eq!(
         names_ending(&dir.join("out"), ".partial"),
         [

@@ -283,8 +283,7 @@ pub(crate) fn stereo(ctx: &Context, config: &CameraConfig) -> Result<Option<Ster
 }
 
 /// Every camera of a frame must be outside the horizon. `place` names the frame in
-/// messages.
-/// The message is made only for a camera that breaks the rule (every frame of a long
+/// messages, which are made only for a camera that breaks the rule (every frame of a long
 /// sequence is checked).
 pub(crate) fn check_outside_horizon(
     ctx: &Context,

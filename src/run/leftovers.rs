@@ -5,6 +5,7 @@
 //! output it holds whole (every frame, or a GIF or a video), the partial files of its
 //! manifest and kept frames. Range locks no run holds are removed by [`super::lock`].
 
+use std::collections::HashMap;
 use std::ops::Range;
 use std::path::{Path, PathBuf};
 
@@ -14,10 +15,18 @@ use crate::encode::Output;
 /// for `outputs`, and, where `whole_run` or for a GIF or a video, of the outputs' own
 /// records. What cannot be removed is left: it is only litter.
 pub(super) fn remove_partials(outputs: &[Output], frames: &Range<u32>, whole_run: bool) {
+    // Each folder listed once: a sequence may have hundreds of outputs in one.
+    let mut listed: HashMap<PathBuf, Vec<(PathBuf, PathBuf)>> = HashMap::new();
+    let mut partials = |folder: &Path| -> Vec<(PathBuf, PathBuf)> {
+        listed
+            .entry(folder.to_path_buf())
+            .or_insert_with(|| partials_in(folder))
+            .clone()
+    };
     for output in outputs {
         for (names, numbers) in output.file_sets(frames) {
             let folder = names.folder();
-            for (partial, name) in partials_in(&folder) {
+            for (partial, name) in partials(&folder) {
                 if names.number_of_file(&folder.join(name), &numbers).is_some() {
                     let _ = std::fs::remove_file(partial);
                 }
@@ -28,7 +37,7 @@ pub(super) fn remove_partials(outputs: &[Output], frames: &Range<u32>, whole_run
             let folder = manifest
                 .parent()
                 .map_or_else(PathBuf::new, Path::to_path_buf);
-            for (partial, name) in partials_in(&folder) {
+            for (partial, name) in partials(&folder) {
                 if Some(name.as_os_str()) == manifest.file_name() {
                     let _ = std::fs::remove_file(partial);
                 }

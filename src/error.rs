@@ -152,7 +152,7 @@ fn describe_interruption(
         )
     };
     format!(
-        "interrupted after {frames} finished frames: {kept}{lost}; the frame in progress was \
+        "interrupted after {frames} finished frames: {kept}{lost}; any frame in progress was \
          discarded (render again with --resume to continue)"
     )
 }

@@ -240,7 +240,7 @@ impl FileNames {
     ) -> Option<u32> {
         let name = name.to_str()?;
         let start = self.prefix.rsplit('/').next().unwrap_or_default();
-        if self.suffix.contains('/') {
+        if self.numbers_folders() {
             return None;
         }
         let names = FileNames {
@@ -248,6 +248,11 @@ impl FileNames {
             ..self.clone()
         };
         names.number_of_file(Path::new(name), numbers)
+    }
+
+    /// Whether the frame number is in a folder's name (`seq/####/t.png`).
+    pub(crate) fn numbers_folders(&self) -> bool {
+        self.suffix.contains('/')
     }
 
     /// The folder of these files, as written (absolute for [`FileNames::normalised`] names).

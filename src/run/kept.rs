@@ -112,7 +112,15 @@ impl KeptFrames {
             }
         }
         match std::fs::remove_dir(&self.folder) {
-            Err(e) if e.kind() == io::ErrorKind::DirectoryNotEmpty => Ok(()),
+            // Some systems (NFS servers among them) say "exists" for a folder not empty.
+            Err(e)
+                if matches!(
+                    e.kind(),
+                    io::ErrorKind::DirectoryNotEmpty | io::ErrorKind::AlreadyExists
+                ) =>
+            {
+                Ok(())
+            }
             Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(()),
             done => done,
         }

@@ -267,13 +267,21 @@ fn overlapping_range_held(whole: &Path, frames: &Range<u32>) -> Option<PathBuf> 
 }
 
 /// Removes the range locks beside the output lock `whole` that no run holds, left by
-/// killed `--frames` runs, but for `own` (the caller's). A run that opened one of them
-/// just before it is removed finds, once it holds it, that it is no longer the file of
-/// that name, and tries again ([`lock`]).
+/// killed `--frames` runs, but for `own` (the caller's). Each is removed while this run
+/// holds it exclusively and only if it is still the file of that name, as a lock's own
+/// file is ([`Lock`]'s drop): a run that opened it meanwhile finds, once it holds it, that
+/// it is no longer the file of that name, and tries again. A file that cannot be opened as
+/// one of the run's own (another user's, a planted link) is left.
 fn remove_stale_range_locks(whole: &Path, own: Option<&Path>) {
     for (_, path) in range_locks(whole) {
-        if Some(path.as_path()) != own && !is_held(&path) {
-            let _ = std::fs::remove_file(path);
+        if Some(path.as_path()) == own {
+            continue;
+        }
+        let Ok(file) = own_files::open(&path, File::options().read(true).write(true)) else {
+            continue;
+        };
+        if file.try_lock().is_ok() && is_the_file_at(&file, &path) {
+            let _ = std::fs::remove_file(&path);
         }
     }
 }

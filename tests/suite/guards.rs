@@ -213,6 +213,25 @@ fn an_output_whose_name_is_a_link_to_a_texture_is_refused() {
 
 #[test]
 #[cfg(unix)]
+fn an_output_under_a_frame_numbered_folder_that_is_a_link_to_a_texture_is_refused() {
+    let dir = Scratch::new("linked-numbered-folder");
+    let before = texture(&dir, "elsewhere/t.png");
+    std::fs::create_dir(dir.join("seq")).unwrap();
+    std::os::unix::fs::symlink(dir.join("elsewhere"), dir.join("seq/0002")).unwrap();
+    textured_shot(
+        &dir,
+        ", shading: Image(path: \"seq/0002/t.png\")",
+        "Png(path: \"seq/####/t.png\")",
+    );
+    lensing(["render", "shot.ron"]).dir(dir.path()).refused(
+        2,
+        "would write over seq/0002/t.png, which is a texture this render reads",
+    );
+    assert_eq!(std::fs::read(dir.join("elsewhere/t.png")).unwrap(), before);
+}
+
+#[test]
+#[cfg(unix)]
 fn an_output_that_is_a_hard_link_to_an_input_is_refused() {
     let dir = Scratch::new("hard-link-input");
     let before = texture(&dir, "tex/t.png");

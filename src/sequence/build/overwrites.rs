@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 
 use super::{Context, Result};
 use crate::encode::Output;
-use crate::encode::naming::normalised_path;
+use crate::encode::naming::{FileNames, normalised_path};
 
 /// One input of a render, as found on disk.
 struct Input<'a> {
@@ -18,9 +18,10 @@ struct Input<'a> {
     /// its folder resolved (a link at its own name, which an output's rename would replace,
     /// is a name of it too).
     names: [PathBuf; 2],
-    /// Its device and inode, where it has other hard links; `None` where it has not (no
-    /// other name can then be the same file) or the system does not tell.
-    linked: Option<(u64, u64)>,
+    /// Its device and inode.
+    identity: (u64, u64),
+    /// Whether it has other hard links (else no other name in a folder is the same file).
+    linked: bool,
 }
 
 /// Checks that no file a run of `frames` writes is one of `inputs` (the RON file first,
@@ -77,37 +78,49 @@ fn input(path: &Path) -> Option<Input<'_>> {
         _ => std::env::current_dir().ok()?.canonicalize().ok()?,
     };
     let as_named = folder.join(path.file_name()?);
+    let (identity, names) = identity(&real)?;
     Some(Input {
         path,
-        linked: hard_linked(&real),
+        identity,
+        linked: names > 1,
         names: [real, as_named],
     })
 }
 
-/// The device and inode of the file at `path`, if it has more than one name.
-fn hard_linked(path: &Path) -> Option<(u64, u64)> {
+/// The device and inode of the file at `path` (through links), with its number of hard
+/// links; `(0, 0)` and 1 where the system does not tell.
+fn identity(path: &Path) -> Option<((u64, u64), u64)> {
+    let metadata = std::fs::metadata(path).ok()?;
     #[cfg(unix)]
     {
         use std::os::unix::fs::MetadataExt;
-        let metadata = std::fs::metadata(path).ok()?;
-        (metadata.nlink() > 1).then(|| (metadata.dev(), metadata.ino()))
+        Some(((metadata.dev(), metadata.ino()), metadata.nlink()))
     }
     #[cfg(not(unix))]
     {
-        let _ = path;
-        None
+        let _ = metadata;
+        Some(((0, 0), 1))
     }
 }
 
-/// Whether one of the existing files of `names` for `numbers` is the hard-linked `input`.
-fn is_among(names: &crate::encode::naming::FileNames, numbers: &Range<u32>, input: &Input) -> bool {
-    let Some(inode) = input.linked else {
+/// Whether one of the existing files of `names` for `numbers` is `input` by another name
+/// than those compared: a hard link to it (looked for only where it has one), or, where the
+/// frame number is in a folder's name and those folders may be links, a file through them
+/// (each frame's file looked up).
+fn is_among(names: &FileNames, numbers: &Range<u32>, input: &Input) -> bool {
+    if cfg!(not(unix)) {
         return false;
-    };
-    names
-        .existing(numbers)
-        .into_iter()
-        .any(|(path, _)| hard_linked(&path) == Some(inode))
+    }
+    let same = |path: &Path| identity(path).is_some_and(|(id, _)| id == input.identity);
+    if names.numbers_folders() {
+        numbers
+            .clone()
+            .any(|number| same(&names.file(number, None)))
+    } else if input.linked {
+        names.existing(numbers).iter().any(|(path, _)| same(path))
+    } else {
+        false
+    }
 }
 
 /// Checks that no file of a run's `outputs` lies inside the kept-frames folder of a GIF or

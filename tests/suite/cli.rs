@@ -24,6 +24,17 @@ fn every_example_file_parses_and_validates() {
     }
 }
 
+#[test]
+fn every_measurement_scene_parses_and_validates() {
+    let files = ron_files("benches/scenes");
+    assert_eq!(files.len(), 7, "{files:?}");
+    for file in files {
+        if let Err(e) = Sequence::load(&file, &Overrides::default()) {
+            panic!("{}: {e}", file.display());
+        }
+    }
+}
+
 /// Every file below `dir`, recursively, but the hidden lock and manifest files of a render.
 fn files_below(dir: &Path) -> Vec<PathBuf> {
     let mut files = Vec::new();

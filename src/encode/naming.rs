@@ -361,7 +361,7 @@ fn split_extension(path: &str) -> (&str, &str) {
 }
 
 /// What a file of type `kind` is, in words, unless it is a regular file.
-fn non_file_kind(kind: std::fs::FileType) -> Option<&'static str> {
+pub(crate) fn non_file_kind(kind: std::fs::FileType) -> Option<&'static str> {
     if kind.is_file() {
         return None;
     }

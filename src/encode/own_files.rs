@@ -9,6 +9,8 @@ use std::fs::{File, OpenOptions};
 use std::io;
 use std::path::Path;
 
+use super::naming::non_file_kind;
+
 /// Opens the run's own file `path` with `options`, without following a link at its name
 /// and without waiting on a FIFO; refuses anything but a regular file.
 pub(crate) fn open(path: &Path, options: &mut OpenOptions) -> io::Result<File> {
@@ -20,7 +22,7 @@ pub(crate) fn open(path: &Path, options: &mut OpenOptions) -> io::Result<File> {
     let file = options.open(path).map_err(|e| explained(path, e))?;
     let metadata = file.metadata()?;
     if !metadata.is_file() {
-        return Err(unexpected(path, describe(metadata.file_type())));
+        return Err(unexpected(path, &describe(metadata.file_type())));
     }
     if has_other_names(&metadata) {
         return Err(unexpected(path, HARD_LINK));
@@ -63,7 +65,7 @@ pub(crate) fn create_folder(path: &Path) -> io::Result<()> {
             if kind.is_dir() {
                 Ok(())
             } else {
-                Err(unexpected(path, describe(kind)))
+                Err(unexpected(path, &describe(kind)))
             }
         }
         made => made,
@@ -72,7 +74,7 @@ pub(crate) fn create_folder(path: &Path) -> io::Result<()> {
 
 /// What stands at the run's own name `path` that the run would not write (a link, a
 /// folder, a device…), if anything: for `check`, which refuses it before a run does.
-pub(crate) fn unexpected_at(path: &Path, folder: bool) -> Option<&'static str> {
+pub(crate) fn unexpected_at(path: &Path, folder: bool) -> Option<String> {
     let metadata = std::fs::symlink_metadata(path).ok()?;
     let kind = metadata.file_type();
     let expected = if folder {
@@ -83,7 +85,7 @@ pub(crate) fn unexpected_at(path: &Path, folder: bool) -> Option<&'static str> {
     if !expected {
         return Some(describe(kind));
     }
-    (!folder && has_other_names(&metadata)).then_some(HARD_LINK)
+    (!folder && has_other_names(&metadata)).then(|| HARD_LINK.to_string())
 }
 
 /// The error for a `what` found at the run's own name `path`.
@@ -109,28 +111,25 @@ fn explained(path: &Path, error: io::Error) -> io::Error {
 }
 
 /// What a file of type `kind` is, in words with an article.
-fn describe(kind: std::fs::FileType) -> &'static str {
+fn describe(kind: std::fs::FileType) -> String {
+    if kind.is_symlink() {
+        return "a symbolic link".into();
+    }
+    non_file_kind(kind).map_or_else(|| "a file".into(), |name| format!("a {name}"))
+}
+
+/// The device and inode of the file of `metadata`, which tell it from another of the same
+/// name; `None` where the system does not tell them.
+pub(crate) fn identity(metadata: &std::fs::Metadata) -> Option<(u64, u64)> {
     #[cfg(unix)]
     {
-        use std::os::unix::fs::FileTypeExt;
-        if kind.is_fifo() {
-            return "a FIFO";
-        }
-        if kind.is_socket() {
-            return "a socket";
-        }
-        if kind.is_block_device() || kind.is_char_device() {
-            return "a device";
-        }
+        use std::os::unix::fs::MetadataExt;
+        Some((metadata.dev(), metadata.ino()))
     }
-    if kind.is_symlink() {
-        "a symbolic link"
-    } else if kind.is_dir() {
-        "a folder"
-    } else if kind.is_file() {
-        "a file"
-    } else {
-        "something other than a file"
+    #[cfg(not(unix))]
+    {
+        let _ = metadata;
+        None
     }
 }
 
@@ -152,7 +151,10 @@ mod tests {
         assert!(error.to_string().contains("is a symbolic link"), "{error}");
         assert!(open_to_read(&lock).is_err());
         assert_eq!(std::fs::read(&target).unwrap(), b"keep me");
-        assert_eq!(unexpected_at(&lock, false), Some("a symbolic link"));
+        assert_eq!(
+            unexpected_at(&lock, false).as_deref(),
+            Some("a symbolic link")
+        );
     }
 
     #[test]
@@ -164,7 +166,7 @@ mod tests {
         std::fs::hard_link(&precious, &lock).unwrap();
         let error = open(&lock, File::options().write(true).create(true)).unwrap_err();
         assert!(error.to_string().contains("a hard link"), "{error}");
-        assert_eq!(unexpected_at(&lock, false), Some(HARD_LINK));
+        assert_eq!(unexpected_at(&lock, false).as_deref(), Some(HARD_LINK));
         assert_eq!(std::fs::read(&precious).unwrap(), b"keep me");
     }
 
@@ -179,7 +181,7 @@ mod tests {
         let folder = dir.join(".b.png.lock");
         std::fs::create_dir(&folder).unwrap();
         assert!(open(&folder, File::options().read(true).write(true)).is_err());
-        assert_eq!(unexpected_at(&folder, false), Some("a folder"));
+        assert_eq!(unexpected_at(&folder, false).as_deref(), Some("a folder"));
         assert_eq!(unexpected_at(&folder, true), None);
     }
 
@@ -199,6 +201,9 @@ mod tests {
         symlink(&elsewhere, &linked).unwrap();
         let error = create_folder(&linked).unwrap_err();
         assert!(error.to_string().contains("is a symbolic link"), "{error}");
-        assert_eq!(unexpected_at(&linked, true), Some("a symbolic link"));
+        assert_eq!(
+            unexpected_at(&linked, true).as_deref(),
+            Some("a symbolic link")
+        );
     }
 }

@@ -5,7 +5,7 @@
 use std::io;
 use std::path::{Path, PathBuf};
 
-use crate::encode::Output;
+use crate::encode::{Output, own_files};
 use crate::error::{Error, write_error};
 
 /// The folders of a run's outputs, as they were when it started.
@@ -51,16 +51,9 @@ impl OutputFolders {
     }
 }
 
-/// The identity of the folder at `path`, if it is there and the system tells it.
+/// The identity of the folder at `path`, if it is there: its device and inode, or where the
+/// system does not tell them, only that it is there.
 fn identity(path: &Path) -> Option<Identity> {
     let metadata = std::fs::metadata(path).ok()?;
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt;
-        Some((metadata.dev(), metadata.ino()))
-    }
-    #[cfg(not(unix))]
-    {
-        Some((u64::from(metadata.is_dir()), 0))
-    }
+    Some(own_files::identity(&metadata).unwrap_or((0, 0)))
 }

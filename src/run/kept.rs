@@ -30,7 +30,7 @@ impl KeptFrames {
     pub(super) fn open(output: &Output, compact: bool) -> io::Result<KeptFrames> {
         let folder = output.sidecar("frames");
         if let Some(what) = own_files::unexpected_at(&folder, true) {
-            return Err(own_files::unexpected(&folder, what));
+            return Err(own_files::unexpected(&folder, &what));
         }
         let manifest = Manifest::open(folder.join("frames.manifest"), compact)?;
         Ok(KeptFrames { folder, manifest })

@@ -49,18 +49,9 @@ impl Drop for Lock {
 /// Whether `file` is the file now at `path` (the same device and inode); where that
 /// cannot be told, it is taken to be.
 fn is_the_file_at(file: &File, path: &Path) -> bool {
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt;
-        match (file.metadata(), std::fs::metadata(path)) {
-            (Ok(open), Ok(named)) => open.dev() == named.dev() && open.ino() == named.ino(),
-            _ => false,
-        }
-    }
-    #[cfg(not(unix))]
-    {
-        let _ = (file, path);
-        true
+    match (file.metadata(), std::fs::metadata(path)) {
+        (Ok(open), Ok(named)) => own_files::identity(&open) == own_files::identity(&named),
+        _ => false,
     }
 }
 

@@ -103,6 +103,40 @@ fn assert_nothing_written(dir: &Scratch) {
     assert!(left.is_empty(), "partial files left: {left:?}");
 }
 
+/// The program `name` in the system's PATH (not the fake's), if it is there; where it is
+/// not, says so in the test output, and fails the test when the oracles are required.
+fn system_program(name: &str) -> Option<PathBuf> {
+    let found = std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())
+        .map(|folder| folder.join(name))
+        .find(|path| path.is_file());
+    if found.is_none() {
+        eprintln!("SKIPPED the part of this test that needs {name}: it is not on PATH");
+        assert!(
+            std::env::var_os("LENSING_REQUIRE_ORACLES").is_none(),
+            "{name} is required"
+        );
+    }
+    found
+}
+
+/// Sends the running render `child` the signal `name` and waits for it to end, which must
+/// be within 20 s; returns what it printed.
+fn signal_and_wait(mut child: std::process::Child, name: &str) -> std::process::Output {
+    let sent = std::process::Command::new("kill")
+        .args([&format!("-{name}"), &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let started = Instant::now();
+    wait_until(
+        &format!("the render ends after SIG{name}"),
+        Duration::from_secs(20),
+        || child.try_wait().unwrap().is_some(),
+    );
+    assert!(started.elapsed() < Duration::from_secs(20));
+    child.wait_with_output().unwrap()
+}
+
 #[test]
 fn an_encoders_probe_that_hangs_is_given_up_on_in_check_and_render() {
     let dir = Scratch::new("ffmpeg-probe-hangs");
@@ -126,25 +160,13 @@ fn an_encoders_probe_that_hangs_is_given_up_on_in_check_and_render() {
 fn sigterm_during_a_hanging_encoders_probe_stops_the_render_at_once() {
     let dir = Scratch::new("ffmpeg-probe-sigterm");
     video_shot(&dir);
-    let mut child = with_fake(&dir, "render", "probe-hangs", 600).spawn();
+    let child = with_fake(&dir, "render", "probe-hangs", 600).spawn();
     let pid_file = dir.join("ffmpeg.pid");
     wait_until("the probe runs", Duration::from_secs(30), || {
         pid_file.exists()
     });
     std::thread::sleep(Duration::from_millis(200));
-    let sent = std::process::Command::new("kill")
-        .args(["-TERM", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-    let started = Instant::now();
-    wait_until(
-        "the render ends after SIGTERM",
-        Duration::from_secs(20),
-        || child.try_wait().unwrap().is_some(),
-    );
-    assert!(started.elapsed() < Duration::from_secs(20));
-    let output = child.wait_with_output().unwrap();
+    let output = signal_and_wait(child, "TERM");
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(
@@ -185,7 +207,7 @@ fn an_ffmpeg_that_stops_reading_or_never_exits_is_stopped_after_the_timeout() {
 fn ctrl_c_ends_a_render_whose_ffmpeg_stopped_reading_and_ignores_signals() {
     let dir = Scratch::new("ffmpeg-ctrl-c");
     video_shot(&dir);
-    let mut child = with_fake(&dir, "render", "stops-reading", 600).spawn();
+    let child = with_fake(&dir, "render", "stops-reading", 600).spawn();
     // Frame 0 is kept before it is sent; sending it then blocks on the full pipe.
     let kept = dir.join("out/.a.mp4.frames/0000000000.0.png");
     wait_until(
@@ -194,19 +216,7 @@ fn ctrl_c_ends_a_render_whose_ffmpeg_stopped_reading_and_ignores_signals() {
         || kept.exists(),
     );
     std::thread::sleep(Duration::from_millis(300));
-    let sent = std::process::Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(sent.success());
-    let started = Instant::now();
-    wait_until(
-        "the render ends after Ctrl-C",
-        Duration::from_secs(20),
-        || child.try_wait().unwrap().is_some(),
-    );
-    assert!(started.elapsed() < Duration::from_secs(20));
-    let output = child.wait_with_output().unwrap();
+    let output = signal_and_wait(child, "INT");
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert_eq!(output.status.code(), Some(1), "{stderr}");
     assert!(
@@ -220,11 +230,7 @@ fn ctrl_c_ends_a_render_whose_ffmpeg_stopped_reading_and_ignores_signals() {
 
 #[test]
 fn an_ffmpeg_that_exits_0_with_garbage_or_nothing_is_not_trusted() {
-    let system_ffprobe = std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())
-        .any(|folder| folder.join("ffprobe").is_file());
-    if !system_ffprobe {
-        eprintln!("SKIPPED the ffprobe half of this test: ffprobe is not on PATH");
-    }
+    let system_ffprobe = system_program("ffprobe").is_some();
     for (mode, with_system) in [("garbage", false), ("nothing", false), ("garbage", true)] {
         if with_system && !system_ffprobe {
             continue;
@@ -252,15 +258,7 @@ fn an_ffmpeg_that_exits_0_with_garbage_or_nothing_is_not_trusted() {
 
 #[test]
 fn without_ffprobe_a_good_video_is_written_and_the_partial_check_is_said() {
-    let Some(real) = std::env::split_paths(&std::env::var_os("PATH").unwrap_or_default())
-        .map(|folder| folder.join("ffmpeg"))
-        .find(|path| path.is_file())
-    else {
-        eprintln!("SKIPPED: ffmpeg is not on PATH");
-        assert!(
-            std::env::var_os("LENSING_REQUIRE_ORACLES").is_none(),
-            "ffmpeg is required"
-        );
+    let Some(real) = system_program("ffmpeg") else {
         return;
     };
     let dir = Scratch::new("ffmpeg-no-ffprobe");

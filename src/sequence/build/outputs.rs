@@ -234,7 +234,7 @@ fn check_own_files(
             ),
         )?;
         if let Some(what) = unexpected_at(&sidecar, false) {
-            return Err(ctx.invalid(field, own_name_taken(&sidecar, what)));
+            return Err(ctx.invalid(field, own_name_taken(&sidecar, &what)));
         }
         let path = sidecar.as_os_str().len() + extra;
         ctx.require(
@@ -256,7 +256,7 @@ fn check_own_files(
                 unexpected_at(&manifest, false).map(|what| (manifest, what))
             });
         if let Some((path, what)) = taken {
-            return Err(ctx.invalid(field, own_name_taken(&path, what)));
+            return Err(ctx.invalid(field, own_name_taken(&path, &what)));
         }
     }
     Ok(())

@@ -7,8 +7,8 @@ use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use super::{Context, Result};
-use crate::encode::Output;
 use crate::encode::naming::{FileNames, normalised_path};
+use crate::encode::{Output, own_files};
 
 /// One input of a render, as found on disk.
 struct Input<'a> {
@@ -92,15 +92,10 @@ fn input(path: &Path) -> Option<Input<'_>> {
 fn identity(path: &Path) -> Option<((u64, u64), u64)> {
     let metadata = std::fs::metadata(path).ok()?;
     #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt;
-        Some(((metadata.dev(), metadata.ino()), metadata.nlink()))
-    }
+    let names = std::os::unix::fs::MetadataExt::nlink(&metadata);
     #[cfg(not(unix))]
-    {
-        let _ = metadata;
-        Some(((0, 0), 1))
-    }
+    let names = 1;
+    Some((own_files::identity(&metadata).unwrap_or((0, 0)), names))
 }
 
 /// Whether one of the existing files of `names` for `numbers` is `input` by another name

@@ -119,17 +119,17 @@ fn describe(kind: std::fs::FileType) -> String {
 }
 
 /// The device and inode of the file of `metadata`, which tell it from another of the same
-/// name; `None` where the system does not tell them.
-pub(crate) fn identity(metadata: &std::fs::Metadata) -> Option<(u64, u64)> {
+/// name; `(0, 0)` where the system does not tell them (every file then looks the same).
+pub(crate) fn identity(metadata: &std::fs::Metadata) -> (u64, u64) {
     #[cfg(unix)]
     {
         use std::os::unix::fs::MetadataExt;
-        Some((metadata.dev(), metadata.ino()))
+        (metadata.dev(), metadata.ino())
     }
     #[cfg(not(unix))]
     {
         let _ = metadata;
-        None
+        (0, 0)
     }
 }
 

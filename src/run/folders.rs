@@ -55,5 +55,5 @@ impl OutputFolders {
 /// system does not tell them, only that it is there.
 fn identity(path: &Path) -> Option<Identity> {
     let metadata = std::fs::metadata(path).ok()?;
-    Some(own_files::identity(&metadata).unwrap_or((0, 0)))
+    Some(own_files::identity(&metadata))
 }

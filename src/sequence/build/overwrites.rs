@@ -95,7 +95,7 @@ fn identity(path: &Path) -> Option<((u64, u64), u64)> {
     let names = std::os::unix::fs::MetadataExt::nlink(&metadata);
     #[cfg(not(unix))]
     let names = 1;
-    Some((own_files::identity(&metadata).unwrap_or((0, 0)), names))
+    Some((own_files::identity(&metadata), names))
 }
 
 /// Whether one of the existing files of `names` for `numbers` is `input` by another name

@@ -5,8 +5,8 @@ use std::path::Path;
 use lensing::Error;
 use lensing::ToneMap;
 use lensing::report::{
-    CameraExtent, Extent, Files, LookReport, MotionReport, OneFile, OutputReport, RangeFiles,
-    RayCount, SequenceReport, SkyShift, Timing, VideoReport, Views,
+    CameraExtent, Extent, Files, LookReport, MemoryNeed, MotionReport, OneFile, OutputReport,
+    RangeFiles, RayCount, SequenceReport, SkyShift, Timing, VideoReport, Views,
 };
 use lensing::{CameraMotion, FrameRange, Overrides, Sequence};
 
@@ -47,6 +47,7 @@ pub fn run_check(
         );
     }
     print_work(&report.rays, sequence.calibrate());
+    print_memory(&report.memory);
     print_camera(&report);
     print_look(&report.look);
     for output in &report.outputs {
@@ -85,6 +86,26 @@ fn print_work(rays: &RayCount, rays_per_second: f64) {
          frame 0)",
         rays_per_second / 1e6
     );
+}
+
+/// The memory a run holds at once, and the most it may.
+fn print_memory(memory: &MemoryNeed) {
+    say!(
+        "  memory: at most about {} at once ({} of it traced samples); the limit is {}",
+        bytes(memory.bytes),
+        bytes(memory.samples),
+        bytes(memory.limit)
+    );
+}
+
+/// `n` bytes in MB or GB (decimal), to three figures.
+fn bytes(n: u64) -> String {
+    let n = n as f64;
+    if n >= 1e9 {
+        format!("{:.2} GB", n / 1e9)
+    } else {
+        format!("{:.0} MB", (n / 1e6).max(1.0))
+    }
 }
 
 /// `n` in words of thousands, millions, billions and trillions, to three figures.

@@ -76,37 +76,16 @@ pub struct Film {
 }
 
 impl Film {
-    /// The mean of `films` (of one size, at least one): the beauty and the emission passes
-    /// averaged pixel by pixel, the data passes those of `data` (of the same size), or empty
-    /// where `data` is `None`. Motion blur's sub-frames become one frame this way.
-    pub fn mean(films: &[Film], data: Option<&Film>) -> Film {
-        let weight = 1.0 / films.len() as f32;
-        let first = &films[0];
-        let mut mean = Film {
-            width: first.width,
-            height: first.height,
-            beauty: vec![Beauty::default(); first.beauty.len()],
-            passes: vec![Passes::default(); first.passes.len()],
-        };
-        for film in films {
-            for (sum, b) in mean.beauty.iter_mut().zip(&film.beauty) {
-                sum.rgb += b.rgb * weight;
-                sum.alpha += b.alpha * weight;
-            }
-            for (sum, p) in mean.passes.iter_mut().zip(&film.passes) {
-                sum.sky += p.sky * weight;
-                sum.disk += p.disk * weight;
-                sum.dust += p.dust * weight;
-                sum.horizon += p.horizon * weight;
-                sum.horizon_mask += p.horizon_mask * weight;
-            }
+    /// A film of `width` × `height` pixels, every value zero, with room for the passes
+    /// when `passes`.
+    pub fn blank(width: u32, height: u32, passes: bool) -> Film {
+        let count = width as usize * height as usize;
+        Film {
+            width,
+            height,
+            beauty: vec![Beauty::default(); count],
+            passes: vec![Passes::default(); if passes { count } else { 0 }],
         }
-        if let Some(data) = data {
-            for (p, d) in mean.passes.iter_mut().zip(&data.passes) {
-                p.data = d.data;
-            }
-        }
-        mean
     }
 
     /// Whether the film holds render passes.
@@ -130,5 +109,59 @@ impl Film {
     /// Every pixel, row by row.
     pub fn pixels(&self) -> impl Iterator<Item = PixelValue> + '_ {
         (0..self.beauty.len()).map(|i| self.pixel_at(i))
+    }
+}
+
+/// How a render's pixels go into the film it is given.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum Blend {
+    /// Every value replaced (a frame without motion blur).
+    Replace,
+    /// The beauty and the emission passes added, times the weight; the data passes left
+    /// as they are (one of motion blur's sub-frames, its weight 1/sub-frames).
+    Add(f32),
+    /// Only the data passes replaced (motion blur's render through each pixel's centre at
+    /// the frame's own time).
+    Data,
+}
+
+impl Blend {
+    /// Puts `pixel`, with the data passes `data`, into the film's `beauty` and, when the
+    /// film has them, `passes` of one pixel.
+    pub(crate) fn put(
+        self,
+        pixel: &PixelValue,
+        data: PixelData,
+        beauty: &mut Beauty,
+        passes: Option<&mut Passes>,
+    ) {
+        match self {
+            Blend::Replace => {
+                *beauty = pixel.beauty;
+                if let Some(passes) = passes {
+                    *passes = Passes {
+                        data,
+                        ..pixel.passes
+                    };
+                }
+            }
+            Blend::Add(weight) => {
+                beauty.rgb += pixel.beauty.rgb * weight;
+                beauty.alpha += pixel.beauty.alpha * weight;
+                if let Some(sum) = passes {
+                    let p = &pixel.passes;
+                    sum.sky += p.sky * weight;
+                    sum.disk += p.disk * weight;
+                    sum.dust += p.dust * weight;
+                    sum.horizon += p.horizon * weight;
+                    sum.horizon_mask += p.horizon_mask * weight;
+                }
+            }
+            Blend::Data => {
+                if let Some(passes) = passes {
+                    passes.data = data;
+                }
+            }
+        }
     }
 }

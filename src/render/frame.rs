@@ -3,7 +3,7 @@
 
 use std::sync::atomic::AtomicBool;
 
-use super::{Film, Sampling, Settings, Stats, View, render_reporting};
+use super::{Blend, Film, Sampling, Settings, Stats, View, render_into};
 use crate::camera::Camera;
 use crate::sequence::{FrameSpec, Sequence};
 use crate::tracer::TracerCache;
@@ -100,42 +100,51 @@ pub(crate) fn render_frame_reporting(
         done: 0,
         rows: rows_of_frame(sequence, index),
     };
-    let mut render = |view: &View, settings: &Settings| {
+    let mut render = |view: &View, settings: &Settings, into: (&mut Film, Blend)| {
         let before = rows.done;
-        let (film, counts) =
-            render_reporting(view, &view.tracer(cache), settings, stop, &mut |done| {
+        let counts = render_into(
+            view,
+            &view.tracer(cache),
+            settings,
+            into,
+            stop,
+            &mut |done| {
                 rows.done = before + u64::from(done);
                 progress(rows);
-            })?;
+            },
+        )?;
         stats.add(&counts);
-        Some(film)
+        Some(())
     };
+    let blank = || Film::blank(settings.width(), settings.height(), settings.passes());
     let films = if sequence.motion_blur().is_none() {
         own.views
             .iter()
-            .map(|view| render(view, settings))
+            .map(|view| {
+                let mut film = blank();
+                render(view, settings, (&mut film, Blend::Replace))?;
+                Some(film)
+            })
             .collect::<Option<Vec<Film>>>()?
     } else {
-        let sub_frames: Vec<FrameSpec> = sequence
-            .exposure_times(index)
-            .into_iter()
-            .map(|time| sequence.frame_at(time))
-            .collect();
+        let times = sequence.exposure_times(index);
+        let weight = 1.0 / times.len() as f32;
         let centre = settings
             .with_sampling(Sampling::Grid(1))
             .expect("one sample per pixel keeps every rule of the settings");
         (0..own.views.len())
             .map(|v| {
-                let films = sub_frames
-                    .iter()
-                    .map(|frame| render(&frame.views[v], settings))
-                    .collect::<Option<Vec<Film>>>()?;
-                let data = if settings.passes() {
-                    Some(render(&own.views[v], &centre)?)
-                } else {
-                    None
-                };
-                Some(Film::mean(&films, data.as_ref()))
+                // Each sub-frame is added into the one film as it is rendered, and only
+                // its camera and scene are held: memory does not grow with the sub-frames.
+                let mut film = blank();
+                for &time in &times {
+                    let frame: FrameSpec = sequence.frame_at(time);
+                    render(&frame.views[v], settings, (&mut film, Blend::Add(weight)))?;
+                }
+                if settings.passes() {
+                    render(&own.views[v], &centre, (&mut film, Blend::Data))?;
+                }
+                Some(film)
             })
             .collect::<Option<Vec<Film>>>()?
     };

@@ -19,6 +19,7 @@ mod pixel;
 mod refine;
 mod samples;
 
+pub(crate) use film::Blend;
 pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
 pub use frame::{RenderedFrame, RowProgress, render_frame};
 
@@ -343,13 +344,34 @@ pub(crate) fn render_reporting(
     stop: &AtomicBool,
     rows_done: &mut dyn FnMut(u32),
 ) -> Option<(Film, Stats)> {
+    let mut film = Film::blank(settings.width, settings.height, settings.passes);
+    let stats = render_into(
+        view,
+        tracer,
+        settings,
+        (&mut film, Blend::Replace),
+        stop,
+        rows_done,
+    )?;
+    Some((film, stats))
+}
+
+/// Renders one view into `film` (of the settings' size, with passes when they are
+/// rendered), each pixel put there as `blend` says, pixel row by pixel row as they are
+/// finished; otherwise as [`render_reporting`]. Motion blur's sub-frames are added into
+/// one film this way, so a frame holds one film whatever its sub-frames.
+pub(crate) fn render_into(
+    view: &View,
+    tracer: &Tracer,
+    settings: &Settings,
+    (film, blend): (&mut Film, Blend),
+    stop: &AtomicBool,
+    rows_done: &mut dyn FnMut(u32),
+) -> Option<Stats> {
     let k = settings.sampling.first_pass();
     let rows_per_chunk = (CHUNK_SAMPLE_ROWS / k).max(1);
-    let mut window = SampleWindow::new(view, tracer, settings);
+    let mut window = SampleWindow::new(view, tracer, settings, blend);
     let width = settings.width as usize;
-    let count = width * settings.height as usize;
-    let mut beauty = vec![Beauty::default(); count];
-    let mut passes = vec![Passes::default(); if settings.passes { count } else { 0 }];
     for start in (0..settings.height).step_by(rows_per_chunk as usize) {
         if stop.load(Ordering::Relaxed) {
             return None;
@@ -359,18 +381,12 @@ pub(crate) fn render_reporting(
         let last = (end * k + 1).min(settings.height * k);
         window.cover(first..last);
         let pixels = start as usize * width..end as usize * width;
-        let chunk_passes = settings.passes.then(|| &mut passes[pixels.clone()]);
-        window.fill(start, &mut beauty[pixels], chunk_passes);
+        let chunk_passes = film.has_passes().then(|| &mut film.passes[pixels.clone()]);
+        window.fill(start, &mut film.beauty[pixels], chunk_passes);
         rows_done(end);
     }
-    let film = Film {
-        width: settings.width,
-        height: settings.height,
-        beauty,
-        passes,
-    };
-    window.stats.pixels += count as u64;
-    Some((film, window.stats))
+    window.stats.pixels += u64::from(settings.width) * u64::from(settings.height);
+    Some(window.stats)
 }
 
 /// The traced sample rows a chunk of pixel rows needs.
@@ -380,6 +396,8 @@ struct SampleWindow<'a> {
     tracing: Tracing<'a>,
     shading: Shading<'a>,
     refinement: Option<Refinement>,
+    /// How pixels go into the film.
+    blend: Blend,
     /// The sample row of `rows[0]`.
     first_row: u32,
     /// Traced sample rows, each `width·k` samples.
@@ -405,7 +423,12 @@ impl SampleGrid for SampleWindow<'_> {
 }
 
 impl<'a> SampleWindow<'a> {
-    fn new(view: &'a View, tracer: &'a Tracer, settings: &'a Settings) -> SampleWindow<'a> {
+    fn new(
+        view: &'a View,
+        tracer: &'a Tracer,
+        settings: &'a Settings,
+        blend: Blend,
+    ) -> SampleWindow<'a> {
         let (width, height) = (settings.width, settings.height);
         let pixel_angle = view.camera.pixel_angle(height);
         let radius = view.camera.position().length();
@@ -431,6 +454,7 @@ impl<'a> SampleWindow<'a> {
                 let widest = pixel_angle * view.camera.boost().largest_doppler();
                 Refinement::new(adaptive, radius, view.gravity, widest)
             }),
+            blend,
             first_row: 0,
             rows: Vec::new(),
             spare: Vec::new(),
@@ -507,38 +531,32 @@ impl<'a> SampleWindow<'a> {
         }
     }
 
-    /// Fills pixel row `y`: its beauty, and its passes when given; refines the pixels that
-    /// need it when sampling is adaptive.
+    /// Fills pixel row `y`: its beauty, and its passes when given, put there as the
+    /// window's blend says; refines the pixels that need it when sampling is adaptive
+    /// (their first pass not put into the film).
     fn fill_row(&self, y: u32, beauty: &mut [Beauty], mut passes: Option<&mut [Passes]>) -> Stats {
         let k = self.k();
         let mut refine = Vec::new();
+        let mut refined_data = Vec::new();
         for (x, b) in (0..).zip(beauty.iter_mut()) {
             let at = (i64::from(x * k), i64::from(y * k));
             let pixel = self.shading.pixel(self, at, k);
-            *b = pixel.beauty;
-            if let Some(passes) = passes.as_deref_mut() {
-                passes[x as usize] = Passes {
-                    data: self.pixel_data(x, y),
-                    ..pixel.passes
-                };
-            }
+            let data = self.pixel_data(x, y);
             if let Some(level) = self.refinement.as_ref().and_then(|r| r.level(self, at, k)) {
                 refine.push((x, level));
+                refined_data.push(data);
+                continue;
             }
+            let pass = passes.as_deref_mut().map(|p| &mut p[x as usize]);
+            self.blend.put(&pixel, data, b, pass);
         }
         if refine.is_empty() {
             return Stats::default();
         }
         let (values, stats) = refine_pixels(&self.tracing, &self.shading, &refine, y);
-        for (&(x, _), pixel) in refine.iter().zip(values) {
-            beauty[x as usize] = pixel.beauty;
-            if let Some(passes) = passes.as_deref_mut() {
-                let data = passes[x as usize].data;
-                passes[x as usize] = Passes {
-                    data,
-                    ..pixel.passes
-                };
-            }
+        for ((&(x, _), pixel), data) in refine.iter().zip(values).zip(refined_data) {
+            let pass = passes.as_deref_mut().map(|p| &mut p[x as usize]);
+            self.blend.put(&pixel, data, &mut beauty[x as usize], pass);
         }
         stats
     }

@@ -36,6 +36,7 @@ use crate::scene::Scene;
 use crate::tracer::{Integrator, TracerCache, TracerMode};
 use animation::{SceneParams, SceneTracks};
 use build::Context;
+pub use build::MemoryNeed;
 use camera_path::{CameraPath, CameraPose};
 pub use frame_range::FrameRange;
 pub use motion::CameraMotion;
@@ -529,6 +530,17 @@ impl Sequence {
     fn check_memory(&self, ctx: &Context, frames: u32) -> Result<(), Error> {
         build::check_memory(
             ctx,
+            &self.settings,
+            frames,
+            self.view_set.count() as u32,
+            &self.outputs,
+            &self.look,
+        )
+    }
+
+    /// The memory a run of `frames` frames holds at once, and the most it may.
+    pub fn memory_needed(&self, frames: u32) -> MemoryNeed {
+        build::memory_needed(
             &self.settings,
             frames,
             self.view_set.count() as u32,

@@ -10,6 +10,7 @@ use std::path::PathBuf;
 
 use glam::DVec3;
 
+pub use super::MemoryNeed;
 use super::camera_path::to_spherical;
 pub use super::cost::RayCount;
 use super::{CameraMotion, FrameRange, MotionBlur, Sequence, ViewSet};
@@ -51,6 +52,8 @@ pub struct SequenceReport {
     pub outputs: Vec<OutputReport>,
     /// The rays a run of the frames reported traces.
     pub rays: RayCount,
+    /// The memory a run of the frames reported holds at once, and the most it may.
+    pub memory: MemoryNeed,
     /// Things allowed but probably not meant.
     pub warnings: Vec<Warning>,
 }
@@ -380,6 +383,11 @@ impl SequenceReport {
                 .map(|output| output_report(sequence, output, range.as_ref()))
                 .collect(),
             rays: sequence.rays(&range.clone().unwrap_or(0..sequence.frames())),
+            memory: sequence.memory_needed(
+                range
+                    .as_ref()
+                    .map_or(sequence.frames(), |r| r.end - r.start),
+            ),
             warnings: warnings(sequence),
         })
     }

@@ -163,3 +163,35 @@ fn a_run_of_some_frames_checks_the_sub_frames_of_those_frames_only() {
     assert!(render_frame(&sequence, 8, &cache, &stop).is_none());
     assert!(render_frame(&sequence, 2, &cache, &stop).is_some());
 }
+
+#[cfg(target_os = "linux")]
+#[test]
+fn motion_blur_adds_its_sub_frames_into_one_film_whatever_their_number() {
+    // All passes written, so the film is at its largest (108 bytes a pixel). Holding a film
+    // per sub-frame, 8 sub-frames would need 7 more films than one does.
+    let dir = Scratch::new("blur-memory");
+    let (width, height) = (480_u64, 270_u64);
+    let film =
+        width * height * std::mem::size_of::<lensing::internals::render::PixelValue>() as u64;
+    let peak = |samples: u32| {
+        let file = dir.write(
+            &format!("blur{samples}.ron"),
+            format!(
+                "(frames: 2, resolution: ({width}, {height}), samples: 1,
+                  motion_blur: (shutter: 0.5, samples: {samples}),
+                  camera: (orbit: (radius: 12.0, turns: 0.5)),
+                  outputs: [Exr(path: \"{}/b{samples}.####.exr\", precision: Float,
+                      passes: [Beauty, Emission, Disk, Sky, Horizon])])",
+                dir.join("out").display()
+            ),
+        );
+        lensing(["render", "--frames", "0"])
+            .arg(&file)
+            .peak_memory()
+    };
+    let (one, eight) = (peak(1), peak(8));
+    assert!(
+        eight < one + film + film / 2,
+        "8 sub-frames peaked at {eight} bytes against {one} for 1 (a film is {film})"
+    );
+}

@@ -186,20 +186,31 @@ pub(crate) fn timing(ctx: &Context, file: &SequenceFile) -> Result<(u32, FrameRa
     Ok((frames, file.fps))
 }
 
-/// Checks that what a render holds at once fits in [`MAX_FILM_BYTES`]: per view the film
-/// and its arranged copy, bloom's working images, the window of traced samples (which
-/// grows with the samples per pixel), every frame of every GIF (8-bit RGB per pixel), and
-/// the manifest's record of every file ([`MANIFEST_RECORD_BYTES`] each). The frames kept
-/// while a GIF or a video is made are on disk and read back one frame at a time, so they
-/// need no more than the frames themselves.
-pub(crate) fn check_memory(
-    ctx: &Context,
+/// The memory a run holds at once, as [`memory_needed`] estimates it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct MemoryNeed {
+    /// Bytes in all.
+    pub bytes: u64,
+    /// Of those, the window of traced samples.
+    pub samples: u64,
+    /// The most a run may need ([`MAX_FILM_BYTES`]).
+    pub limit: u64,
+}
+
+/// What a run of `frames` frames holds at once: per view the film and its arranged copy,
+/// bloom's working images, the window of traced samples (which grows with the samples per
+/// pixel), every frame of every GIF (8-bit RGB per pixel), and the manifest's record of
+/// every file ([`MANIFEST_RECORD_BYTES`] each). Motion blur adds its sub-frames into the one
+/// film as they are rendered, so they need nothing more. The frames kept while a GIF or a
+/// video is made are on disk and read back one frame at a time, so they need no more than
+/// the frames themselves.
+pub(crate) fn memory_needed(
     settings: &Settings,
     frames: u32,
     views: u32,
     outputs: &[Output],
     look: &Look,
-) -> Result<()> {
+) -> MemoryNeed {
     let pixels = u64::from(settings.width()) * u64::from(settings.height()) * u64::from(views);
     let bloom_images = if look.bloom().is_some() { 6 } else { 0 };
     let films = pixels * 2 * std::mem::size_of::<PixelValue>() as u64
@@ -212,11 +223,30 @@ pub(crate) fn check_memory(
         .iter()
         .map(|o| o.files(0).len() as u64 * u64::from(frames))
         .sum();
-    let window = sample_window_bytes(settings);
-    let needed =
-        films + window + gifs * pixels * 3 * u64::from(frames) + files * MANIFEST_RECORD_BYTES;
+    let samples = sample_window_bytes(settings);
+    MemoryNeed {
+        bytes: films
+            + samples
+            + gifs * pixels * 3 * u64::from(frames)
+            + files * MANIFEST_RECORD_BYTES,
+        samples,
+        limit: MAX_FILM_BYTES,
+    }
+}
+
+/// Checks that what a run of `frames` frames holds at once ([`memory_needed`]) fits in
+/// [`MAX_FILM_BYTES`].
+pub(crate) fn check_memory(
+    ctx: &Context,
+    settings: &Settings,
+    frames: u32,
+    views: u32,
+    outputs: &[Output],
+    look: &Look,
+) -> Result<()> {
+    let need = memory_needed(settings, frames, views, outputs, look);
     ctx.require(
-        needed <= MAX_FILM_BYTES,
+        need.bytes <= need.limit,
         "resolution",
         format!(
             "{}x{} with {} samples per pixel would need about {:.1} GB of memory for its \
@@ -225,9 +255,9 @@ pub(crate) fn check_memory(
             settings.width(),
             settings.height(),
             settings.sampling(),
-            needed as f64 / 1e9,
-            window as f64 / 1e9,
-            MAX_FILM_BYTES >> 30
+            need.bytes as f64 / 1e9,
+            need.samples as f64 / 1e9,
+            need.limit >> 30
         ),
     )
 }

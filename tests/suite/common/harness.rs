@@ -95,6 +95,34 @@ impl Lensing {
         stderr
     }
 
+    /// Runs it, which must succeed, and returns the largest resident set it reached in
+    /// bytes: the kernel's own account of the child, read when it is reaped (`wait4`).
+    #[cfg(target_os = "linux")]
+    pub fn peak_memory(mut self) -> u64 {
+        // Reaped by `wait4` below, not by `Child::wait`, which would not give the usage.
+        let pid = self
+            .command
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("the lensing binary starts")
+            .id() as libc::pid_t;
+        let mut status = 0;
+        // SAFETY: an all-zero `rusage` is a valid value of that plain C struct.
+        let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+        // SAFETY: the pid is this process's own unreaped child, and both pointers are to
+        // live locals for the duration of the call.
+        let reaped = unsafe { libc::wait4(pid, &raw mut status, 0, &raw mut usage) };
+        assert_eq!(reaped, pid, "{}: wait4", self.shown);
+        assert!(
+            libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
+            "{} failed (wait status {status})",
+            self.shown
+        );
+        // Linux gives ru_maxrss in kibibytes.
+        usage.ru_maxrss as u64 * 1024
+    }
+
     /// Starts it in the background, standard output discarded and standard error piped.
     pub fn spawn(mut self) -> Child {
         self.command

@@ -135,10 +135,10 @@ pub fn quality(width: u32, height: u32, samplings: &[Sampling], runs: usize) -> 
         .collect()
 }
 
-/// Seconds to build the ray table of an observer at `radius` in full gravity.
-pub fn time_table_build(radius: f64) -> f64 {
+/// Seconds to build the ray table of full gravity (which serves every observer radius).
+pub fn time_table_build() -> f64 {
     let started = Instant::now();
-    let table = RayTable::build(radius, 1.0);
+    let table = RayTable::build(1.0);
     let seconds = started.elapsed().as_secs_f64();
     drop(table);
     seconds
@@ -173,8 +173,8 @@ enum Measure {
     },
     /// The look of the blackbody scene at 1920×1080 ([`time_look`]).
     Look,
-    /// A ray table's build at a radius ([`time_table_build`]).
-    TableBuild(f64),
+    /// A ray table's build ([`time_table_build`]).
+    TableBuild,
 }
 
 /// A row of the speed table: the median seconds of a [`SpeedCase`], and its rays per second
@@ -260,8 +260,8 @@ pub fn speed_cases() -> Vec<SpeedCase> {
             measure: Measure::Look,
         },
         SpeedCase {
-            name: "ray table build (r = 20)",
-            measure: Measure::TableBuild(20.0),
+            name: "ray table build (gravity 1, every radius)",
+            measure: Measure::TableBuild,
         },
     ]
 }
@@ -296,7 +296,7 @@ impl SpeedCase {
                 let scene = blackbody_scene(1920, 1080, TracerMode::Table);
                 (median(runs, || time_look(&scene)), None)
             }
-            Measure::TableBuild(radius) => (median(runs, || time_table_build(radius)), None),
+            Measure::TableBuild => (median(runs, time_table_build), None),
         };
         SpeedRow {
             name: self.name,

@@ -106,11 +106,13 @@ pub fn describe_tracer(sequence: &Sequence) -> String {
     let integrator = describe_integrator(sequence.integrator());
     match sequence.tracer() {
         TracerMode::Auto => format!(
-            "auto: a ray table per observer radius and gravity strength where a table can \
+            "auto: a ray table per gravity strength (serving every observer radius) where it can \
              serve (outside the photon sphere), else integration ({integrator})"
         ),
         TracerMode::Integrate => format!("integrate every ray ({integrator})"),
-        TracerMode::Table => "table: a ray table per observer radius and gravity strength".into(),
+        TracerMode::Table => {
+            "table: a ray table per gravity strength, serving every observer radius".into()
+        }
     }
 }
 
@@ -166,7 +168,6 @@ fn describe_builds(builds: &[TableBuild]) -> Option<String> {
             format!("{} to {}", show(least), show(greatest))
         }
     };
-    let radius = span(|b| b.radius, |r| format!("{r:.4}"));
     // Gravity is mostly 0 or 1: as short as it can be, to three decimals.
     let gravity = span(
         |b| b.strength,
@@ -178,10 +179,10 @@ fn describe_builds(builds: &[TableBuild]) -> Option<String> {
     match builds.len() {
         0 => None,
         1 => Some(format!(
-            "built the ray table for r = {radius}, gravity {gravity} in {seconds:.3} s"
+            "built the ray table for gravity {gravity} in {seconds:.3} s"
         )),
         n => Some(format!(
-            "built {n} ray tables for r = {radius}, gravity {gravity} in {seconds:.3} s"
+            "built {n} ray tables for gravity {gravity} in {seconds:.3} s"
         )),
     }
 }

@@ -28,7 +28,7 @@ fn directions(n: usize) -> impl Iterator<Item = DVec3> {
 /// paths of rays traced one by one.
 #[test]
 fn tracing_rays_together_gives_the_paths_of_rays_traced_one_by_one() {
-    let table = RayTable::build(20.0, 1.0);
+    let table = RayTable::build(1.0);
     let position = DVec3::new(0.3, 1.0, -20.0).normalize() * 20.0;
     let locals: Vec<DVec3> = directions(1001).collect();
     let mut together = Vec::new();
@@ -43,7 +43,7 @@ fn tracing_rays_together_gives_the_paths_of_rays_traced_one_by_one() {
 fn table_and_integrator_agree_on_escape_directions_disk_radii_and_capture() {
     let integrator = Integrator::new(Scheme::DormandPrince { tolerance: 1e-10 }, 100_000).unwrap();
     for (r, strength) in [(20.0, 1.0), (4.0, 1.0), (10.0, 0.5), (8.0, 0.0)] {
-        let table = RayTable::build(r, strength);
+        let table = RayTable::build(strength);
         let position = DVec3::new(0.3, 1.0, -r).normalize() * r;
         let b_capture = capture_impact_parameter(strength);
         let (mut directions_checked, mut radii_checked) = (0, 0);
@@ -142,7 +142,7 @@ fn a_camera_in_the_disk_plane_sees_the_same_with_both_back_ends() {
     let integrator = Integrator::default();
     for strength in [1.0, 0.0] {
         let position = DVec3::new(3.0, 0.0, -9.5);
-        let table = RayTable::build(position.length(), strength);
+        let table = RayTable::build(strength);
         for local in directions(2000) {
             let a = integrator.trace(
                 position,
@@ -170,7 +170,7 @@ fn a_camera_in_the_disk_plane_sees_the_same_with_both_back_ends() {
 fn in_weak_gravity_rays_grazing_the_horizon_ball_meet_it_where_a_straight_line_would() {
     // In flat space the horizon sphere is met where the straight line first reaches r = 1.
     let position = DVec3::new(0.0, 0.0, -3.0);
-    let table = RayTable::build(3.0, 0.0);
+    let table = RayTable::build(0.0);
     let integrator = Integrator::default();
     let edge = (1.0_f64 / 3.0).asin();
     for k in 1..200 {
@@ -201,7 +201,7 @@ fn in_weak_gravity_rays_grazing_the_horizon_ball_meet_it_where_a_straight_line_w
 fn the_tables_end_stretch_is_the_derivative_of_the_escape_angle() {
     use crate::common::orbit::escape_angle;
     let r0 = 20.0;
-    let table = RayTable::build(r0, 1.0);
+    let table = RayTable::build(1.0);
     let position = DVec3::new(0.0, 0.0, -r0);
     let radial = position.normalize();
     let critical = std::f64::consts::PI
@@ -225,4 +225,64 @@ fn the_tables_end_stretch_is_the_derivative_of_the_escape_angle() {
     let least = slopes.iter().copied().fold(f64::INFINITY, f64::min);
     let most = slopes.iter().copied().fold(0.0, f64::max);
     assert!(least < 1.1 && most > 100.0, "dΘ/dψ checked: {slopes:?}");
+}
+
+/// The escape direction the table gives the ray leaving `position` at angle `psi` from the
+/// outward radial direction, towards +x.
+fn table_escape(table: &RayTable, position: DVec3, psi: f64) -> DVec3 {
+    let local = position.normalize() * psi.cos() + DVec3::X * psi.sin();
+    match table.trace(position, local).ending {
+        Ending::Escaped { direction } => direction,
+        other => panic!("r {} ψ {psi}: {other:?}", position.length()),
+    }
+}
+
+/// One table serves observers at every radius: from just outside the photon sphere to far
+/// away, its escape directions are within 1e-5 rad of the exact swept angle (the orbit's
+/// closed form in elliptic integrals) and of the integrator, for rays from straight out to
+/// within 1e-4 of the shadow's angular radius from its edge.
+#[test]
+fn one_table_serves_every_radius_to_within_1e_5_rad() {
+    use crate::common::orbit::escape_angle;
+    use lensing::internals::spacetime::exact::shadow_angular_radius;
+    let table = RayTable::build(1.0);
+    let integrator =
+        Integrator::new(Scheme::DormandPrince { tolerance: 1e-11 }, 1_000_000).unwrap();
+    let mut checked = 0;
+    for r0 in [1.6, 2.0, 3.0, 6.0, 20.0, 100.0, 1000.0, 1e5] {
+        let position = DVec3::new(0.0, 0.0, -r0);
+        let shadow = shadow_angular_radius(r0).unwrap();
+        let critical = std::f64::consts::PI - shadow;
+        let even = (1..1000).map(|i| critical * f64::from(i) / 1000.0);
+        let near = (1..=40).map(|i| critical - shadow * 10f64.powf(-f64::from(i) / 10.0));
+        for (i, psi) in even.chain(near).enumerate() {
+            let found = table_escape(&table, position, psi);
+            // The closed form loses precision far out: the integrator stands in there.
+            if r0 <= 1000.0 {
+                let theta = escape_angle(r0, psi).unwrap();
+                let exact = position.normalize() * theta.cos() + DVec3::X * theta.sin();
+                let error = found.angle_between(exact);
+                assert!(
+                    error <= 1e-5,
+                    "r {r0} ψ {psi}: {error:e} rad from the exact"
+                );
+                checked += 1;
+            }
+            if i % 10 == 0 || r0 > 1000.0 {
+                let local = position.normalize() * psi.cos() + DVec3::X * psi.sin();
+                let v = coordinate_direction(position, local, 1.0);
+                let Ending::Escaped { direction } = integrator.trace(position, v, 1.0).ending
+                else {
+                    panic!("r {r0} ψ {psi}: the integrated ray escapes");
+                };
+                let error = found.angle_between(direction);
+                assert!(
+                    error <= 1e-5,
+                    "r {r0} ψ {psi}: {error:e} rad from the integrator"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert!(checked > 8000, "{checked}");
 }

@@ -35,8 +35,8 @@ pub(super) enum RowEnd {
 pub(super) struct Row {
     /// Swept angle at the end.
     pub end_angle: f64,
-    /// (cos, sin) of the end angle, interpolated across rows without trigonometry.
-    pub end_direction: [f64; 2],
+    /// 1/S: the samples' u and u' are those of the orbit times S ([`Row::scaled`]).
+    pub unscale: f64,
     /// How it ends.
     pub end: RowEnd,
     /// Dust column at the end (to infinity for escaping rays).
@@ -77,7 +77,13 @@ pub(super) fn integrate_row(u0: f64, slope: f64, strength: f64, samples: usize) 
         y: y0,
         dy: f(&y0),
     }];
-    let mut h = (0.01 * u0 / slope.abs().max(u0)).min(MAX_STEP);
+    // From infinity (u0 = 0) the first step is a small part of the sweep, ~b.
+    let mut h = if u0 > 0.0 {
+        0.01 * u0 / slope.abs().max(u0)
+    } else {
+        0.01 / slope.abs()
+    }
+    .min(MAX_STEP);
     loop {
         let last = *points.last().expect("starts with one point");
         let step = dormand_prince(&f, &last.y, &last.dy, h);
@@ -125,6 +131,36 @@ pub(super) fn integrate_row(u0: f64, slope: f64, strength: f64, samples: usize) 
         }
         points.push(next);
         h = (h * factor.clamp(0.2, 5.0)).min(MAX_STEP);
+    }
+}
+
+impl Row {
+    /// The same orbit run backwards, its samples from the end to the start: u' changes
+    /// sign, the column is counted from the other end, its rate stays.
+    pub(super) fn reversed(&self) -> Row {
+        let samples = self
+            .samples
+            .iter()
+            .rev()
+            .map(|&[u, slope, column, rate]| [u, -slope, self.end_column - column, rate])
+            .collect();
+        Row { samples, ..*self }
+    }
+
+    /// The same orbit with its u and u' multiplied by `scale`: the legs of b > b_c are kept
+    /// as u·b, which far out is cos of the swept angle from the periapsis whatever b is,
+    /// so that interpolation across rows keeps its precision relative to u as u falls.
+    pub(super) fn scaled(self, scale: f64) -> Row {
+        let samples = self
+            .samples
+            .iter()
+            .map(|&[u, slope, column, rate]| [u * scale, slope * scale, column, rate])
+            .collect();
+        Row {
+            samples,
+            unscale: 1.0 / scale,
+            ..self
+        }
     }
 }
 
@@ -203,7 +239,7 @@ fn resample(points: &[Point], end: RowEnd, count: usize, strength: f64) -> Row {
     }
     Row {
         end_angle,
-        end_direction: [end_angle.cos(), end_angle.sin()],
+        unscale: 1.0,
         end,
         end_column: last.y[2],
         samples,

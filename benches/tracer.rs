@@ -65,7 +65,9 @@ fn trace_integrate(bencher: Bencher, tolerance: f64) {
 
 #[divan::bench(sample_count = 10)]
 fn build_table() -> RayTable {
-    RayTable::build(1.0)
+    let table = RayTable::build(1.0);
+    table.fill();
+    table
 }
 
 /// Stars and Milky Way per sample, unshifted (shift 1) and shifted as the default camera at

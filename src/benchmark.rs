@@ -139,6 +139,7 @@ pub fn quality(width: u32, height: u32, samplings: &[Sampling], runs: usize) -> 
 pub fn time_table_build() -> f64 {
     let started = Instant::now();
     let table = RayTable::build(1.0);
+    table.fill();
     let seconds = started.elapsed().as_secs_f64();
     drop(table);
     seconds

@@ -156,33 +156,26 @@ fn report_frame(sequence: &Sequence, progress: &Progress) {
     }
 }
 
-/// The ray tables of a frame in one line (motion blur's sub-frames may each need one).
+/// The ray tables made for a frame in one line (a frame whose gravity changes may need
+/// more than one).
 fn describe_builds(builds: &[TableBuild]) -> Option<String> {
-    let seconds: f64 = builds.iter().map(|b| b.seconds).sum();
-    let span = |value: fn(&TableBuild) -> f64, show: fn(f64) -> String| {
-        let least = builds.iter().map(value).fold(f64::INFINITY, f64::min);
-        let greatest = builds.iter().map(value).fold(f64::NEG_INFINITY, f64::max);
-        if least == greatest {
-            show(least)
-        } else {
-            format!("{} to {}", show(least), show(greatest))
-        }
-    };
     // Gravity is mostly 0 or 1: as short as it can be, to three decimals.
-    let gravity = span(
-        |b| b.strength,
-        |s| {
-            let text = format!("{s:.3}");
+    let gravity: Vec<String> = builds
+        .iter()
+        .map(|b| {
+            let text = format!("{:.3}", b.strength);
             text.trim_end_matches('0').trim_end_matches('.').to_string()
-        },
-    );
+        })
+        .collect();
     match builds.len() {
         0 => None,
         1 => Some(format!(
-            "built the ray table for gravity {gravity} in {seconds:.3} s"
+            "made the ray table for gravity {} (its rows integrated as rays need them)",
+            gravity[0]
         )),
         n => Some(format!(
-            "built {n} ray tables for gravity {gravity} in {seconds:.3} s"
+            "made {n} ray tables for gravity {} (their rows integrated as rays need them)",
+            gravity.join(", ")
         )),
     }
 }

@@ -12,7 +12,6 @@ pub mod runge_kutta;
 pub mod table;
 
 use std::sync::{Arc, Mutex};
-use std::time::Instant;
 
 use glam::DVec3;
 use serde::Deserialize;
@@ -82,13 +81,12 @@ pub enum TracerMode {
 /// revisited).
 const CACHED_TABLES: usize = 4;
 
-/// A ray table [`TracerCache`] built: for which gravity, and how long it took.
+/// A ray table [`TracerCache`] made, for a gravity strength (its rows are integrated as
+/// rays need them, so their time is in the frames').
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TableBuild {
     /// The gravity strength.
     pub strength: f64,
-    /// Wall-clock seconds the build took.
-    pub seconds: f64,
 }
 
 /// Chooses a back-end per observer, building a ray table per gravity strength as needed
@@ -138,13 +136,8 @@ impl TracerCache {
 
     /// A new table for `strength`, its build noted.
     fn build(&self, strength: f64) -> Arc<RayTable> {
-        let started = Instant::now();
-        let table = Arc::new(RayTable::build(strength));
-        lock(&self.builds).push(TableBuild {
-            strength,
-            seconds: started.elapsed().as_secs_f64(),
-        });
-        table
+        lock(&self.builds).push(TableBuild { strength });
+        Arc::new(RayTable::build(strength))
     }
 
     /// The ray tables built since the last call (or since the cache was made), oldest
@@ -180,7 +173,6 @@ mod tests {
         let builds = cache.take_builds();
         assert_eq!(builds.len(), 1, "{builds:?}");
         assert_eq!(builds[0].strength, 1.0);
-        assert!(builds[0].seconds > 0.0);
         assert!(
             cache.take_builds().is_empty(),
             "a second call starts afresh"

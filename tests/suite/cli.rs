@@ -323,7 +323,7 @@ fn verbose_prints_the_tracer_each_table_built_and_each_frame() {
     for expected in [
         "tracer: auto",
         "Dormand–Prince",
-        "built the ray table for gravity 1 in ",
+        "made the ray table for gravity 1 (",
         "frame 0: ",
         "frame 1: ",
         "Mrays/s (table)",
@@ -331,7 +331,7 @@ fn verbose_prints_the_tracer_each_table_built_and_each_frame() {
         assert!(stderr.contains(expected), "no {expected} in:\n{stderr}");
     }
     // One table serves every radius: it is built once.
-    assert_eq!(stderr.matches("built the ray table").count(), 1, "{stderr}");
+    assert_eq!(stderr.matches("made the ray table").count(), 1, "{stderr}");
 }
 
 #[test]

@@ -15,6 +15,8 @@
 
 mod row;
 
+use std::sync::OnceLock;
+
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -38,13 +40,21 @@ const RADIAL_GAP: f64 = 1e-7;
 /// between, and for b > b_c geometric spacing in b again far out, where observers up to
 /// 10⁷ away see rays of b up to 10⁷; the changes are smooth (so that cubic interpolation
 /// across rows keeps its order). y₀ = [`CRITICAL_GAP`], y₁ = [`KNEE`].
+///
+/// Each row is integrated the first time a ray needs it (by whichever thread needs it
+/// first; every row is the same whoever makes it), so a render builds only the rows its
+/// rays use, and they are built as the render goes, on every core.
 #[derive(Clone, Debug)]
 struct Side {
-    rows: Vec<Row>,
+    rows: Vec<OnceLock<Row>>,
     /// (N - 1)/w(span): rows per unit of the mapped coordinate (the last row is at w(span)).
     rows_per_unit: f64,
-    /// Whether the mapping has the far term (b > b_c).
+    /// Whether the side's b lie beyond b_c: legs from the periapsis, and the mapping's far
+    /// term.
     far: bool,
+    /// b_c and the gravity strength, for making rows.
+    capture: f64,
+    strength: f64,
 }
 
 /// Where the row spacing turns from geometric to even (in y).
@@ -73,6 +83,37 @@ fn unmapped(w: f64, far: bool) -> f64 {
 }
 
 impl Side {
+    /// The side of the legs beyond b_c when `far`, else of those below it, in strength
+    /// `strength`, its last row at `span`; no row made yet.
+    fn new(span: f64, far: bool, capture: f64, strength: f64) -> Side {
+        Side {
+            rows: (0..ROWS_PER_SIDE).map(|_| OnceLock::new()).collect(),
+            rows_per_unit: (ROWS_PER_SIDE - 1) as f64 / mapped(span, far),
+            far,
+            capture,
+            strength,
+        }
+    }
+
+    /// Row `i`, made now if no ray has needed it before.
+    fn row(&self, i: usize) -> &Row {
+        self.rows[i].get_or_init(|| {
+            let y = unmapped(i as f64 / self.rows_per_unit, self.far);
+            if self.far {
+                RayTable::escaping_leg(self.capture / (1.0 - y), self.strength)
+            } else {
+                RayTable::captured_leg(self.capture * (1.0 - y), self.strength)
+            }
+        })
+    }
+
+    /// Makes every row not made yet, in parallel.
+    fn fill(&self) {
+        (0..ROWS_PER_SIDE).into_par_iter().for_each(|i| {
+            self.row(i);
+        });
+    }
+
     /// Fractional row index of position `y`.
     fn position(&self, y: f64) -> f64 {
         (mapped(y, self.far) * self.rows_per_unit).clamp(0.0, (ROWS_PER_SIDE - 1) as f64)
@@ -155,39 +196,25 @@ impl RayTable {
         radius > range.start && radius < range.end
     }
 
-    /// Builds the table of strength `strength` (rows in parallel).
+    /// The table of strength `strength`, its rows made as rays need them ([`Side`]).
     pub fn build(strength: f64) -> RayTable {
         let capture = capture_impact_parameter(strength);
         // The largest b an observer the table serves sees: r/sqrt(1 − s/r), at its
         // farthest radius, with a margin.
         let widest = 1.01 * FARTHEST_OBSERVER / (1.0 - strength / FARTHEST_OBSERVER).sqrt();
-        let side = |span: f64, far: bool, leg: &(dyn Fn(f64) -> Row + Sync)| {
-            let extent = mapped(span, far);
-            let rows = (0..ROWS_PER_SIDE)
-                .into_par_iter()
-                .map(|i| {
-                    leg(unmapped(
-                        extent * i as f64 / (ROWS_PER_SIDE - 1) as f64,
-                        far,
-                    ))
-                })
-                .collect();
-            Side {
-                rows,
-                rows_per_unit: (ROWS_PER_SIDE - 1) as f64 / extent,
-                far,
-            }
-        };
         RayTable {
             strength,
             capture,
-            escaping: side(1.0 - capture / widest, true, &|y| {
-                Self::escaping_leg(capture / (1.0 - y), strength)
-            }),
-            captured: side(1.0 - RADIAL_GAP, false, &|y| {
-                Self::captured_leg(capture * (1.0 - y), strength)
-            }),
+            escaping: Side::new(1.0 - capture / widest, true, capture, strength),
+            captured: Side::new(1.0 - RADIAL_GAP, false, capture, strength),
         }
+    }
+
+    /// Makes every row of the table not made yet, in parallel (what a render that needed
+    /// them all would make as it went).
+    pub fn fill(&self) {
+        self.escaping.fill();
+        self.captured.fill();
     }
 
     /// The leg of the orbit of impact parameter `b` > b_c from its periapsis out to
@@ -398,7 +425,7 @@ impl RayTable {
             &self.escaping
         };
         let (base, count) = (start.base, side.rows.len());
-        let rows = neighbours(&side.rows, base);
+        let rows = neighbours(side, base);
         let weights = extended(base, count, catmull_rom(start.fraction));
         let slopes = extended(base, count, catmull_rom_slopes(start.fraction));
         let blend = |f: fn(&Row) -> f64| -> f64 { (0..4).map(|k| weights[k] * f(rows[k])).sum() };
@@ -618,9 +645,9 @@ fn dot(weights: &[f64; 4], rows: &[[f64; 3]; 4]) -> [f64; 3] {
 
 /// The four rows around `base`, `base + 1` (the first and last repeated past the ends of
 /// the side; see [`extended`]).
-fn neighbours(rows: &[Row], base: usize) -> [&Row; 4] {
-    let last = rows.len() - 1;
-    let row = |k: usize| &rows[(base + k).saturating_sub(1).min(last)];
+fn neighbours(side: &Side, base: usize) -> [&Row; 4] {
+    let last = side.rows.len() - 1;
+    let row = |k: usize| side.row((base + k).saturating_sub(1).min(last));
     [row(0), row(1), row(2), row(3)]
 }
 

@@ -22,7 +22,7 @@ use rayon::prelude::*;
 
 use super::path::{DiskCrossing, Ending, FARTHEST_CROSSING, Face, MAX_CROSSINGS, Path};
 use crate::spacetime::exact::CRITICAL_IMPACT_PARAMETER;
-use row::{Row, RowEnd, integrate_row};
+use row::{GUIDE, Row, RowEnd, integrate_row};
 
 /// Rows on each side of the capture impact parameter.
 pub const ROWS_PER_SIDE: usize = 512;
@@ -114,21 +114,15 @@ impl Side {
         });
     }
 
-    /// Fractional row index of position `y`.
-    fn position(&self, y: f64) -> f64 {
-        (mapped(y, self.far) * self.rows_per_unit).clamp(0.0, (ROWS_PER_SIDE - 1) as f64)
-    }
-
-    /// Rows per unit of y at `y`: the derivative of [`Side::position`],
-    /// dw/dy = 1/y + 1/y₁ (+ 1/(1 − y)) scaled.
-    fn density(&self, y: f64) -> f64 {
-        let near = 1.0 / y.max(CRITICAL_GAP) + 1.0 / KNEE;
-        self.rows_per_unit
-            * if self.far {
-                near + 1.0 / (1.0 - y)
-            } else {
-                near
-            }
+    /// The fractional row index of position `y` and the rows per unit of y there, given
+    /// `ratio` = y/(1 − y) on the far side and y on the other (which the caller has at
+    /// hand without a division): w(y) scaled, and dw/dy = 1/y + 1/y₁ (+ 1/(1 − y)) scaled.
+    fn place(&self, y: f64, ratio: f64) -> (f64, f64) {
+        let y = y.max(CRITICAL_GAP);
+        let w = (ratio.max(CRITICAL_GAP) * (1.0 / CRITICAL_GAP)).ln() + y * (1.0 / KNEE);
+        let position = (w * self.rows_per_unit).clamp(0.0, (ROWS_PER_SIDE - 1) as f64);
+        let spread = if self.far { y * (1.0 - y) } else { y };
+        (position, self.rows_per_unit * (1.0 / spread + 1.0 / KNEE))
     }
 }
 
@@ -222,7 +216,7 @@ impl RayTable {
     fn escaping_leg(b: f64, strength: f64) -> Row {
         let row = integrate_row(periapsis(b, strength), 0.0, strength, SAMPLES_PER_ROW);
         debug_assert_eq!(row.end, RowEnd::Escaped, "b {b}");
-        row.scaled(b)
+        row.scaled(b).guided()
     }
 
     /// The leg of the orbit of impact parameter `b` < b_c from the horizon sphere out to
@@ -230,7 +224,7 @@ impl RayTable {
     fn captured_leg(b: f64, strength: f64) -> Row {
         let inwards = integrate_row(0.0, 1.0 / b, strength, SAMPLES_PER_ROW);
         debug_assert_eq!(inwards.end, RowEnd::Captured, "b {b}");
-        inwards.reversed()
+        inwards.reversed().guided()
     }
 
     /// The gravity strength the table was built for.
@@ -269,32 +263,38 @@ impl RayTable {
     /// and k = sqrt(1 − s u₀): b = sin ψ/(u₀ k), and the orbit's slope there is
     /// |u₀'| = u₀ k |cot ψ| (the local-frame angle converted to the coordinate one).
     fn start(&self, position: DVec3, local: DVec3) -> RayStart {
-        let r = position.length();
-        let radial = position * (1.0 / r);
+        let u0 = 1.0 / position.length();
+        let radial = position * u0;
         let along = local.dot(radial);
         let tangential = local - along * radial;
         let sin = tangential.length();
+        let per_sin = 1.0 / sin.max(1e-300);
         let across = if sin > 1e-12 {
-            tangential * (1.0 / sin)
+            tangential * per_sin
         } else {
             radial.any_orthonormal_vector()
         };
-        let u0 = 1.0 / r;
         let scale = u0 * (1.0 - self.strength * u0).sqrt();
-        let b = sin / scale;
-        let (side, y, y_per_b, captured) = if b > self.capture {
-            let per_b = self.capture / b;
-            (&self.escaping, 1.0 - per_b, per_b / b, false)
+        let per_scale = 1.0 / scale;
+        let b = sin * per_scale;
+        let per_capture = 1.0 / self.capture;
+        let captured = b <= self.capture;
+        // (side, y, y/(1 − y) or y, dy/db)
+        let (side, y, ratio, y_per_b) = if captured {
+            let y = 1.0 - b * per_capture;
+            (&self.captured, y, y, -per_capture)
         } else {
+            let per_b = 1.0 / b;
+            let share = self.capture * per_b;
             (
-                &self.captured,
-                1.0 - b / self.capture,
-                -1.0 / self.capture,
-                true,
+                &self.escaping,
+                1.0 - share,
+                b * per_capture - 1.0,
+                share * per_b,
             )
         };
-        let rows_per_b = side.density(y) * y_per_b;
-        let x = side.position(y);
+        let (x, density) = side.place(y, ratio);
+        let rows_per_b = density * y_per_b;
         let base = (x as usize).min(ROWS_PER_SIDE - 2); // x ≥ 0: truncation is the floor
         let (first_crossing, towards_crossing) = first_plane_crossing(radial, across);
         RayStart {
@@ -306,12 +306,12 @@ impl RayTable {
             base,
             fraction: x - base as f64,
             u0,
-            slope: scale * along.abs() / sin.max(1e-300),
+            slope: scale * along.abs() * per_sin,
             // d(row position)/dψ = d(row position)/db · b cot ψ.
-            rows_per_psi: rows_per_b * b * along / sin.max(1e-300),
+            rows_per_psi: rows_per_b * b * along * per_sin,
             // The factor d(row position)/dψ / |u₀'| without cot ψ, which cancels (finite
             // also where the ray is tangential and both vanish).
-            rows_per_slope: rows_per_b * b / scale * along.signum(),
+            rows_per_slope: rows_per_b * b * per_scale * along.signum(),
             // The legs of b > b_c hold u·b.
             leg_scale: if captured { 1.0 } else { b },
             leg_scale_per_row: if captured { 0.0 } else { 1.0 / rows_per_b },
@@ -533,18 +533,15 @@ impl Lookup<'_> {
     }
 
     /// The sample step that holds `u0` (u·S): the j with u(j) ≥ u0 > u(j + 1) on the
-    /// blended leg, found by bisection on the row that weighs most and checked on the blend.
+    /// blended leg, found from the guide of the row that weighs most ([`Row::guide`]) and
+    /// checked on the blend.
     fn step_holding(&self, u0: f64) -> usize {
         let last = SAMPLES_PER_ROW - 1;
-        let row = &self.rows[1].samples;
-        let (mut low, mut high) = (0, last);
-        while high - low > 1 {
-            let middle = usize::midpoint(low, high);
-            if row[middle][0] > u0 {
-                low = middle;
-            } else {
-                high = middle;
-            }
+        let row = self.rows[1];
+        let k = ((1.0 - u0 * row.per_first) * GUIDE as f64).clamp(0.0, GUIDE as f64);
+        let mut low = usize::from(row.guide[k as usize]);
+        while low + 1 < last && row.samples[low + 1][0] >= u0 {
+            low += 1;
         }
         while low > 0 && self.sample(low)[0] < u0 {
             low -= 1;
@@ -620,8 +617,9 @@ fn inverse_hermite(ends: [(f64, f64); 2], target: f64, step: f64) -> f64 {
         return s * step;
     }
     let basis = HermiteBasis::new(s);
-    let per_unit = drop / step;
-    (basis.blend(0.0, per_unit / start_rate, 1.0, per_unit / end_rate) * step).clamp(0.0, step)
+    // drop/(step·rate) at each end, with one division.
+    let common = drop / (step * start_rate * end_rate);
+    (basis.blend(0.0, common * end_rate, 1.0, common * start_rate) * step).clamp(0.0, step)
 }
 
 /// Where on its leg a ray's observer sits.

@@ -43,7 +43,15 @@ pub(super) struct Row {
     pub end_column: f64,
     /// (u, u', C, dC/dφ) at t = j/(M-1), j = 0..M.
     pub samples: Vec<[f64; 4]>,
+    /// On a leg along which u falls ([`Row::guided`]), for k = 0..=[`GUIDE`] the last
+    /// sample j with u(j) ≥ u(0)·(1 − k/GUIDE), where a search for a value of u starts;
+    /// and 1/u(0).
+    pub guide: [u8; GUIDE + 1],
+    pub per_first: f64,
 }
+
+/// Steps of a row's [`Row::guide`].
+pub(super) const GUIDE: usize = 64;
 
 /// One accepted point of the integration.
 #[derive(Clone, Copy, Debug)]
@@ -164,6 +172,24 @@ impl Row {
     }
 }
 
+impl Row {
+    /// The same row with its [`Row::guide`] filled in, for a leg along which u falls from
+    /// its first sample (at most 256 samples).
+    pub(super) fn guided(mut self) -> Row {
+        let first = self.samples[0][0];
+        let mut j = 0;
+        for k in 0..=GUIDE {
+            let value = first * (1.0 - k as f64 / GUIDE as f64);
+            while j + 1 < self.samples.len() && self.samples[j + 1][0] >= value {
+                j += 1;
+            }
+            self.guide[k] = j as u8;
+        }
+        self.per_first = 1.0 / first;
+        self
+    }
+}
+
 /// Cubic Hermite interpolation of component `c` between two points at φ.
 fn hermite(a: &Point, b: &Point, c: usize, phi: f64) -> f64 {
     let h = b.phi - a.phi;
@@ -240,6 +266,8 @@ fn resample(points: &[Point], end: RowEnd, count: usize, strength: f64) -> Row {
     Row {
         end_angle,
         unscale: 1.0,
+        guide: [0; GUIDE + 1],
+        per_first: 0.0,
         end,
         end_column: last.y[2],
         samples,

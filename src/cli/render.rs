@@ -26,9 +26,10 @@ pub fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
         preview: args.preview,
         frames: args.frames,
     };
+    // Before the load, whose checks already run on the worker pool.
+    set_threads(args.threads, verbosity);
     let sequence = Sequence::load(&args.file, &overrides)?;
     let frames = sequence.frame_range(args.frames)?;
-    set_threads(args.threads, verbosity);
     let options = RunOptions {
         resume: args.resume,
         stop: Arc::new(AtomicBool::new(false)),

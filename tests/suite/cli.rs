@@ -462,3 +462,31 @@ fn a_reader_that_stops_early_is_not_an_error() {
     assert_eq!(output.status.code(), Some(0), "{stderr}");
     assert!(stderr.is_empty(), "{stderr}");
 }
+
+/// The threads of a render held after its first frame (Linux: its /proc task entries).
+#[cfg(target_os = "linux")]
+fn threads_of_render(dir: &Scratch, threads: u32) -> usize {
+    let file = tiny_sequence(dir);
+    let held = lensing(["render", "--threads", &threads.to_string()])
+        .arg(&file)
+        .spawn_held(0, dir.join(format!("hold{threads}")));
+    let count = std::fs::read_dir(format!("/proc/{}/task", held.id()))
+        .expect("the held render's tasks")
+        .count();
+    held.release();
+    count
+}
+
+#[cfg(target_os = "linux")]
+#[test]
+fn threads_sets_the_worker_pool_before_the_file_is_checked() {
+    // The file's checks run on the worker pool: were it started before `--threads` is
+    // read, every render would have one worker per core whatever it asked.
+    let dir = Scratch::new("threads");
+    let (one, eight) = (threads_of_render(&dir, 1), threads_of_render(&dir, 8));
+    assert_eq!(
+        eight - one,
+        7,
+        "{one} threads with --threads 1, {eight} with --threads 8"
+    );
+}

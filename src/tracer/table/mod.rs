@@ -335,7 +335,7 @@ impl RayTable {
         let per_leg = 1.0 / leg;
         let mut path = Path::new();
         let signed_column = |chi: f64, column: f64| if chi < 0.0 { -column } else { column };
-        let mut last_column = signed_column(from, dot(&lookup.weights, &place.rows)[2]);
+        let mut last_column = signed_column(from, place.rows.value[2]);
         let start_column = last_column;
         let (first, mut outward) = (start.first_crossing, start.towards_crossing);
         // `outward` turned a quarter turn forwards in the plane.
@@ -399,7 +399,7 @@ impl RayTable {
         let (leg, observer) = (lookup.end_angle, place.chi);
         // Per row position: ∂U/∂x at fixed t, of u·S/S with S changing along the rows;
         // and dL/dx.
-        let scaled_per_row = dot(&lookup.slopes, &place.rows)[0];
+        let scaled_per_row = place.rows.across;
         let u_per_row = (scaled_per_row - start.u0 * start.leg_scale_per_row) / start.leg_scale;
         let leg_per_row = lookup.end_slope;
         let observer_per_psi =
@@ -495,29 +495,37 @@ impl Lookup<'_> {
     /// the samples around t (the same two in every row, as all rows have the same number of
     /// samples), with the derivatives u', -u + (3/2)s u² and the stored dC/dφ; the rows
     /// blended with the Catmull-Rom weights.
+    #[inline]
     fn at(&self, t: f64, strength: f64) -> [f64; 3] {
-        let [u, slope, column] = dot(&self.weights, &self.rows_at(t, strength));
+        let [u, slope, column] = self.blend_at(t, strength).value;
         let unscale = 1.0 / self.scale;
         [u * unscale, slope * unscale, column]
     }
 
-    /// Each row's (u·S, u'·S, C) at fraction `t`; a row's u' has the derivative
-    /// S_row(−u + (3/2)s u²), u its own u·S_row over S_row.
-    fn rows_at(&self, t: f64, strength: f64) -> [[f64; 3]; 4] {
+    /// The rows' (u·S, u'·S, C) at fraction `t` blended with the weights, and their u·S
+    /// blended with the weights' slopes (∂(u·S)/∂(row position) at fixed t); a row's u'
+    /// has the derivative S_row(−u + (3/2)s u²), u its own u·S_row over S_row.
+    #[inline]
+    fn blend_at(&self, t: f64, strength: f64) -> Blended {
         let last = SAMPLES_PER_ROW - 1;
         let x = t.clamp(0.0, 1.0) * last as f64;
         let j = (x as usize).min(last - 1);
         let basis = HermiteBasis::new(x - j as f64);
-        let mut out = [[0.0; 3]; 4];
-        for (values, row) in out.iter_mut().zip(self.rows) {
+        let h_per_leg = 1.0 / last as f64;
+        let mut out = Blended {
+            value: [0.0; 3],
+            across: 0.0,
+        };
+        for ((row, weight), slope) in self.rows.iter().zip(self.weights).zip(self.slopes) {
             let curvature = |u: f64| -u + 1.5 * strength * u * u * row.unscale;
             let (a, b) = (&row.samples[j], &row.samples[j + 1]);
-            let h = row.end_angle * (1.0 / last as f64);
-            *values = [
-                basis.blend(a[0], h * a[1], b[0], h * b[1]),
-                basis.blend(a[1], h * curvature(a[0]), b[1], h * curvature(b[0])),
-                basis.blend(a[2], h * a[3], b[2], h * b[3]),
-            ];
+            let h = row.end_angle * h_per_leg;
+            let u = basis.blend(a[0], h * a[1], b[0], h * b[1]);
+            out.value[0] += weight * u;
+            out.value[1] +=
+                weight * basis.blend(a[1], h * curvature(a[0]), b[1], h * curvature(b[0]));
+            out.value[2] += weight * basis.blend(a[2], h * a[3], b[2], h * b[3]);
+            out.across += slope * u;
         }
         out
     }
@@ -571,7 +579,7 @@ impl Lookup<'_> {
         if u0 >= first {
             return Place {
                 chi: 0.0,
-                rows: self.rows_at(0.0, strength),
+                rows: self.blend_at(0.0, strength),
             };
         }
         let [second, second_slope] = self.sample(1);
@@ -582,8 +590,8 @@ impl Lookup<'_> {
                 (second_slope, curvature(second)),
             ];
             let guess = inverse_hermite(ends, -slope, step);
-            let rows = self.rows_at(guess * per_leg, strength);
-            let [u, du, _] = dot(&self.weights, &rows);
+            let rows = self.blend_at(guess * per_leg, strength);
+            let [u, du, _] = rows.value;
             let bend = curvature(u);
             let newton = if bend < 0.0 { (du + slope) / bend } else { 0.0 };
             return Place {
@@ -595,8 +603,8 @@ impl Lookup<'_> {
         let ([above, above_slope], [below, below_slope]) = (self.sample(j), self.sample(j + 1));
         let least = j as f64 * step;
         let guess = least + inverse_hermite([(above, above_slope), (below, below_slope)], u0, step);
-        let rows = self.rows_at(guess * per_leg, strength);
-        let [u, du, _] = dot(&self.weights, &rows);
+        let rows = self.blend_at(guess * per_leg, strength);
+        let [u, du, _] = rows.value;
         let newton = if du < 0.0 { (u - u0) / du } else { 0.0 };
         Place {
             chi: (guess - newton).clamp(least, least + step),
@@ -626,19 +634,16 @@ fn inverse_hermite(ends: [(f64, f64); 2], target: f64, step: f64) -> f64 {
 struct Place {
     /// The swept angle from the leg's inner end.
     chi: f64,
-    /// The four rows' (u·S, u'·S, C) there ([`Lookup::rows_at`]).
-    rows: [[f64; 3]; 4],
+    /// The blended rows there ([`Lookup::blend_at`]).
+    rows: Blended,
 }
 
-/// The rows' values `rows` blended with `weights`.
-fn dot(weights: &[f64; 4], rows: &[[f64; 3]; 4]) -> [f64; 3] {
-    let component = |c: usize| {
-        weights[0] * rows[0][c]
-            + weights[1] * rows[1][c]
-            + weights[2] * rows[2][c]
-            + weights[3] * rows[3][c]
-    };
-    [component(0), component(1), component(2)]
+/// The rows' values at a point of the leg, blended ([`Lookup::blend_at`]).
+struct Blended {
+    /// (u·S, u'·S, C).
+    value: [f64; 3],
+    /// ∂(u·S)/∂(row position) at fixed fraction of the leg.
+    across: f64,
 }
 
 /// The four rows around `base`, `base + 1` (the first and last repeated past the ends of

@@ -107,11 +107,19 @@ def measure(binary, root, label):
     return counts
 
 
+def recorded_commit():
+    """The last commit that changed the record."""
+    if run(["git", "rev-parse", "--is-shallow-repository"]) == "true":
+        fail("this is a shallow clone: the recorded commit cannot be found and built "
+             "(git fetch --unshallow)")
+    commit = run(["git", "log", "-1", "--format=%H", "--", RECORD])
+    if not commit:
+        fail(f"{RECORD} is in no commit")
+    return commit
+
+
 def measure_recorded_commit(commit, scratch):
     """The counts of `commit`, built and measured in a worktree under `scratch`."""
-    if run(["git", "rev-parse", "--is-shallow-repository"]) == "true":
-        fail("this is a shallow clone: the recorded commit cannot be built "
-             "(git fetch --unshallow)")
     tree = scratch / "recorded"
     run(["git", "worktree", "add", "--quiet", "--detach", str(tree), commit])
     try:
@@ -123,6 +131,22 @@ def measure_recorded_commit(commit, scratch):
         return measure(binary, tree, f"measuring {commit[:12]}")
     finally:
         run(["git", "worktree", "remove", "--force", str(tree)])
+
+
+def checked_record():
+    """The record, once HEAD keeps the rule and the record has this script's commands."""
+    changed = run(["git", "diff-tree", "-r", "--root", "-m", "--first-parent",
+                   "--name-only", "--no-commit-id", "HEAD"]).splitlines()
+    if RECORD in changed and "docs/PERFORMANCE.md" not in changed:
+        fail(f"HEAD changes {RECORD} but not docs/PERFORMANCE.md: say there what the "
+             "instructions bought")
+    record = json.loads((ROOT / RECORD).read_text())
+    for entry in record["renders"]:
+        args = next((a for n, a, _ in RENDERS if n == entry["name"]), None)
+        if args is None or entry["command"] != command(args):
+            fail(f"the render {entry['name']!r} is not recorded with this script's command "
+                 f"(record: {entry['command']}): re-record with --record")
+    return record
 
 
 def table(counts, reference, label):
@@ -148,12 +172,19 @@ def main():
         sys.exit(__doc__)
     if not shutil.which("valgrind"):
         fail("valgrind is not installed (apt-get install valgrind)")
-    run(["cargo", "build", "--release", "--quiet"])
-    binary = ROOT / "target" / "release" / "lensing"
     here = machine()
+    if not record_mode:
+        record = checked_record()
+        same = (record["rustc"], record["cpu"]) == (here["rustc"], here["cpu"])
+        commit = None if same else recorded_commit()
+        if not same:
+            print(f"the record was made with {record['rustc']} on {record['cpu']}; this is "
+                  f"{here['rustc']} on {here['cpu']}: comparing with the recorded commit "
+                  f"{commit[:12]}, measured here after this one")
+    run(["cargo", "build", "--release", "--quiet"])
+    counts = measure(ROOT / "target" / "release" / "lensing", ROOT, "measuring")
 
     if record_mode:
-        counts = measure(binary, ROOT, "measuring")
         record = {**here, "renders": [{"name": name, "command": command(args),
                                        "instructions": counts[name]}
                                       for name, args, _ in RENDERS]}
@@ -165,29 +196,10 @@ def main():
               "with what docs/PERFORMANCE.md says the instructions bought")
         return
 
-    changed = run(["git", "diff-tree", "-r", "--root", "-m", "--first-parent",
-                   "--name-only", "--no-commit-id", "HEAD"]).splitlines()
-    if RECORD in changed and "docs/PERFORMANCE.md" not in changed:
-        fail(f"HEAD changes {RECORD} but not docs/PERFORMANCE.md: say there what the "
-             "instructions bought")
-    record = json.loads((ROOT / RECORD).read_text())
-    for entry in record["renders"]:
-        args = next((a for n, a, _ in RENDERS if n == entry["name"]), None)
-        if args is None or entry["command"] != command(args):
-            fail(f"the render {entry['name']!r} is not recorded with this script's command "
-                 f"(record: {entry['command']}): re-record with --record")
-    counts = measure(binary, ROOT, "measuring")
-
-    if (record["rustc"], record["cpu"]) == (here["rustc"], here["cpu"]):
+    if same:
         bad = table(counts, {e["name"]: e["instructions"] for e in record["renders"]},
                     "record")
     else:
-        commit = run(["git", "log", "-1", "--format=%H", "--", RECORD])
-        if not commit:
-            fail(f"{RECORD} is in no commit")
-        print(f"the record was made with {record['rustc']} on {record['cpu']}; this is "
-              f"{here['rustc']} on {here['cpu']}: comparing with the recorded commit "
-              f"{commit[:12]} measured here instead")
         with tempfile.TemporaryDirectory(prefix="lensing-recorded-") as scratch:
             reference = measure_recorded_commit(commit, Path(scratch))
         bad = table(counts, reference, commit[:12])

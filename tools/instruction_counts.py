@@ -2,7 +2,7 @@
 """The instruction-count guard (issue 22): a speed check that does not drift.
 
 Wall time on a shared machine drifts by about 15%; the instruction count of a render under
-valgrind's callgrind, on one thread, repeats within 0.001% on one machine. This script
+valgrind's callgrind, on one thread, repeats within 0.002% on one machine. This script
 renders the standard renders below with the release binary under callgrind, one thread
 each, in a scratch folder, and compares each whole-process instruction count (Ir) with the
 record, benches/instructions.json.

@@ -34,7 +34,7 @@ fn default_rays() -> (DVec3, Vec<DVec3>) {
 #[divan::bench(args = ["one by one", "together"], sample_count = 20)]
 fn trace_table(bencher: Bencher, how: &str) {
     let (position, rays) = default_rays();
-    let tracer = Tracer::Table(Arc::new(RayTable::build(1.0)));
+    let tracer = Tracer::Table(Arc::new(RayTable::build(position.length(), 1.0)));
     bencher.counter(rays.len()).bench(|| {
         if how == "together" {
             tracer.trace_each(position, &rays, 1.0, |path| {
@@ -65,9 +65,7 @@ fn trace_integrate(bencher: Bencher, tolerance: f64) {
 
 #[divan::bench(sample_count = 10)]
 fn build_table() -> RayTable {
-    let table = RayTable::build(1.0);
-    table.fill();
-    table
+    RayTable::build(20.0, 1.0)
 }
 
 /// Stars and Milky Way per sample, unshifted (shift 1) and shifted as the default camera at

@@ -10,6 +10,7 @@ use crate::render::{Adaptive, Sampling};
 use crate::render::{Stats, render};
 use crate::sequence::{Overrides, Sequence};
 use crate::tracer::table::RayTable;
+use crate::tracer::table::legs::OrbitLegs;
 use crate::tracer::{Integrator, Scheme, TracerMode};
 
 /// The default scene (`sequences/default.ron`), the original tracer's default view.
@@ -135,11 +136,13 @@ pub fn quality(width: u32, height: u32, samplings: &[Sampling], runs: usize) -> 
         .collect()
 }
 
-/// Seconds to build the ray table of full gravity (which serves every observer radius).
-pub fn time_table_build() -> f64 {
+/// Seconds to build the ray table of an observer at `radius` in full gravity from orbit
+/// legs already made (what each further radius of a moving camera costs).
+pub fn time_table_build(radius: f64) -> f64 {
+    let legs = OrbitLegs::new(1.0);
+    legs.fill();
     let started = Instant::now();
-    let table = RayTable::build(1.0);
-    table.fill();
+    let table = RayTable::from_legs(radius, &legs);
     let seconds = started.elapsed().as_secs_f64();
     drop(table);
     seconds
@@ -174,8 +177,8 @@ enum Measure {
     },
     /// The look of the blackbody scene at 1920×1080 ([`time_look`]).
     Look,
-    /// A ray table's build ([`time_table_build`]).
-    TableBuild,
+    /// A ray table's build at a radius from made legs ([`time_table_build`]).
+    TableBuild(f64),
 }
 
 /// A row of the speed table: the median seconds of a [`SpeedCase`], and its rays per second
@@ -261,8 +264,8 @@ pub fn speed_cases() -> Vec<SpeedCase> {
             measure: Measure::Look,
         },
         SpeedCase {
-            name: "ray table build (gravity 1, every radius)",
-            measure: Measure::TableBuild,
+            name: "ray table build from its orbit legs (r = 20)",
+            measure: Measure::TableBuild(20.0),
         },
     ]
 }
@@ -297,7 +300,7 @@ impl SpeedCase {
                 let scene = blackbody_scene(1920, 1080, TracerMode::Table);
                 (median(runs, || time_look(&scene)), None)
             }
-            Measure::TableBuild => (median(runs, time_table_build), None),
+            Measure::TableBuild(radius) => (median(runs, || time_table_build(radius)), None),
         };
         SpeedRow {
             name: self.name,

@@ -107,7 +107,7 @@ pub fn describe_tracer(sequence: &Sequence) -> String {
     let integrator = describe_integrator(sequence.integrator());
     match sequence.tracer() {
         TracerMode::Auto => format!(
-            "auto: a ray table per gravity strength (serving every observer radius) where it can \
+            "auto: a ray table per observer radius and gravity strength where a table can \
              serve (outside the photon sphere), else integration ({integrator})"
         ),
         TracerMode::Integrate => format!("integrate every ray ({integrator})"),
@@ -157,26 +157,34 @@ fn report_frame(sequence: &Sequence, progress: &Progress) {
     }
 }
 
-/// The ray tables made for a frame in one line (a frame whose gravity changes may need
-/// more than one).
+/// The ray tables of a frame in one line (motion blur's sub-frames may each need one).
 fn describe_builds(builds: &[TableBuild]) -> Option<String> {
+    let seconds: f64 = builds.iter().map(|b| b.seconds).sum();
+    let span = |value: fn(&TableBuild) -> f64, show: fn(f64) -> String| {
+        let least = builds.iter().map(value).fold(f64::INFINITY, f64::min);
+        let greatest = builds.iter().map(value).fold(f64::NEG_INFINITY, f64::max);
+        if least == greatest {
+            show(least)
+        } else {
+            format!("{} to {}", show(least), show(greatest))
+        }
+    };
+    let radius = span(|b| b.radius, |r| format!("{r:.4}"));
     // Gravity is mostly 0 or 1: as short as it can be, to three decimals.
-    let gravity: Vec<String> = builds
-        .iter()
-        .map(|b| {
-            let text = format!("{:.3}", b.strength);
+    let gravity = span(
+        |b| b.strength,
+        |s| {
+            let text = format!("{s:.3}");
             text.trim_end_matches('0').trim_end_matches('.').to_string()
-        })
-        .collect();
+        },
+    );
     match builds.len() {
         0 => None,
         1 => Some(format!(
-            "made the ray table for gravity {} (its rows integrated as rays need them)",
-            gravity[0]
+            "built the ray table for r = {radius}, gravity {gravity} in {seconds:.3} s"
         )),
         n => Some(format!(
-            "made {n} ray tables for gravity {} (their rows integrated as rays need them)",
-            gravity.join(", ")
+            "built {n} ray tables for r = {radius}, gravity {gravity} in {seconds:.3} s"
         )),
     }
 }

@@ -48,7 +48,7 @@ pub struct Progress {
     pub seconds: f64,
     /// Rays traced for that frame.
     pub rays: u64,
-    /// The ray tables made for that frame.
+    /// The ray tables built for that frame.
     pub tables: Vec<TableBuild>,
 }
 

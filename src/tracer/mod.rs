@@ -12,6 +12,7 @@ pub mod runge_kutta;
 pub mod table;
 
 use std::sync::{Arc, Mutex};
+use std::time::Instant;
 
 use glam::DVec3;
 use serde::Deserialize;
@@ -19,6 +20,7 @@ use serde::Deserialize;
 pub use integrate::{Integrator, Scheme};
 pub use path::{DiskCrossing, Ending, Face, MAX_CROSSINGS, Path};
 use table::RayTable;
+use table::legs::OrbitLegs;
 
 use crate::spacetime::coordinate_direction;
 
@@ -77,27 +79,47 @@ pub enum TracerMode {
     Table,
 }
 
-/// How many tables [`TracerCache`] keeps (one per gravity strength, a few strengths
-/// revisited).
+/// How many tables [`TracerCache`] keeps (stereo eyes, and a few radii revisited).
 const CACHED_TABLES: usize = 4;
 
-/// A ray table [`TracerCache`] made, for a gravity strength (its rows are integrated as
-/// rays need them, so their time is in the frames').
+/// A ray table [`TracerCache`] built: for which observer, and how long it took.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TableBuild {
+    /// The observer radius.
+    pub radius: f64,
     /// The gravity strength.
     pub strength: f64,
+    /// Wall-clock seconds the build took.
+    pub seconds: f64,
 }
 
-/// Chooses a back-end per observer, building a ray table per gravity strength as needed
-/// (one table serves observers at every radius) and keeping the last few.
+/// Chooses a back-end per observer, building ray tables as needed and keeping the last few
+/// so that a sequence at a fixed radius (an orbit) builds its table once. Tables are made
+/// from the orbit legs of their gravity strength ([`OrbitLegs`]), kept for every strength
+/// seen, which serve every radius.
 #[derive(Debug, Default)]
 pub struct TracerCache {
     mode: TracerMode,
     integrator: Integrator,
+    legs: Mutex<Vec<Arc<OrbitLegs>>>,
     tables: Mutex<Vec<Arc<RayTable>>>,
     /// The tables built since [`TracerCache::take_builds`] last emptied it.
     builds: Mutex<Vec<TableBuild>>,
+}
+
+/// Low bits of a radius's mantissa that [`table_radius`] rounds away.
+const TABLE_RADIUS_DROPPED_BITS: u32 = 12;
+
+/// The radius a ray table is built at for an observer at `radius`: `radius` rounded to 41
+/// significant bits (a relative step of 9·10⁻¹³, far below anything a picture shows).
+/// Radii equal to rounding (an orbit's |position| wobbles in its last bits) so share one
+/// table, and which table a frame uses depends on its own radius alone, never on the
+/// frames rendered before it: every `--frames` range and every resume renders the same
+/// bytes.
+fn table_radius(radius: f64) -> f64 {
+    let half = 1_u64 << (TABLE_RADIUS_DROPPED_BITS - 1);
+    let bits = (radius.to_bits() + half) >> TABLE_RADIUS_DROPPED_BITS;
+    f64::from_bits(bits << TABLE_RADIUS_DROPPED_BITS)
 }
 
 impl TracerCache {
@@ -106,6 +128,7 @@ impl TracerCache {
         TracerCache {
             mode,
             integrator,
+            legs: Mutex::new(Vec::new()),
             tables: Mutex::new(Vec::new()),
             builds: Mutex::new(Vec::new()),
         }
@@ -118,14 +141,18 @@ impl TracerCache {
 
     /// The back-end for an observer at `position` in gravity strength `strength`.
     pub fn for_observer(&self, position: DVec3, strength: f64) -> Tracer {
-        if !self.uses_table(position.length(), strength) {
+        let radius = position.length();
+        if !self.uses_table(radius, strength) {
             return Tracer::Integrate(self.integrator);
         }
+        let radius = table_radius(radius);
         let mut tables = lock(&self.tables);
-        let cached = tables.iter().position(|t| t.strength() == strength);
+        let cached = tables
+            .iter()
+            .position(|t| t.radius() == radius && t.strength() == strength);
         let table = match cached {
             Some(i) => tables.remove(i),
-            None => self.build(strength),
+            None => self.build(radius, strength),
         };
         tables.push(Arc::clone(&table));
         if tables.len() > CACHED_TABLES {
@@ -134,10 +161,28 @@ impl TracerCache {
         Tracer::Table(table)
     }
 
-    /// A new table for `strength`, its build noted.
-    fn build(&self, strength: f64) -> Arc<RayTable> {
-        lock(&self.builds).push(TableBuild { strength });
-        Arc::new(RayTable::build(strength))
+    /// A new table for an observer at `radius` in `strength`, its build noted.
+    fn build(&self, radius: f64, strength: f64) -> Arc<RayTable> {
+        let started = Instant::now();
+        let table = Arc::new(RayTable::from_legs(radius, &self.legs_of(strength)));
+        lock(&self.builds).push(TableBuild {
+            radius,
+            strength,
+            seconds: started.elapsed().as_secs_f64(),
+        });
+        table
+    }
+
+    /// The orbit legs of strength `strength`, made (with none of their legs yet) the first
+    /// time it is seen.
+    fn legs_of(&self, strength: f64) -> Arc<OrbitLegs> {
+        let mut legs = lock(&self.legs);
+        if let Some(found) = legs.iter().find(|l| l.strength() == strength) {
+            return Arc::clone(found);
+        }
+        let made = Arc::new(OrbitLegs::new(strength));
+        legs.push(Arc::clone(&made));
+        made
     }
 
     /// The ray tables built since the last call (or since the cache was made), oldest
@@ -160,19 +205,43 @@ mod tests {
     use super::*;
 
     #[test]
+    fn radii_equal_to_rounding_get_one_table_radius_close_to_theirs() {
+        let step = 2.0_f64.powi(-(52 - TABLE_RADIUS_DROPPED_BITS as i32));
+        for radius in [3.1_f64, 12.000000000001, 20.024984394500787, 1.0e4 + 0.3] {
+            let snapped = table_radius(radius);
+            assert!((snapped - radius).abs() <= radius * step, "{radius}");
+            assert_eq!(table_radius(snapped), snapped, "a grid point stays");
+        }
+        // Radii on the grid (few significant bits) wobbled by a few ulps either way.
+        for radius in [2.0_f64, 12.0, 37.25, 1.0e4] {
+            for ulps in 1..64 {
+                for wobbled in [radius.to_bits() + ulps, radius.to_bits() - ulps] {
+                    assert_eq!(table_radius(f64::from_bits(wobbled)), radius, "{radius}");
+                }
+            }
+        }
+        // An orbit at r = 12 whose |position| wobbles in its last bits: one radius.
+        let orbit: Vec<f64> = (0..64)
+            .map(|i| {
+                let angle = f64::from(i) * 0.1;
+                DVec3::new(12.0 * angle.cos(), 0.0, 12.0 * angle.sin()).length()
+            })
+            .collect();
+        assert!(orbit.iter().any(|&r| r != 12.0), "the radii wobble");
+        assert!(orbit.iter().all(|&r| table_radius(r) == 12.0), "{orbit:?}");
+    }
+
+    #[test]
     fn the_cache_reports_each_table_it_builds_once() {
         let cache = TracerCache::new(TracerMode::Auto, Integrator::default());
         let here = DVec3::new(0.0, 1.0, -20.0);
-        // One table for every radius.
-        for position in [here, 2.0 * here, 0.2 * here] {
-            assert!(matches!(
-                cache.for_observer(position, 1.0),
-                Tracer::Table(_)
-            ));
-        }
+        assert!(matches!(cache.for_observer(here, 1.0), Tracer::Table(_)));
+        assert!(matches!(cache.for_observer(here, 1.0), Tracer::Table(_)));
         let builds = cache.take_builds();
         assert_eq!(builds.len(), 1, "{builds:?}");
         assert_eq!(builds[0].strength, 1.0);
+        assert!((builds[0].radius - here.length()).abs() < 1e-12 * here.length());
+        assert!(builds[0].seconds > 0.0);
         assert!(
             cache.take_builds().is_empty(),
             "a second call starts afresh"

@@ -9,6 +9,7 @@ use lensing::internals::color::tone::ToneTransform;
 use lensing::internals::encode::png::beauty_srgb8;
 use lensing::internals::sequence::{Overrides, Sequence};
 use lensing::internals::spacetime::{coordinate_direction, impact_parameter_of};
+use lensing::internals::tracer::table::legs::OrbitLegs;
 use lensing::internals::tracer::table::{RayTable, capture_impact_parameter};
 use lensing::internals::tracer::{Ending, Integrator, Scheme, TracerMode};
 
@@ -28,7 +29,7 @@ fn directions(n: usize) -> impl Iterator<Item = DVec3> {
 /// paths of rays traced one by one.
 #[test]
 fn tracing_rays_together_gives_the_paths_of_rays_traced_one_by_one() {
-    let table = RayTable::build(1.0);
+    let table = RayTable::build(20.0, 1.0);
     let position = DVec3::new(0.3, 1.0, -20.0).normalize() * 20.0;
     let locals: Vec<DVec3> = directions(1001).collect();
     let mut together = Vec::new();
@@ -43,7 +44,7 @@ fn tracing_rays_together_gives_the_paths_of_rays_traced_one_by_one() {
 fn table_and_integrator_agree_on_escape_directions_disk_radii_and_capture() {
     let integrator = Integrator::new(Scheme::DormandPrince { tolerance: 1e-10 }, 100_000).unwrap();
     for (r, strength) in [(20.0, 1.0), (4.0, 1.0), (10.0, 0.5), (8.0, 0.0)] {
-        let table = RayTable::build(strength);
+        let table = RayTable::build(r, strength);
         let position = DVec3::new(0.3, 1.0, -r).normalize() * r;
         let b_capture = capture_impact_parameter(strength);
         let (mut directions_checked, mut radii_checked) = (0, 0);
@@ -142,7 +143,7 @@ fn a_camera_in_the_disk_plane_sees_the_same_with_both_back_ends() {
     let integrator = Integrator::default();
     for strength in [1.0, 0.0] {
         let position = DVec3::new(3.0, 0.0, -9.5);
-        let table = RayTable::build(strength);
+        let table = RayTable::build(position.length(), strength);
         for local in directions(2000) {
             let a = integrator.trace(
                 position,
@@ -170,7 +171,7 @@ fn a_camera_in_the_disk_plane_sees_the_same_with_both_back_ends() {
 fn in_weak_gravity_rays_grazing_the_horizon_ball_meet_it_where_a_straight_line_would() {
     // In flat space the horizon sphere is met where the straight line first reaches r = 1.
     let position = DVec3::new(0.0, 0.0, -3.0);
-    let table = RayTable::build(0.0);
+    let table = RayTable::build(3.0, 0.0);
     let integrator = Integrator::default();
     let edge = (1.0_f64 / 3.0).asin();
     for k in 1..200 {
@@ -201,7 +202,7 @@ fn in_weak_gravity_rays_grazing_the_horizon_ball_meet_it_where_a_straight_line_w
 fn the_tables_end_stretch_is_the_derivative_of_the_escape_angle() {
     use crate::common::orbit::escape_angle;
     let r0 = 20.0;
-    let table = RayTable::build(1.0);
+    let table = RayTable::build(r0, 1.0);
     let position = DVec3::new(0.0, 0.0, -r0);
     let radial = position.normalize();
     let critical = std::f64::consts::PI
@@ -237,19 +238,21 @@ fn table_escape(table: &RayTable, position: DVec3, psi: f64) -> DVec3 {
     }
 }
 
-/// One table serves observers at every radius: from just outside the photon sphere to far
-/// away, its escape directions are within 1e-5 rad of the exact swept angle (the orbit's
-/// closed form in elliptic integrals) and of the integrator, for rays from straight out to
-/// within 1e-4 of the shadow's angular radius from its edge.
+/// One set of orbit legs serves observers at every radius: from just outside the photon
+/// sphere to far away, the escape directions of the tables made from it are within 1e-5 rad
+/// of the exact swept angle (the orbit's closed form in elliptic integrals) and of the
+/// integrator, for rays from straight out to within 1e-4 of the shadow's angular radius
+/// from its edge.
 #[test]
-fn one_table_serves_every_radius_to_within_1e_5_rad() {
+fn tables_from_one_set_of_legs_serve_every_radius_to_within_1e_5_rad() {
     use crate::common::orbit::escape_angle;
     use lensing::internals::spacetime::exact::shadow_angular_radius;
-    let table = RayTable::build(1.0);
+    let legs = OrbitLegs::new(1.0);
     let integrator =
         Integrator::new(Scheme::DormandPrince { tolerance: 1e-11 }, 1_000_000).unwrap();
     let mut checked = 0;
     for r0 in [1.6, 2.0, 3.0, 6.0, 20.0, 100.0, 1000.0, 1e5] {
+        let table = RayTable::from_legs(r0, &legs);
         let position = DVec3::new(0.0, 0.0, -r0);
         let shadow = shadow_angular_radius(r0).unwrap();
         let critical = std::f64::consts::PI - shadow;

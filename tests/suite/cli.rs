@@ -323,15 +323,15 @@ fn verbose_prints_the_tracer_each_table_built_and_each_frame() {
     for expected in [
         "tracer: auto",
         "Dormand–Prince",
-        "made the ray table for gravity 1 (",
+        "built the ray table for r = 12.0000, gravity 1 in ",
         "frame 0: ",
         "frame 1: ",
         "Mrays/s (table)",
     ] {
         assert!(stderr.contains(expected), "no {expected} in:\n{stderr}");
     }
-    // One table serves every radius: it is built once.
-    assert_eq!(stderr.matches("made the ray table").count(), 1, "{stderr}");
+    // An orbit keeps its radius: one table serves both frames.
+    assert_eq!(stderr.matches("built the ray table").count(), 1, "{stderr}");
 }
 
 #[test]

@@ -34,7 +34,7 @@ fn shadow_chord(r: f64, fov: f64, size: u32, gravity: f64, table: bool) -> f64 {
     let camera = Camera::look_at(DVec3::new(0.0, 0.0, -r), DVec3::ZERO, DVec3::Y, row_fov).unwrap();
     let view = View::new(camera, scene, gravity).unwrap();
     let tracer = if table {
-        Tracer::Table(Arc::new(RayTable::build(gravity)))
+        Tracer::Table(Arc::new(RayTable::build(r, gravity)))
     } else {
         Tracer::Integrate(Integrator::default())
     };

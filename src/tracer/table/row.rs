@@ -35,23 +35,15 @@ pub(super) enum RowEnd {
 pub(super) struct Row {
     /// Swept angle at the end.
     pub end_angle: f64,
-    /// 1/S: the samples' u and u' are those of the orbit times S ([`Row::scaled`]).
-    pub unscale: f64,
+    /// (cos, sin) of the end angle, interpolated across rows without trigonometry.
+    pub end_direction: [f64; 2],
     /// How it ends.
     pub end: RowEnd,
     /// Dust column at the end (to infinity for escaping rays).
     pub end_column: f64,
     /// (u, u', C, dC/dφ) at t = j/(M-1), j = 0..M.
     pub samples: Vec<[f64; 4]>,
-    /// On a leg along which u falls ([`Row::guided`]), for k = 0..=[`GUIDE`] the last
-    /// sample j with u(j) ≥ u(0)·(1 − k/GUIDE), where a search for a value of u starts;
-    /// and 1/u(0).
-    pub guide: [u8; GUIDE + 1],
-    pub per_first: f64,
 }
-
-/// Steps of a row's [`Row::guide`].
-pub(super) const GUIDE: usize = 64;
 
 /// One accepted point of the integration.
 #[derive(Clone, Copy, Debug)]
@@ -142,6 +134,12 @@ pub(super) fn integrate_row(u0: f64, slope: f64, strength: f64, samples: usize) 
     }
 }
 
+/// dC/dφ of the dust column where the orbit has u and u' = `slope`, in strength
+/// `strength`.
+pub(super) fn column_rate(u: f64, slope: f64, strength: f64) -> f64 {
+    rate(strength)(&[u, slope, 0.0])[2]
+}
+
 impl Row {
     /// The same orbit run backwards, its samples from the end to the start: u' changes
     /// sign, the column is counted from the other end, its rate stays.
@@ -153,40 +151,6 @@ impl Row {
             .map(|&[u, slope, column, rate]| [u, -slope, self.end_column - column, rate])
             .collect();
         Row { samples, ..*self }
-    }
-
-    /// The same orbit with its u and u' multiplied by `scale`: the legs of b > b_c are kept
-    /// as u·b, which far out is cos of the swept angle from the periapsis whatever b is,
-    /// so that interpolation across rows keeps its precision relative to u as u falls.
-    pub(super) fn scaled(self, scale: f64) -> Row {
-        let samples = self
-            .samples
-            .iter()
-            .map(|&[u, slope, column, rate]| [u * scale, slope * scale, column, rate])
-            .collect();
-        Row {
-            samples,
-            unscale: 1.0 / scale,
-            ..self
-        }
-    }
-}
-
-impl Row {
-    /// The same row with its [`Row::guide`] filled in, for a leg along which u falls from
-    /// its first sample (at most 256 samples).
-    pub(super) fn guided(mut self) -> Row {
-        let first = self.samples[0][0];
-        let mut j = 0;
-        for k in 0..=GUIDE {
-            let value = first * (1.0 - k as f64 / GUIDE as f64);
-            while j + 1 < self.samples.len() && self.samples[j + 1][0] >= value {
-                j += 1;
-            }
-            self.guide[k] = j as u8;
-        }
-        self.per_first = 1.0 / first;
-        self
     }
 }
 
@@ -260,14 +224,11 @@ fn resample(points: &[Point], end: RowEnd, count: usize, strength: f64) -> Row {
             }
         };
         let (u, w) = (value(0), value(1));
-        let column_rate = rate(strength)(&[u, w, 0.0])[2];
-        samples.push([u, w, value(2), column_rate]);
+        samples.push([u, w, value(2), column_rate(u, w, strength)]);
     }
     Row {
         end_angle,
-        unscale: 1.0,
-        guide: [0; GUIDE + 1],
-        per_first: 0.0,
+        end_direction: [end_angle.cos(), end_angle.sin()],
         end,
         end_column: last.y[2],
         samples,

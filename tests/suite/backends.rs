@@ -258,7 +258,10 @@ fn tables_from_one_set_of_legs_serve_every_radius_to_within_1e_5_rad() {
         let critical = std::f64::consts::PI - shadow;
         let even = (1..1000).map(|i| critical * f64::from(i) / 1000.0);
         let near = (1..=40).map(|i| critical - shadow * 10f64.powf(-f64::from(i) / 10.0));
-        for (i, psi) in even.chain(near).enumerate() {
+        // Tangential rays: the observer at or near its orbit's periapsis.
+        let tangential =
+            (-500..500).map(|i| std::f64::consts::FRAC_PI_2 + 2e-5 * (f64::from(i) + 0.5));
+        for (i, psi) in even.chain(near).chain(tangential).enumerate() {
             let found = table_escape(&table, position, psi);
             // The closed form loses precision far out: the integrator stands in there.
             if r0 <= 1000.0 {
@@ -287,5 +290,5 @@ fn tables_from_one_set_of_legs_serve_every_radius_to_within_1e_5_rad() {
             }
         }
     }
-    assert!(checked > 8000, "{checked}");
+    assert!(checked > 15000, "{checked}");
 }

@@ -243,8 +243,10 @@ impl OrbitLegs {
             .map(|j| {
                 let chi = from + sweep * j as f64 / (samples - 1) as f64;
                 let [u, leg_slope, column] = lookup.at(chi.abs() / lookup.end_angle, self.strength);
-                let slope = if chi < 0.0 { -leg_slope } else { leg_slope };
-                let column = if chi < 0.0 { -column } else { column } - start_column;
+                // An inward ray reaching χ = 0 (the horizon sphere) comes from χ < 0.
+                let behind = chi < 0.0 || (chi == 0.0 && meets_horizon);
+                let slope = if behind { -leg_slope } else { leg_slope };
+                let column = if behind { -column } else { column } - start_column;
                 [u, slope, column, column_rate(u, slope, self.strength)]
             })
             .collect();
@@ -413,11 +415,10 @@ impl<'a> Lookup<'a> {
             chi
         };
         let [first, first_slope] = self.sample(0);
-        if u0 >= first {
-            return 0.0;
-        }
         let [second, second_slope] = self.sample(1);
-        if !captured && u0 > second {
+        // Near a periapsis the slope, not u, says how near: u there is flat to within the
+        // legs' precision.
+        if !captured && slope < -second_slope {
             // The slope falls from 0 at the periapsis; its rate is the curvature.
             let ends = [
                 (first_slope, curvature(first)),
@@ -428,6 +429,9 @@ impl<'a> Lookup<'a> {
                 let bend = curvature(u);
                 if bend < 0.0 { (du + slope) / bend } else { 0.0 }
             });
+        }
+        if u0 >= first {
+            return 0.0;
         }
         let j = self.step_holding(u0);
         let ([above, above_slope], [below, below_slope]) = (self.sample(j), self.sample(j + 1));

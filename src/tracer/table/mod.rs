@@ -28,7 +28,7 @@ use row::Row;
 /// Rows on each side of the critical angle.
 pub const ROWS_PER_SIDE: usize = 512;
 /// Samples per row, evenly spaced in the fraction of the row's total sweep.
-pub const SAMPLES_PER_ROW: usize = 128;
+pub const SAMPLES_PER_ROW: usize = 64;
 /// Closest a row comes to the critical angle (radians).
 const CRITICAL_GAP: f64 = 1e-10;
 /// Closest a row comes to the radial directions (radians), where the plane is undefined.
@@ -47,7 +47,7 @@ struct Side {
 }
 
 /// Where the row spacing turns from geometric to even (radians from the critical angle).
-const KNEE: f64 = 0.05;
+const KNEE: f64 = 0.2;
 
 /// The mapping w(δ) of row positions (see [`Side`]).
 fn mapped(delta: f64) -> f64 {

@@ -27,7 +27,7 @@ use crate::approx::atan2;
 use crate::color::blackbody::blackbody_table;
 use crate::rules::{Checked, in_range};
 use crate::scene::footprint::{Footprint, LensFrame};
-use crate::scene::stars::{Catalogue, IndexedStar, StarIndex};
+use crate::scene::stars::{IndexedStar, StarIndex};
 
 /// Half-width of the reconstruction kernel's square support, in pixels.
 const KERNEL_RADIUS: f32 = 1.5;
@@ -61,9 +61,9 @@ fn check_brightness(brightness: f32, milky_way: f32) -> Checked<()> {
 
 /// The stars of the embedded catalogue brighter than `magnitude_limit`, indexed with the
 /// blackbody colour of each star's temperature (as the format's star sky has them). Each
-/// limit's index (tens of megabytes) is built once per process, on first use, and kept
-/// and shared after that: a program that loads many files, or the same one again, builds
-/// it once.
+/// limit's index is made once per process, on first use, and kept and shared after that:
+/// a program that loads many files, or the same one again, builds each part of it once
+/// (a part when a query first needs it, see [`StarIndex`]).
 pub fn catalogue_index(magnitude_limit: f32) -> Arc<StarIndex> {
     static INDEXES: Mutex<Vec<(u32, Arc<StarIndex>)>> = Mutex::new(Vec::new());
     let mut indexes = INDEXES.lock().unwrap_or_else(PoisonError::into_inner);
@@ -71,12 +71,9 @@ pub fn catalogue_index(magnitude_limit: f32) -> Arc<StarIndex> {
     if let Some((_, index)) = indexes.iter().find(|(limit, _)| *limit == key) {
         return Arc::clone(index);
     }
-    let table = blackbody_table();
-    let index = Arc::new(StarIndex::build(
-        Catalogue::embedded(),
-        magnitude_limit,
-        |t| table.colour(f64::from(t)),
-    ));
+    let index = Arc::new(StarIndex::embedded(magnitude_limit, |t| {
+        blackbody_table().colour(f64::from(t))
+    }));
     indexes.push((key, Arc::clone(&index)));
     index
 }
@@ -301,6 +298,7 @@ fn largest_squared_singular_value(a: f64, b: f64, c: f64, e: f64) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::stars::Catalogue;
 
     #[test]
     fn each_limits_catalogue_index_is_built_once_and_holds_the_stars_below_it() {

@@ -6,6 +6,8 @@ use std::sync::OnceLock;
 
 use thiserror::Error;
 
+use super::table::{RECORD_LEN, array_at, record};
+
 /// The derived catalogue file, embedded at build time.
 const EMBEDDED: &[u8] = include_bytes!("../../../data/hipparcos_hp10.bin");
 
@@ -15,8 +17,6 @@ const MAGIC: &[u8; 4] = b"LSTR";
 const FORMAT_VERSION: u32 = 1;
 /// Bytes of the header: magic, version, star count.
 const HEADER_LEN: usize = 12;
-/// Bytes of one star record: f32 RA, f32 Dec, i16 Hp·1000, i16 (B-V)·1000.
-const RECORD_LEN: usize = 12;
 
 /// One catalogue star.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -120,34 +120,21 @@ fn records(bytes: &[u8]) -> Result<&[u8], CatalogueError> {
 }
 
 /// Decodes one 12-byte record, or `None` if its position is invalid.
-fn parse_record(record: &[u8]) -> Option<CatalogueStar> {
-    let right_ascension = f64::from(f32::from_le_bytes(array_at(record, 0)));
-    let declination = f64::from(f32::from_le_bytes(array_at(record, 4)));
+fn parse_record(bytes: &[u8]) -> Option<CatalogueStar> {
+    let (right_ascension, declination, magnitude, b_v) = record(bytes);
     let valid =
         right_ascension.is_finite() && declination.abs() <= std::f64::consts::FRAC_PI_2 + 1e-6;
-    valid.then(|| CatalogueStar {
+    valid.then_some(CatalogueStar {
         right_ascension,
         declination,
-        magnitude: millis(array_at(record, 8)),
-        b_v: millis(array_at(record, 10)),
+        magnitude,
+        b_v,
     })
-}
-
-/// A value stored as a little-endian i16 count of thousandths.
-fn millis(bytes: [u8; 2]) -> f32 {
-    f32::from(i16::from_le_bytes(bytes)) / 1000.0
 }
 
 /// The little-endian u32 at `offset`.
 fn u32_at(bytes: &[u8], offset: usize) -> u32 {
     u32::from_le_bytes(array_at(bytes, offset))
-}
-
-/// The `N` bytes at `offset`; callers pass slices whose length is checked.
-fn array_at<const N: usize>(bytes: &[u8], offset: usize) -> [u8; N] {
-    let mut array = [0; N];
-    array.copy_from_slice(&bytes[offset..offset + N]);
-    array
 }
 
 #[cfg(test)]

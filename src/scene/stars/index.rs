@@ -9,10 +9,14 @@
 //! cells overlapping that box, found without trigonometry by scaling and
 //! truncating its corners.
 //!
-//! Cells are numbered x-major (then y, then z) and stars are stored sorted
-//! by cell, with offsets over all cells, so the cells of the box sharing x
-//! and y, a run along z, are one contiguous slice of stars. Only cells near
-//! the sphere hold stars; each other cell costs one offset.
+//! The cells are grouped in blocks of 8 × 8 × 8, and a block's lists are
+//! built when a query first needs them, from the block's part of the star
+//! table ([`super::table`]), which holds every star's direction already
+//! sorted by block and cell: a render builds only the blocks its rays see,
+//! in parallel on the threads that trace them. Within a block, cells are
+//! numbered x-major (then y, then z) and stars are stored sorted by cell,
+//! with offsets over its cells, so the cells of the box sharing x and y, a
+//! run along z, are one contiguous slice of stars per block.
 //!
 //! The renderer's queries are tiny (a pixel's footprint on the sky), so every
 //! cell also lists, in a second copy of the stars, those within
@@ -20,25 +24,23 @@
 //! answered from the one cell holding its axis, a single slice, without
 //! waiting for its radius to choose cells or looping over runs of them.
 
+use std::borrow::Cow;
 use std::f64::consts::PI;
+use std::fmt;
 use std::ops::Range;
+use std::sync::{Arc, OnceLock};
 
 use glam::Vec3;
 
-use super::{Catalogue, CatalogueStar, equatorial_direction, relative_flux, temperature_from_b_v};
+use super::table::{
+    self, BLOCK_CELLS, BLOCK_CELLS_PER_AXIS, BLOCK_COUNT, BLOCKS_PER_AXIS, ENTRY_LEN, HEADER_LEN,
+    array_at, block_and_cell,
+};
+use super::{Catalogue, relative_flux, temperature_from_b_v};
 
-/// Cells along each axis of the grid, each 1/48 wide: a cone of radius
-/// 0.05° has a few candidate stars in the near list of its cell, or in
-/// the one to four runs of cells it meets (see the
-/// `tiny_queries_touch_few_cells_and_stars` test), and each of the two
-/// offset arrays (cells, near lists) takes 3.5 MB.
-const CELLS_PER_AXIS: usize = 96;
-/// Total number of cells.
-const CELL_COUNT: usize = CELLS_PER_AXIS * CELLS_PER_AXIS * CELLS_PER_AXIS;
-/// Cells per unit of length.
-const CELLS_PER_UNIT: f32 = CELLS_PER_AXIS as f32 / 2.0;
-/// Grid coordinate of the last cell along an axis.
-const LAST_CELL: f32 = (CELLS_PER_AXIS - 1) as f32;
+/// The star table of the embedded catalogue, made by the build script.
+const EMBEDDED_TABLE: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/star_table.bin"));
+
 /// Half-width of the box beyond which a query is answered cell by cell
 /// rather than from the lists of nearby stars (about 0.6°). A renderer's
 /// query reaches about 2.1 pixels: at 1080p with a 60° field, 0.0023; at
@@ -66,17 +68,55 @@ pub struct IndexedStar {
     pub ln_temperature: f32,
 }
 
+/// The colour of a temperature in kelvin, as an index stores it with each star.
+type ColourOf = Arc<dyn Fn(f32) -> Vec3 + Send + Sync>;
+
 /// Stars brighter than a magnitude limit, indexed for cone queries.
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct StarIndex {
+    /// The star table ([`super::table`]) of all the catalogue's stars.
+    table: Cow<'static, [u8]>,
+    /// Stars of this magnitude or fainter are left out.
+    magnitude_limit: f32,
+    /// The colour stored with a star of a temperature.
+    colour_of: ColourOf,
+    /// Each block's lists, built on first use.
+    blocks: Box<[Block]>,
+}
+
+/// A block's lists of stars: those in each cell, and those near each cell.
+#[derive(Clone, Default)]
+struct Block {
+    home: OnceLock<CellLists>,
+    near: OnceLock<CellLists>,
+}
+
+/// Stars listed cell by cell for the cells of a block.
+#[derive(Clone)]
+struct CellLists {
     /// The stars, sorted by cell.
     stars: Vec<IndexedStar>,
-    /// The stars of cell `c` are `stars[cell_starts[c]..cell_starts[c + 1]]`.
-    cell_starts: Vec<u32>,
-    /// The stars within [`NEAR_REACH`] of each cell's box, cell by cell.
-    near_stars: Vec<IndexedStar>,
-    /// The stars near cell `c` are `near_stars[near_starts[c]..near_starts[c + 1]]`.
-    near_starts: Vec<u32>,
+    /// The stars of cell `c` are `stars[starts[c]..starts[c + 1]]`.
+    starts: Vec<u32>,
+}
+
+/// A star of the table: where it is in the table, its direction and its grid cell.
+#[derive(Clone, Copy)]
+struct Entry {
+    position: usize,
+    direction: Vec3,
+    magnitude: f32,
+    b_v: f32,
+    cell: [usize; 3],
+}
+
+impl fmt::Debug for StarIndex {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.debug_struct("StarIndex")
+            .field("magnitude_limit", &self.magnitude_limit)
+            .field("stars", &self.len())
+            .finish_non_exhaustive()
+    }
 }
 
 impl StarIndex {
@@ -86,29 +126,35 @@ impl StarIndex {
     pub fn build(
         catalogue: &Catalogue,
         magnitude_limit: f32,
-        colour_of: impl Fn(f32) -> Vec3,
+        colour_of: impl Fn(f32) -> Vec3 + Send + Sync + 'static,
     ) -> StarIndex {
-        let stars: Vec<IndexedStar> = catalogue
+        let stars: Vec<table::Star> = catalogue
             .stars()
             .iter()
-            .filter(|star| star.magnitude < magnitude_limit)
-            .map(|star| indexed_star(star, &colour_of))
+            .map(|star| (star.right_ascension, star.declination, star.magnitude, star.b_v))
             .collect();
-        let filed: Vec<(usize, IndexedStar)> = stars
-            .iter()
-            .map(|&star| (cell_of(star.direction), star))
-            .collect();
-        let (stars, cell_starts) = sorted_by_cell(&filed);
-        let near: Vec<(usize, IndexedStar)> = stars
-            .iter()
-            .flat_map(|&star| near_cells(star.direction).map(move |cell| (cell, star)))
-            .collect();
-        let (near_stars, near_starts) = sorted_by_cell(&near);
+        StarIndex::of_table(Cow::Owned(table::encode(&stars)), magnitude_limit, colour_of)
+    }
+
+    /// [`StarIndex::build`] of the embedded catalogue ([`Catalogue::embedded`]), from its
+    /// star table made at build time: nothing is computed before a query needs it.
+    pub fn embedded(
+        magnitude_limit: f32,
+        colour_of: impl Fn(f32) -> Vec3 + Send + Sync + 'static,
+    ) -> StarIndex {
+        StarIndex::of_table(Cow::Borrowed(EMBEDDED_TABLE), magnitude_limit, colour_of)
+    }
+
+    fn of_table(
+        table: Cow<'static, [u8]>,
+        magnitude_limit: f32,
+        colour_of: impl Fn(f32) -> Vec3 + Send + Sync + 'static,
+    ) -> StarIndex {
         StarIndex {
-            stars,
-            cell_starts,
-            near_stars,
-            near_starts,
+            table,
+            magnitude_limit,
+            colour_of: Arc::new(colour_of),
+            blocks: (0..BLOCK_COUNT).map(|_| Block::default()).collect(),
         }
     }
 
@@ -132,17 +178,20 @@ impl StarIndex {
     #[inline(never)]
     fn search(&self, cone: &Cone, mut visit: impl FnMut(&IndexedStar)) {
         if cone.reach <= NEAR_REACH {
-            let cell = cell_of(cone.axis);
-            let near = self.near_starts[cell] as usize..self.near_starts[cell + 1] as usize;
-            for star in &self.near_stars[near] {
+            let (block, cell) = block_and_cell(grid_coordinates(cone.axis));
+            let near = self.blocks[block]
+                .near
+                .get_or_init(|| self.near_lists(block));
+            for star in near.cells(cell..cell + 1) {
                 if cone.contains(star.direction) {
                     visit(star);
                 }
             }
             return;
         }
-        cone.cell_runs(|cells| {
-            for star in &self.stars[self.star_range(cells)] {
+        cone.cell_runs(|block, cells| {
+            let home = self.home_lists(block);
+            for star in home.cells(cells) {
                 if cone.contains(star.direction) {
                     visit(star);
                 }
@@ -152,86 +201,158 @@ impl StarIndex {
 
     /// Number of stars in the index.
     pub fn len(&self) -> usize {
-        self.stars.len()
+        (0..BLOCK_COUNT)
+            .map(|block| self.entries(block).count())
+            .sum()
     }
 
     /// Whether the index holds no star.
     pub fn is_empty(&self) -> bool {
-        self.stars.is_empty()
+        self.len() == 0
+    }
+
+    /// The lists of the stars in each cell of `block`, built on first use.
+    fn home_lists(&self, block: usize) -> &CellLists {
+        self.blocks[block].home.get_or_init(|| {
+            let filed = self.entries(block).map(|entry| {
+                let (_, cell) = block_and_cell(entry.cell);
+                (cell, self.indexed_star(&entry))
+            });
+            CellLists::sorted(filed.collect())
+        })
+    }
+
+    /// The lists of the stars within [`NEAR_REACH`] of each cell of `block` (the stars
+    /// of the blocks around it whose reach meets it), each cell's stars in the order of
+    /// their own cells (x-major) and, within one, of the catalogue.
+    fn near_lists(&self, block: usize) -> CellLists {
+        let low = block_origin(block);
+        let high = low.map(|c| c + BLOCK_CELLS_PER_AXIS - 1);
+        let mut candidates: Vec<(usize, usize, Entry)> = neighbours(block)
+            .flat_map(|other| self.entries(other))
+            .filter(|entry| {
+                let (star_low, star_high) = near_box(entry.direction);
+                (0..3).all(|axis| star_low[axis] <= high[axis] && star_high[axis] >= low[axis])
+            })
+            .map(|entry| (cell_number(entry.cell), entry.position, entry))
+            .collect();
+        candidates.sort_unstable_by_key(|&(cell, position, _)| (cell, position));
+        let mut filed = Vec::new();
+        for (_, _, entry) in candidates {
+            let star = self.indexed_star(&entry);
+            let (star_low, star_high) = near_box(entry.direction);
+            let [from, to] = [star_low, star_high].map(|corner| {
+                std::array::from_fn::<usize, 3, _>(|axis| corner[axis].clamp(low[axis], high[axis]))
+            });
+            for x in from[0]..=to[0] {
+                for y in from[1]..=to[1] {
+                    for z in from[2]..=to[2] {
+                        filed.push((block_and_cell([x, y, z]).1, star));
+                    }
+                }
+            }
+        }
+        CellLists::sorted(filed)
+    }
+
+    /// The stars of `block` in the table below the magnitude limit, in table order.
+    fn entries(&self, block: usize) -> impl Iterator<Item = Entry> + '_ {
+        let start = |block: usize| u32::from_le_bytes(array_at(&self.table, 4 * block)) as usize;
+        (start(block)..start(block + 1))
+            .map(|position| self.entry(position))
+            .filter(|entry| entry.magnitude < self.magnitude_limit)
+    }
+
+    /// The table's entry at `position`.
+    fn entry(&self, position: usize) -> Entry {
+        let offset = HEADER_LEN + ENTRY_LEN * position;
+        let value = |i: usize| f32::from_le_bytes(array_at(&self.table, offset + 4 * i));
+        let direction = Vec3::new(value(0), value(1), value(2));
+        Entry {
+            position,
+            direction,
+            magnitude: value(3),
+            b_v: value(4),
+            cell: grid_coordinates(direction),
+        }
+    }
+
+    /// The renderer's view of a table star.
+    fn indexed_star(&self, entry: &Entry) -> IndexedStar {
+        let temperature = temperature_from_b_v(entry.b_v);
+        IndexedStar {
+            direction: entry.direction,
+            flux: relative_flux(entry.magnitude),
+            colour: (self.colour_of)(temperature),
+            ln_temperature: temperature.ln(),
+        }
+    }
+}
+
+impl CellLists {
+    /// The stars of `filed` (each with the cell of the block it is filed under) sorted by
+    /// cell, keeping their order within a cell, and the offsets of all the block's cells,
+    /// by counting sort.
+    fn sorted(filed: Vec<(usize, IndexedStar)>) -> CellLists {
+        let mut starts = vec![0_u32; BLOCK_CELLS + 1];
+        for &(cell, _) in &filed {
+            starts[cell + 1] += 1;
+        }
+        for cell in 0..BLOCK_CELLS {
+            starts[cell + 1] += starts[cell];
+        }
+        let mut next = starts.clone();
+        let mut sorted: Vec<IndexedStar> = filed.iter().map(|&(_, star)| star).collect();
+        for (cell, star) in filed {
+            sorted[next[cell] as usize] = star;
+            next[cell] += 1;
+        }
+        CellLists {
+            stars: sorted,
+            starts,
+        }
     }
 
     /// The stars of a run of consecutive cells.
-    fn star_range(&self, cells: Range<usize>) -> Range<usize> {
-        self.cell_starts[cells.start] as usize..self.cell_starts[cells.end] as usize
+    #[inline]
+    fn cells(&self, cells: Range<usize>) -> &[IndexedStar] {
+        &self.stars[self.starts[cells.start] as usize..self.starts[cells.end] as usize]
     }
 }
 
-/// The renderer's view of a catalogue star.
-fn indexed_star(star: &CatalogueStar, colour_of: &impl Fn(f32) -> Vec3) -> IndexedStar {
-    IndexedStar {
-        direction: equatorial_direction(star.right_ascension, star.declination).as_vec3(),
-        flux: relative_flux(star.magnitude),
-        colour: colour_of(temperature_from_b_v(star.b_v)),
-        ln_temperature: temperature_from_b_v(star.b_v).ln(),
-    }
+/// Grid coordinates of the cell holding `point` ([`table::grid_coordinates`]).
+#[inline]
+fn grid_coordinates(point: Vec3) -> [usize; 3] {
+    table::grid_coordinates(point.to_array())
 }
 
-/// The stars of `filed` (each with the cell it is filed under) sorted by
-/// cell, keeping their order within a cell, and the CSR offsets of all cells,
-/// by counting sort.
-fn sorted_by_cell(filed: &[(usize, IndexedStar)]) -> (Vec<IndexedStar>, Vec<u32>) {
-    let mut starts = vec![0_u32; CELL_COUNT + 1];
-    for &(cell, _) in filed {
-        starts[cell] += 1;
-    }
-    // Running sums: `starts[c]` becomes the end of cell `c`.
-    let mut end = 0;
-    for start in &mut starts {
-        end += *start;
-        *start = end;
-    }
-    // Filling each cell backwards from its end moves `starts[c]` to its
-    // start; every slot of the copy is overwritten.
-    let mut sorted: Vec<IndexedStar> = filed.iter().map(|&(_, star)| star).collect();
-    for &(cell, star) in filed.iter().rev() {
-        starts[cell] -= 1;
-        sorted[starts[cell] as usize] = star;
-    }
-    (sorted, starts)
+/// The number of the cell at grid coordinates `[x, y, z]` over the whole grid, x-major.
+fn cell_number([x, y, z]: [usize; 3]) -> usize {
+    (x * table::CELLS_PER_AXIS + y) * table::CELLS_PER_AXIS + z
 }
 
-/// The cells whose boxes widened by [`NEAR_REACH`] hold `point`: those of
-/// the points within that reach of it, axis by axis (widened by [`MARGIN`]
-/// against rounding). Grid coordinates are monotonic, so a query axis within
-/// the reach of a star lies in one of these cells.
-fn near_cells(point: Vec3) -> impl Iterator<Item = usize> {
-    let ([low_x, low_y, low_z], [high_x, high_y, high_z]) = grid_box(point, NEAR_REACH + MARGIN);
-    (low_x..=high_x).flat_map(move |x| {
-        (low_y..=high_y).flat_map(move |y| (low_z..=high_z).map(move |z| cell_number([x, y, z])))
+/// Grid coordinates of the first cell of `block`.
+fn block_origin(block: usize) -> [usize; 3] {
+    let n = BLOCKS_PER_AXIS;
+    [block / (n * n), block / n % n, block % n].map(|b| b * BLOCK_CELLS_PER_AXIS)
+}
+
+/// The blocks next to `block` (sharing a face, an edge or a corner) and itself, x-major.
+fn neighbours(block: usize) -> impl Iterator<Item = usize> {
+    let n = BLOCKS_PER_AXIS;
+    let [x, y, z] = block_origin(block).map(|c| c / BLOCK_CELLS_PER_AXIS);
+    let around = move |c: usize| c.saturating_sub(1)..(c + 2).min(n);
+    around(x).flat_map(move |x| {
+        around(y).flat_map(move |y| around(z).map(move |z| (x * n + y) * n + z))
     })
 }
 
-/// The number of the cell holding `point`.
-fn cell_of(point: Vec3) -> usize {
-    cell_number(grid_coordinates(point))
-}
-
-/// The number of the cell at grid coordinates `[x, y, z]`, x-major.
-fn cell_number([x, y, z]: [usize; 3]) -> usize {
-    (x * CELLS_PER_AXIS + y) * CELLS_PER_AXIS + z
-}
-
-/// Grid coordinates of the cell holding `point`; points outside the cube
-/// fall in its boundary cells.
-///
-/// Every step rounds monotonically, so a point lying between two others
-/// never falls outside the cells between theirs.
-#[inline]
-fn grid_coordinates(point: Vec3) -> [usize; 3] {
-    let scaled = ((point + 1.0) * CELLS_PER_UNIT).clamp(Vec3::ZERO, Vec3::splat(LAST_CELL));
-    // Truncating the clamped, non-negative value is a floor; going through
-    // u32 is cheaper than a saturating conversion to usize.
-    scaled.to_array().map(|t| t as u32 as usize)
+/// Grid coordinates of the lowest and the highest cell whose boxes widened by
+/// [`NEAR_REACH`] hold `point`: those of the points within that reach of it, axis by axis
+/// (widened by [`MARGIN`] against rounding). Grid coordinates are monotonic, so a query
+/// axis within the reach of a star lies in one of these cells.
+fn near_box(point: Vec3) -> ([usize; 3], [usize; 3]) {
+    grid_box(point, NEAR_REACH + MARGIN)
 }
 
 /// (2 sin(r/2))², the squared chord of an arc of `radius` radians: by its Taylor series
@@ -293,14 +414,20 @@ impl Cone {
         (direction - self.axis).length_squared() <= self.chord_squared
     }
 
-    /// Calls `visit` with runs of consecutive cells, each along z, that
-    /// together cover the box around the cone.
-    fn cell_runs(&self, mut visit: impl FnMut(Range<usize>)) {
+    /// Calls `visit` with runs of consecutive cells along z, each within one block (the
+    /// block and the run's cells in it), that together cover the box around the cone:
+    /// column by column (x-major), each column's runs in increasing z.
+    fn cell_runs(&self, mut visit: impl FnMut(usize, Range<usize>)) {
         let ([low_x, low_y, low_z], [high_x, high_y, high_z]) = grid_box(self.axis, self.reach);
+        let n = BLOCK_CELLS_PER_AXIS;
         for x in low_x..=high_x {
             for y in low_y..=high_y {
-                let column = cell_number([x, y, 0]);
-                visit(column + low_z..column + high_z + 1);
+                for block_z in low_z / n..=high_z / n {
+                    let from = low_z.max(block_z * n);
+                    let to = high_z.min(block_z * n + n - 1);
+                    let (block, first) = block_and_cell([x, y, from]);
+                    visit(block, first..first + (to - from) + 1);
+                }
             }
         }
     }

@@ -7,6 +7,7 @@
 
 mod catalogue;
 mod index;
+mod table;
 
 pub use catalogue::{Catalogue, CatalogueError, CatalogueStar};
 pub use index::{IndexedStar, StarIndex};

@@ -5,6 +5,7 @@ use std::f64::consts::TAU;
 use glam::DVec3;
 
 use super::*;
+use crate::scene::stars::{CatalogueStar, equatorial_direction};
 
 /// Stars within this angle (radians) of a cone's rim are
 /// ambiguous in f32: either answer is right there.
@@ -279,12 +280,12 @@ fn tiny_queries_touch_few_cells_and_stars() {
         let direction =
             equatorial_direction(TAU * random.next(), (2.0 * random.next() - 1.0).asin());
         let cone = Cone::new(direction.as_vec3(), radius).unwrap();
-        cone.cell_runs(|run| {
+        cone.cell_runs(|block, run| {
             cells += run.len();
-            stars += index.star_range(run).len();
+            stars += index.home_lists(block).cells(run).len();
         });
-        let cell = cell_of(cone.axis);
-        near += (index.near_starts[cell + 1] - index.near_starts[cell]) as usize;
+        let (block, cell) = block_and_cell(grid_coordinates(cone.axis));
+        near += index.near_lists(block).cells(cell..cell + 1).len();
     }
     let per_query = |n: usize| n as f64 / queries as f64;
     let (cells, stars, near) = (per_query(cells), per_query(stars), per_query(near));
@@ -293,4 +294,77 @@ fn tiny_queries_touch_few_cells_and_stars() {
     );
     assert!(cells < 6.0 && stars < 6.0, "{cells} cells, {stars} stars");
     assert!(near < 30.0, "{near} stars in the near list");
+}
+
+#[test]
+fn the_embedded_table_is_the_table_of_the_embedded_catalogue() {
+    let stars: Vec<table::Star> = Catalogue::embedded()
+        .stars()
+        .iter()
+        .map(|star| (star.right_ascension, star.declination, star.magnitude, star.b_v))
+        .collect();
+    assert!(EMBEDDED_TABLE == table::encode(&stars).as_slice());
+    let table = StarIndex::embedded(10.0, temperature_colour).table;
+    assert!(matches!(table, Cow::Borrowed(_)));
+}
+
+/// The star of a catalogue as an index stores it, computed directly.
+fn expected_star(star: &CatalogueStar) -> IndexedStar {
+    let temperature = temperature_from_b_v(star.b_v);
+    IndexedStar {
+        direction: equatorial_direction(star.right_ascension, star.declination).as_vec3(),
+        flux: relative_flux(star.magnitude),
+        colour: temperature_colour(temperature),
+        ln_temperature: temperature.ln(),
+    }
+}
+
+/// Each block's lists, built when first queried, are those of the whole grid filed at
+/// once: every star under its cell, sorted by cell (x-major over the grid) and then in
+/// the catalogue's order, and every star again under each cell whose box widened by the
+/// near reach holds it, in that same order; so queries visit the same stars in the same
+/// order whichever blocks were built before.
+#[test]
+fn lists_built_block_by_block_are_those_of_the_whole_grid() {
+    use std::collections::HashMap;
+    let limit = 8.0;
+    let index = StarIndex::embedded(limit, temperature_colour);
+    let mut filed: Vec<(usize, IndexedStar)> = Catalogue::embedded()
+        .stars()
+        .iter()
+        .filter(|star| star.magnitude < limit)
+        .map(|star| {
+            let star = expected_star(star);
+            (cell_number(grid_coordinates(star.direction)), star)
+        })
+        .collect();
+    filed.sort_by_key(|&(cell, _)| cell);
+    let (mut home, mut near) = (HashMap::new(), HashMap::new());
+    for &(cell, star) in &filed {
+        home.entry(cell).or_insert_with(Vec::new).push(star);
+        let (low, high) = near_box(star.direction);
+        for x in low[0]..=high[0] {
+            for y in low[1]..=high[1] {
+                for z in low[2]..=high[2] {
+                    near.entry(cell_number([x, y, z])).or_insert_with(Vec::new).push(star);
+                }
+            }
+        }
+    }
+    let none = Vec::new();
+    for block in 0..BLOCK_COUNT {
+        let [x0, y0, z0] = block_origin(block);
+        let (home_lists, near_lists) = (index.home_lists(block), index.near_lists(block));
+        for (x, y, z) in (0..BLOCK_CELLS).map(|c| (c / 64, c / 8 % 8, c % 8)) {
+            let [x, y, z] = [x0 + x, y0 + y, z0 + z];
+            let (_, cell) = block_and_cell([x, y, z]);
+            let global = cell_number([x, y, z]);
+            let expected = |lists: &HashMap<usize, Vec<IndexedStar>>| {
+                lists.get(&global).unwrap_or(&none).clone()
+            };
+            assert_eq!(home_lists.cells(cell..cell + 1), expected(&home), "{x} {y} {z}");
+            assert_eq!(near_lists.cells(cell..cell + 1), expected(&near), "{x} {y} {z}");
+        }
+    }
+    assert_eq!(index.len(), filed.len());
 }

@@ -1,0 +1,30 @@
+//! Makes the star table of the embedded catalogue at build time (see
+//! `src/scene/stars/table.rs`), so that a render does not compute every star's direction
+//! and cell when it starts.
+
+use std::path::PathBuf;
+
+#[path = "src/scene/stars/table.rs"]
+mod table;
+
+/// The embedded catalogue, whose format `src/scene/stars/catalogue.rs` describes.
+const CATALOGUE: &str = "data/hipparcos_hp10.bin";
+/// Bytes of the catalogue's header: magic, version, star count.
+const CATALOGUE_HEADER_LEN: usize = 12;
+
+fn main() {
+    println!("cargo::rerun-if-changed={CATALOGUE}");
+    println!("cargo::rerun-if-changed=src/scene/stars/table.rs");
+    let bytes = std::fs::read(CATALOGUE).expect("the star catalogue is readable");
+    assert!(
+        bytes.starts_with(b"LSTR") && bytes.len() % table::RECORD_LEN == 0,
+        "{CATALOGUE} is not a star catalogue"
+    );
+    let stars: Vec<table::Star> = bytes[CATALOGUE_HEADER_LEN..]
+        .chunks_exact(table::RECORD_LEN)
+        .map(table::record)
+        .collect();
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
+    std::fs::write(out.join("star_table.bin"), table::encode(&stars))
+        .expect("the star table can be written");
+}

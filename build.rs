@@ -1,9 +1,12 @@
-//! Makes the star table of the embedded catalogue at build time (see
-//! `src/scene/stars/table.rs`), so that a render does not compute every star's direction
-//! and cell when it starts.
+//! Makes at build time the star table of the embedded catalogue (see
+//! `src/scene/stars/table.rs`) and the cube map of the Milky Way glow (see
+//! `src/scene/sky/glow_model.rs`), so that a render does not compute every star's direction
+//! and cell, or every texel of the glow, when it starts.
 
 use std::path::PathBuf;
 
+#[path = "src/scene/sky/glow_model.rs"]
+mod glow_model;
 #[path = "src/scene/stars/table.rs"]
 mod table;
 
@@ -15,6 +18,7 @@ const CATALOGUE_HEADER_LEN: usize = 12;
 fn main() {
     println!("cargo::rerun-if-changed={CATALOGUE}");
     println!("cargo::rerun-if-changed=src/scene/stars/table.rs");
+    println!("cargo::rerun-if-changed=src/scene/sky/glow_model.rs");
     let bytes = std::fs::read(CATALOGUE).expect("the star catalogue is readable");
     assert!(
         bytes.starts_with(b"LSTR") && bytes.len() % table::RECORD_LEN == 0,
@@ -27,4 +31,6 @@ fn main() {
     let out = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     std::fs::write(out.join("star_table.bin"), table::encode(&stars))
         .expect("the star table can be written");
+    let glow = glow_model::tabulate(glow_model::glow);
+    std::fs::write(out.join("milky_way_glow.bin"), glow).expect("the glow map can be written");
 }

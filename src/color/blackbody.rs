@@ -20,6 +20,14 @@ const WIEN_CUTOFF: f64 = 40.0;
 /// CIE 1931 2° colour matching functions at 5 nm steps, 360–830 nm (compile-time data).
 const CIE1931_CSV: &str = include_str!("../../data/cie1931_2deg_5nm.csv");
 
+/// The nodes of [`BlackbodyTable`] as [`BlackbodyTable::build`] integrates them from the
+/// colour matching functions, made ahead of time so that a render does not integrate them
+/// when it starts (the test `the_embedded_table_is_the_integrated_one` checks them, and
+/// with `LENSING_WRITE_BLACKBODY_TABLE=1` writes them).
+const EMBEDDED_TABLE: &[u8] = include_bytes!("../../data/blackbody_table.bin");
+/// Bytes of one node of [`EMBEDDED_TABLE`]: three f32 of colour, one f64 of ln Y.
+const NODE_LEN: usize = 20;
+
 /// XYZ → linear sRGB (Rec.709 primaries, D65 white), one row per output channel.
 const XYZ_TO_SRGB: [DVec3; 3] = [
     DVec3::new(3.2406, -1.5372, -0.4986),
@@ -196,10 +204,10 @@ impl BlackbodyTable {
     /// Number of nodes.
     pub const LEN: usize = 1000;
 
-    /// Integrates every node.
+    /// Integrates every node (about 95 000 Planck evaluations).
+    #[cfg(test)]
     fn build() -> Self {
-        let ln_t_min = Self::MIN_TEMPERATURE_K.ln();
-        let ln_t_step = (Self::MAX_TEMPERATURE_K.ln() - ln_t_min) / (Self::LEN - 1) as f64;
+        let (ln_t_min, ln_t_step) = Self::grid();
         let xyz: Vec<DVec3> = (0..Self::LEN)
             .map(|i| blackbody_xyz((ln_t_min + i as f64 * ln_t_step).exp()))
             .collect();
@@ -212,6 +220,45 @@ impl BlackbodyTable {
                 .collect(),
             ln_luminance: xyz.iter().map(|c| c.y.ln()).collect(),
         }
+    }
+
+    /// ln T of the first node and the step in ln T between nodes.
+    fn grid() -> (f64, f64) {
+        let ln_t_min = Self::MIN_TEMPERATURE_K.ln();
+        let ln_t_step = (Self::MAX_TEMPERATURE_K.ln() - ln_t_min) / (Self::LEN - 1) as f64;
+        (ln_t_min, ln_t_step)
+    }
+
+    /// The table of [`BlackbodyTable::build`], read from its bytes embedded in the program
+    /// ([`EMBEDDED_TABLE`]; a test checks that they are what the integration gives).
+    fn embedded() -> Self {
+        let (ln_t_min, ln_t_step) = Self::grid();
+        let node = |i: usize| &EMBEDDED_TABLE[i * NODE_LEN..(i + 1) * NODE_LEN];
+        let f32_at = |i: usize, at: usize| f32::from_le_bytes(array_at(node(i), at));
+        Self {
+            ln_t_min,
+            ln_t_step,
+            colours: (0..Self::LEN)
+                .map(|i| Vec3::new(f32_at(i, 0), f32_at(i, 4), f32_at(i, 8)))
+                .collect(),
+            ln_luminance: (0..Self::LEN)
+                .map(|i| f64::from_le_bytes(array_at(node(i), 12)))
+                .collect(),
+        }
+    }
+
+    /// The table as [`BlackbodyTable::embedded`] reads it: for each node, its colour's
+    /// three f32 and its ln Y as f64, little-endian.
+    #[cfg(test)]
+    fn to_bytes(&self) -> Vec<u8> {
+        let mut bytes = Vec::with_capacity(Self::LEN * NODE_LEN);
+        for (colour, ln_luminance) in self.colours.iter().zip(&self.ln_luminance) {
+            for channel in colour.to_array() {
+                bytes.extend_from_slice(&channel.to_le_bytes());
+            }
+            bytes.extend_from_slice(&ln_luminance.to_le_bytes());
+        }
+        bytes
     }
 
     /// Fractional node index of the temperature whose natural logarithm is `ln_t` (NaN for
@@ -283,10 +330,17 @@ impl BlackbodyTable {
     }
 }
 
-/// The shared [`BlackbodyTable`], built on first use (about 95 000 Planck evaluations).
+/// The shared [`BlackbodyTable`], read on first use from the nodes embedded in the program.
 pub fn blackbody_table() -> &'static BlackbodyTable {
     static TABLE: OnceLock<BlackbodyTable> = OnceLock::new();
-    TABLE.get_or_init(BlackbodyTable::build)
+    TABLE.get_or_init(BlackbodyTable::embedded)
+}
+
+/// The `N` bytes at `offset` of a slice long enough.
+fn array_at<const N: usize>(bytes: &[u8], offset: usize) -> [u8; N] {
+    let mut array = [0; N];
+    array.copy_from_slice(&bytes[offset..offset + N]);
+    array
 }
 
 #[cfg(test)]

@@ -265,3 +265,27 @@ fn table_out_of_range_behaviour() {
         assert!((ratio - 1.0).abs() < 2e-3, "{t} K: {ratio}");
     }
 }
+
+/// The embedded nodes are those the integration gives, bit for bit. With
+/// `LENSING_WRITE_BLACKBODY_TABLE=1` the test first writes them (after a change of the
+/// integration or of the matching functions).
+#[test]
+fn the_embedded_table_is_the_integrated_one() {
+    let bytes = BlackbodyTable::build().to_bytes();
+    if std::env::var_os("LENSING_WRITE_BLACKBODY_TABLE").is_some() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/data/blackbody_table.bin");
+        std::fs::write(path, &bytes).expect("data/blackbody_table.bin is writable");
+    } else {
+        assert!(
+            bytes == EMBEDDED_TABLE,
+            "data/blackbody_table.bin is not what the integration gives: rerun this test \
+             with LENSING_WRITE_BLACKBODY_TABLE=1 and rebuild"
+        );
+    }
+    let embedded = BlackbodyTable::embedded();
+    assert_eq!(embedded.to_bytes(), bytes);
+    assert_eq!(
+        (embedded.ln_t_min, embedded.ln_t_step),
+        BlackbodyTable::grid()
+    );
+}

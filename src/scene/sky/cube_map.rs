@@ -3,17 +3,22 @@
 //! it) and blended bilinearly within a face. For smooth functions such as the Milky Way
 //! glow, which are expensive to evaluate per sample.
 
+use std::borrow::Cow;
+
 use glam::Vec3;
 
-/// Texels of each face along one side.
-const SIZE: usize = 128;
+use super::glow_model::{SIZE, tabulate};
 
 /// A tabulated function of direction.
 #[derive(Clone, Debug)]
 pub struct CubeMap {
-    /// Six faces of SIZE × SIZE texels, face-major, row by row.
-    texels: Vec<Vec3>,
+    /// Six faces of SIZE × SIZE texels, face-major, row by row, each three little-endian
+    /// f32: tabulated at run time, or made at build time and read in place.
+    texels: Cow<'static, [u8]>,
 }
+
+/// Bytes of one texel.
+const TEXEL_LEN: usize = 12;
 
 /// The face of a direction and its coordinates on it, both in [-1, 1].
 fn face_coordinates(d: Vec3) -> (usize, f32, f32) {
@@ -30,32 +35,34 @@ fn face_coordinates(d: Vec3) -> (usize, f32, f32) {
     }
 }
 
-/// The direction at coordinates (s, t) of `face`: the inverse of [`face_coordinates`].
-fn direction(face: usize, s: f32, t: f32) -> Vec3 {
-    let sign = if face.is_multiple_of(2) { 1.0 } else { -1.0 };
-    match face / 2 {
-        0 => Vec3::new(sign, s, t),
-        1 => Vec3::new(s, sign, t),
-        _ => Vec3::new(s, t, sign),
-    }
-    .normalize()
-}
-
 impl CubeMap {
     /// Tabulates `f` at the centres of the texels.
     pub fn from_fn(f: impl Fn(Vec3) -> Vec3) -> CubeMap {
-        let coordinate = |i: usize| (i as f32 + 0.5) / SIZE as f32 * 2.0 - 1.0;
-        let texels = (0..6 * SIZE * SIZE)
-            .map(|k| {
-                let (face, rest) = (k / (SIZE * SIZE), k % (SIZE * SIZE));
-                f(direction(
-                    face,
-                    coordinate(rest % SIZE),
-                    coordinate(rest / SIZE),
-                ))
-            })
-            .collect();
-        CubeMap { texels }
+        CubeMap {
+            texels: Cow::Owned(tabulate(f)),
+        }
+    }
+
+    /// The map whose texels are `bytes` (as the build script tabulates them: six faces of
+    /// 128 × 128 texels, face-major, row by row, each three little-endian f32).
+    ///
+    /// # Panics
+    /// If `bytes` has not the length of six faces of texels.
+    pub fn from_bytes(bytes: &'static [u8]) -> CubeMap {
+        assert_eq!(bytes.len(), 6 * SIZE * SIZE * TEXEL_LEN, "not a cube map's texels");
+        CubeMap {
+            texels: Cow::Borrowed(bytes),
+        }
+    }
+
+    /// The texel number `k`.
+    #[inline]
+    fn texel(texels: &[u8], k: usize) -> Vec3 {
+        let bytes = &texels[k * TEXEL_LEN..(k + 1) * TEXEL_LEN];
+        let channel = |i: usize| {
+            f32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]])
+        };
+        Vec3::new(channel(0), channel(4), channel(8))
     }
 
     /// The value towards `d` (any length but zero), blended bilinearly within its face;
@@ -72,7 +79,8 @@ impl CubeMap {
         let base = |p: f32| (p.max(0.0) as usize).min(SIZE - 2);
         let (x0, y0) = (base(x), base(y));
         let (fx, fy) = (x - x0 as f32, y - y0 as f32);
-        let at = |i: usize, j: usize| self.texels[face * SIZE * SIZE + j * SIZE + i];
+        let texels: &[u8] = &self.texels;
+        let at = |i: usize, j: usize| CubeMap::texel(texels, face * SIZE * SIZE + j * SIZE + i);
         let top = at(x0, y0).lerp(at(x0 + 1, y0), fx);
         let bottom = at(x0, y0 + 1).lerp(at(x0 + 1, y0 + 1), fx);
         top.lerp(bottom, fy)
@@ -93,7 +101,7 @@ mod tests {
         ] {
             let d = d.normalize();
             let (face, s, t) = face_coordinates(d);
-            assert!((direction(face, s, t) - d).length() < 1e-6, "{d}");
+            assert!((super::super::glow_model::direction(face, s, t) - d).length() < 1e-6, "{d}");
         }
     }
 

@@ -2,6 +2,7 @@
 //! sphere of directions in its own "sky frame", which the scene's sky rotation turns.
 
 pub mod cube_map;
+mod glow_model;
 pub mod milky_way;
 mod starfield;
 

@@ -70,11 +70,12 @@ impl Verdict {
 impl Manifest {
     /// The records in the file at `path` (none if it does not exist). With `compact`, the
     /// file is rewritten (atomically) with only the last record of each file that still
-    /// exists, so that it does not grow with every run.
+    /// exists, so that it does not grow with every run; a file that holds nothing else (one
+    /// line for each such record) is left as it is.
     pub(super) fn open(path: PathBuf, compact: bool) -> io::Result<Manifest> {
-        let records = match own_files::open_to_read(&path) {
+        let (records, lines) = match own_files::open_to_read(&path) {
             Ok(file) => read_records(BufReader::new(file))?,
-            Err(e) if e.kind() == io::ErrorKind::NotFound => HashMap::new(),
+            Err(e) if e.kind() == io::ErrorKind::NotFound => (HashMap::new(), 0),
             Err(e) => return Err(e),
         };
         let mut manifest = Manifest { path, records };
@@ -83,7 +84,9 @@ impl Manifest {
             manifest
                 .records
                 .retain(|name, _| folder.join(name).is_file());
-            manifest.rewrite()?;
+            if lines != manifest.records.len() {
+                manifest.rewrite()?;
+            }
         }
         Ok(manifest)
     }
@@ -179,12 +182,14 @@ fn line(name: &OsStr, record: Record) -> Option<String> {
     ))
 }
 
-/// The records of a manifest's lines, the last of each name winning; lines that do not
-/// parse (a torn last line) are left out.
-fn read_records(reader: impl BufRead) -> io::Result<HashMap<OsString, Record>> {
+/// The records of a manifest's lines, the last of each name winning, and the number of
+/// lines; lines that do not parse (a torn last line) are left out.
+fn read_records(reader: impl BufRead) -> io::Result<(HashMap<OsString, Record>, usize)> {
     let mut records = HashMap::new();
+    let mut lines = 0;
     for line in reader.split(b'\n') {
         let line = line?;
+        lines += 1;
         let Ok(line) = std::str::from_utf8(&line) else {
             continue;
         };
@@ -205,7 +210,7 @@ fn read_records(reader: impl BufRead) -> io::Result<HashMap<OsString, Record>> {
             records.insert(OsString::from(name), Record { settings, contents });
         }
     }
-    Ok(records)
+    Ok((records, lines))
 }
 
 #[cfg(test)]
@@ -256,5 +261,29 @@ mod tests {
         manifest.record(&frame, 11).unwrap();
         let reread = Manifest::open(path.clone(), false).unwrap();
         assert_eq!(reread.verdict(&frame, 11), Verdict::Complete);
+    }
+
+    /// A manifest with one line for each file that exists is not rewritten when a run
+    /// opens it to compact it (a rewrite would sort its lines); one with more is.
+    #[test]
+    fn compacting_leaves_a_compact_manifest_as_it_is() {
+        let dir = Scratch::new("manifest-compact");
+        let path = dir.join(".f.####.png.manifest");
+        let mut manifest = Manifest::open(path.clone(), true).unwrap();
+        for (name, settings) in [("f.0002.png", 2), ("f.0001.png", 1)] {
+            std::fs::write(dir.join(name), name).unwrap();
+            manifest.record(&dir.join(name), settings).unwrap();
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert!(text.find("f.0002").unwrap() < text.find("f.0001").unwrap());
+        let reopened = Manifest::open(path.clone(), true).unwrap();
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
+        assert_eq!(reopened.verdict(&dir.join("f.0001.png"), 1), Verdict::Complete);
+        let mut manifest = reopened;
+        manifest.record(&dir.join("f.0001.png"), 3).unwrap();
+        Manifest::open(path.clone(), true).unwrap();
+        let compacted = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(compacted.lines().count(), 2, "{compacted}");
+        assert!(compacted.find("f.0001").unwrap() < compacted.find("f.0002").unwrap());
     }
 }

@@ -30,11 +30,52 @@ fn thresholds() -> &'static [f32; 255] {
 }
 
 /// [`encode_srgb8`] by a binary search of [`thresholds`]; NaN gives 0.
-fn fast_srgb8(v: f32) -> u8 {
+fn searched_srgb8(v: f32) -> u8 {
     if v.is_nan() {
         return 0;
     }
     thresholds().partition_point(|&t| t <= v) as u8
+}
+
+/// The smallest value whose code is not 0: every value below 2^-13 encodes to 0
+/// (12.92 · 255 · 2^-13 ≈ 0.40).
+const FIRST_BUCKET: f32 = 1.0 / 8192.0;
+/// Bits of an f32 below those that name its bucket: a bucket is the values sharing an
+/// exponent and the first 7 bits of the mantissa, within 1/128 of each other relatively,
+/// over which the 8-bit code rises by less than one, so that it holds at most one threshold.
+const BUCKET_SHIFT: u32 = 16;
+/// The buckets from [`FIRST_BUCKET`] up to 1.
+const BUCKETS: usize = ((1.0_f32.to_bits() - FIRST_BUCKET.to_bits()) >> BUCKET_SHIFT) as usize;
+
+/// For each bucket of values from [`FIRST_BUCKET`] up to 1, the code of its smallest value
+/// and the threshold within it where the code rises by one (infinity if it does not).
+fn buckets() -> &'static [(f32, u8); BUCKETS] {
+    static BUCKETS_TABLE: OnceLock<[(f32, u8); BUCKETS]> = OnceLock::new();
+    BUCKETS_TABLE.get_or_init(|| {
+        let thresholds = thresholds();
+        std::array::from_fn(|bucket| {
+            let low = FIRST_BUCKET.to_bits() + ((bucket as u32) << BUCKET_SHIFT);
+            let high = f32::from_bits(low + (1 << BUCKET_SHIFT));
+            let base = searched_srgb8(f32::from_bits(low));
+            let next = thresholds.get(usize::from(base)).copied();
+            let threshold = next.filter(|&t| t < high).unwrap_or(f32::INFINITY);
+            (threshold, base)
+        })
+    })
+}
+
+/// [`encode_srgb8`] by one look-up in [`buckets`] and one comparison; NaN gives 0.
+#[inline]
+fn fast_srgb8(v: f32) -> u8 {
+    if v.is_nan() || v < FIRST_BUCKET {
+        return 0;
+    }
+    if v >= 1.0 {
+        return 255;
+    }
+    let bucket = ((v.to_bits() - FIRST_BUCKET.to_bits()) >> BUCKET_SHIFT) as usize;
+    let (threshold, base) = buckets()[bucket];
+    base + u8::from(v >= threshold)
 }
 
 /// A linear display value (clamped to [0, 1]) as 8-bit sRGB.
@@ -59,11 +100,30 @@ mod tests {
     }
 
     #[test]
-    fn the_threshold_search_equals_the_direct_encoding() {
+    fn each_bucket_holds_at_most_one_threshold() {
+        let first = FIRST_BUCKET.to_bits();
+        for t in thresholds() {
+            let bucket = t
+                .to_bits()
+                .checked_sub(first)
+                .expect("no threshold below 2^-13");
+            let (threshold, _) = buckets()[(bucket >> BUCKET_SHIFT) as usize];
+            assert_eq!(threshold, *t);
+        }
+        assert_eq!(encode_srgb8(f32::from_bits(first - 1)), 0);
+    }
+
+    #[test]
+    fn the_threshold_search_and_the_buckets_equal_the_direct_encoding() {
         let mut v = 0.0_f32;
         while v < 1.01 {
+            assert_eq!(searched_srgb8(v), encode_srgb8(v), "{v}");
             assert_eq!(fast_srgb8(v), encode_srgb8(v), "{v}");
             v = f32::from_bits(v.to_bits() + 997);
+        }
+        for bits in 0..=1.0_f32.to_bits() >> 6 {
+            let v = f32::from_bits(bits << 6);
+            assert_eq!(fast_srgb8(v), encode_srgb8(v), "{v}");
         }
         for t in thresholds() {
             for x in [

@@ -21,7 +21,7 @@ fn main() {
     println!("cargo::rerun-if-changed=src/scene/sky/glow_model.rs");
     let bytes = std::fs::read(CATALOGUE).expect("the star catalogue is readable");
     assert!(
-        bytes.starts_with(b"LSTR") && bytes.len() % table::RECORD_LEN == 0,
+        bytes.starts_with(b"LSTR") && bytes.len().is_multiple_of(table::RECORD_LEN),
         "{CATALOGUE} is not a star catalogue"
     );
     let stars: Vec<table::Star> = bytes[CATALOGUE_HEADER_LEN..]

@@ -278,7 +278,10 @@ mod tests {
         assert!(text.find("f.0002").unwrap() < text.find("f.0001").unwrap());
         let reopened = Manifest::open(path.clone(), true).unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), text);
-        assert_eq!(reopened.verdict(&dir.join("f.0001.png"), 1), Verdict::Complete);
+        assert_eq!(
+            reopened.verdict(&dir.join("f.0001.png"), 1),
+            Verdict::Complete
+        );
         let mut manifest = reopened;
         manifest.record(&dir.join("f.0001.png"), 3).unwrap();
         Manifest::open(path.clone(), true).unwrap();

@@ -49,7 +49,11 @@ impl CubeMap {
     /// # Panics
     /// If `bytes` has not the length of six faces of texels.
     pub fn from_bytes(bytes: &'static [u8]) -> CubeMap {
-        assert_eq!(bytes.len(), 6 * SIZE * SIZE * TEXEL_LEN, "not a cube map's texels");
+        assert_eq!(
+            bytes.len(),
+            6 * SIZE * SIZE * TEXEL_LEN,
+            "not a cube map's texels"
+        );
         CubeMap {
             texels: Cow::Borrowed(bytes),
         }
@@ -59,9 +63,8 @@ impl CubeMap {
     #[inline]
     fn texel(texels: &[u8], k: usize) -> Vec3 {
         let bytes = &texels[k * TEXEL_LEN..(k + 1) * TEXEL_LEN];
-        let channel = |i: usize| {
-            f32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]])
-        };
+        let channel =
+            |i: usize| f32::from_le_bytes([bytes[i], bytes[i + 1], bytes[i + 2], bytes[i + 3]]);
         Vec3::new(channel(0), channel(4), channel(8))
     }
 
@@ -101,7 +104,10 @@ mod tests {
         ] {
             let d = d.normalize();
             let (face, s, t) = face_coordinates(d);
-            assert!((super::super::glow_model::direction(face, s, t) - d).length() < 1e-6, "{d}");
+            assert!(
+                (super::super::glow_model::direction(face, s, t) - d).length() < 1e-6,
+                "{d}"
+            );
         }
     }
 

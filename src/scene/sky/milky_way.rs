@@ -21,8 +21,8 @@ pub fn glow_map() -> Arc<CubeMap> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::Vec3;
     use crate::scene::stars::equatorial_direction;
+    use glam::Vec3;
 
     fn icrs(ra_deg: f64, dec_deg: f64) -> Vec3 {
         equatorial_direction(ra_deg.to_radians(), dec_deg.to_radians()).as_vec3()
@@ -41,7 +41,11 @@ mod tests {
     fn the_embedded_glow_map_is_the_glow_tabulated() {
         assert!(EMBEDDED_GLOW == super::super::glow_model::tabulate(glow).as_slice());
         let (map, direct) = (glow_map(), CubeMap::from_fn(glow));
-        for d in [Vec3::X, Vec3::new(-0.3, 0.5, 0.8), Vec3::new(0.2, -0.9, -0.1)] {
+        for d in [
+            Vec3::X,
+            Vec3::new(-0.3, 0.5, 0.8),
+            Vec3::new(0.2, -0.9, -0.1),
+        ] {
             assert_eq!(map.sample(d), direct.sample(d));
         }
     }

@@ -9,14 +9,14 @@
 //! cells overlapping that box, found without trigonometry by scaling and
 //! truncating its corners.
 //!
-//! The cells are grouped in blocks of 8 × 8 × 8, and a block's lists are
-//! built when a query first needs them, from the block's part of the star
-//! table ([`super::table`]), which holds every star's direction already
-//! sorted by block and cell: a render builds only the blocks its rays see,
-//! in parallel on the threads that trace them. Within a block, cells are
-//! numbered x-major (then y, then z) and stars are stored sorted by cell,
-//! with offsets over its cells, so the cells of the box sharing x and y, a
-//! run along z, are one contiguous slice of stars per block.
+//! The cells are grouped in blocks, columns of 8 × 8 cells along the whole
+//! grid in z, and a block's lists are built when a query first needs them,
+//! from the block's part of the star table ([`super::table`]), which holds
+//! every star's direction already sorted by block and cell: a render builds
+//! only the blocks its rays see, in parallel on the threads that trace them.
+//! Within a block, cells are numbered x-major (then y, then z) and stars are
+//! stored sorted by cell, with offsets over its cells, so the cells of the
+//! box sharing x and y, a run along z, are one contiguous slice of stars.
 //!
 //! The renderer's queries are tiny (a pixel's footprint on the sky), so every
 //! cell also lists, in a second copy of the stars, those within
@@ -33,8 +33,8 @@ use std::sync::{Arc, OnceLock};
 use glam::Vec3;
 
 use super::table::{
-    self, BLOCK_CELLS, BLOCK_CELLS_PER_AXIS, BLOCK_COUNT, BLOCKS_PER_AXIS, ENTRY_LEN, HEADER_LEN,
-    array_at, block_and_cell,
+    self, BLOCK_CELLS, BLOCK_COUNT, BLOCK_WIDTH, BLOCKS_PER_AXIS, CELLS_PER_AXIS, ENTRY_LEN,
+    HEADER_LEN, array_at, block_and_cell,
 };
 use super::{Catalogue, relative_flux, temperature_from_b_v};
 
@@ -131,9 +131,20 @@ impl StarIndex {
         let stars: Vec<table::Star> = catalogue
             .stars()
             .iter()
-            .map(|star| (star.right_ascension, star.declination, star.magnitude, star.b_v))
+            .map(|star| {
+                (
+                    star.right_ascension,
+                    star.declination,
+                    star.magnitude,
+                    star.b_v,
+                )
+            })
             .collect();
-        StarIndex::of_table(Cow::Owned(table::encode(&stars)), magnitude_limit, colour_of)
+        StarIndex::of_table(
+            Cow::Owned(table::encode(&stars)),
+            magnitude_limit,
+            colour_of,
+        )
     }
 
     /// [`StarIndex::build`] of the embedded catalogue ([`Catalogue::embedded`]), from its
@@ -189,14 +200,33 @@ impl StarIndex {
             }
             return;
         }
-        cone.cell_runs(|block, cells| {
-            let home = self.home_lists(block);
-            for star in home.cells(cells) {
+        self.runs(cone, |stars| {
+            for star in stars {
                 if cone.contains(star.direction) {
                     visit(star);
                 }
             }
         });
+    }
+
+    /// Calls `visit` with the stars of the runs of consecutive cells along z that together
+    /// cover the box around `cone`, column by column (x-major). The block of a stretch of
+    /// columns along y is looked up once for all of them.
+    fn runs(&self, cone: &Cone, mut visit: impl FnMut(&[IndexedStar])) {
+        let ([low_x, low_y, low_z], [high_x, high_y, high_z]) = grid_box(cone.axis, cone.reach);
+        let run = high_z - low_z + 1;
+        for x in low_x..=high_x {
+            let mut y = low_y;
+            while y <= high_y {
+                let (block, first) = block_and_cell([x, y, low_z]);
+                let home = self.home_lists(block);
+                let last = high_y.min((y / BLOCK_WIDTH + 1) * BLOCK_WIDTH - 1);
+                for start in (first..).step_by(CELLS_PER_AXIS).take(last - y + 1) {
+                    visit(home.cells(start..start + run));
+                }
+                y = last + 1;
+            }
+        }
     }
 
     /// Number of stars in the index.
@@ -227,7 +257,11 @@ impl StarIndex {
     /// their own cells (x-major) and, within one, of the catalogue.
     fn near_lists(&self, block: usize) -> CellLists {
         let low = block_origin(block);
-        let high = low.map(|c| c + BLOCK_CELLS_PER_AXIS - 1);
+        let high = [
+            low[0] + BLOCK_WIDTH - 1,
+            low[1] + BLOCK_WIDTH - 1,
+            CELLS_PER_AXIS - 1,
+        ];
         let mut candidates: Vec<(usize, usize, Entry)> = neighbours(block)
             .flat_map(|other| self.entries(other))
             .filter(|entry| {
@@ -328,23 +362,21 @@ fn grid_coordinates(point: Vec3) -> [usize; 3] {
 
 /// The number of the cell at grid coordinates `[x, y, z]` over the whole grid, x-major.
 fn cell_number([x, y, z]: [usize; 3]) -> usize {
-    (x * table::CELLS_PER_AXIS + y) * table::CELLS_PER_AXIS + z
+    (x * CELLS_PER_AXIS + y) * CELLS_PER_AXIS + z
 }
 
 /// Grid coordinates of the first cell of `block`.
 fn block_origin(block: usize) -> [usize; 3] {
     let n = BLOCKS_PER_AXIS;
-    [block / (n * n), block / n % n, block % n].map(|b| b * BLOCK_CELLS_PER_AXIS)
+    [block / n * BLOCK_WIDTH, block % n * BLOCK_WIDTH, 0]
 }
 
-/// The blocks next to `block` (sharing a face, an edge or a corner) and itself, x-major.
+/// The blocks next to `block` (sharing a side or a corner) and itself, x-major.
 fn neighbours(block: usize) -> impl Iterator<Item = usize> {
     let n = BLOCKS_PER_AXIS;
-    let [x, y, z] = block_origin(block).map(|c| c / BLOCK_CELLS_PER_AXIS);
+    let (x, y) = (block / n, block % n);
     let around = move |c: usize| c.saturating_sub(1)..(c + 2).min(n);
-    around(x).flat_map(move |x| {
-        around(y).flat_map(move |y| around(z).map(move |z| (x * n + y) * n + z))
-    })
+    around(x).flat_map(move |x| around(y).map(move |y| x * n + y))
 }
 
 /// Grid coordinates of the lowest and the highest cell whose boxes widened by
@@ -412,24 +444,6 @@ impl Cone {
     /// f32 resolution near 1 and a dot-product test would be wrong.
     fn contains(&self, direction: Vec3) -> bool {
         (direction - self.axis).length_squared() <= self.chord_squared
-    }
-
-    /// Calls `visit` with runs of consecutive cells along z, each within one block (the
-    /// block and the run's cells in it), that together cover the box around the cone:
-    /// column by column (x-major), each column's runs in increasing z.
-    fn cell_runs(&self, mut visit: impl FnMut(usize, Range<usize>)) {
-        let ([low_x, low_y, low_z], [high_x, high_y, high_z]) = grid_box(self.axis, self.reach);
-        let n = BLOCK_CELLS_PER_AXIS;
-        for x in low_x..=high_x {
-            for y in low_y..=high_y {
-                for block_z in low_z / n..=high_z / n {
-                    let from = low_z.max(block_z * n);
-                    let to = high_z.min(block_z * n + n - 1);
-                    let (block, first) = block_and_cell([x, y, from]);
-                    visit(block, first..first + (to - from) + 1);
-                }
-            }
-        }
     }
 }
 

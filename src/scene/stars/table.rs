@@ -12,14 +12,16 @@
 
 /// Cells along each axis of the grid over the cube [-1, 1]³.
 pub(super) const CELLS_PER_AXIS: usize = 96;
-/// Cells along each axis of a block, the unit the index builds lazily.
-pub(super) const BLOCK_CELLS_PER_AXIS: usize = 8;
-/// Blocks along each axis of the grid.
-pub(super) const BLOCKS_PER_AXIS: usize = CELLS_PER_AXIS / BLOCK_CELLS_PER_AXIS;
+/// Cells along x and along y of a block, the unit the index builds lazily: a block is
+/// a column of 8 × 8 × 96 cells, the whole grid along z, so that a query's runs of cells
+/// along z never cross from one block into another.
+pub(super) const BLOCK_WIDTH: usize = 8;
+/// Blocks along x and along y.
+pub(super) const BLOCKS_PER_AXIS: usize = CELLS_PER_AXIS / BLOCK_WIDTH;
 /// Total number of blocks.
-pub(super) const BLOCK_COUNT: usize = BLOCKS_PER_AXIS * BLOCKS_PER_AXIS * BLOCKS_PER_AXIS;
+pub(super) const BLOCK_COUNT: usize = BLOCKS_PER_AXIS * BLOCKS_PER_AXIS;
 /// Cells in one block.
-pub(super) const BLOCK_CELLS: usize = BLOCK_CELLS_PER_AXIS * BLOCK_CELLS_PER_AXIS * BLOCK_CELLS_PER_AXIS;
+pub(super) const BLOCK_CELLS: usize = BLOCK_WIDTH * BLOCK_WIDTH * CELLS_PER_AXIS;
 /// Bytes of the table's header of block offsets.
 pub(super) const HEADER_LEN: usize = 4 * (BLOCK_COUNT + 1);
 /// Bytes of one entry.
@@ -41,7 +43,12 @@ pub(super) type Star = (f64, f64, f32, f32);
 pub(super) fn record(bytes: &[u8]) -> Star {
     let f32_at = |offset: usize| f32::from_le_bytes(array_at(bytes, offset));
     let millis = |offset: usize| f32::from(i16::from_le_bytes(array_at(bytes, offset))) / 1000.0;
-    (f64::from(f32_at(0)), f64::from(f32_at(4)), millis(8), millis(10))
+    (
+        f64::from(f32_at(0)),
+        f64::from(f32_at(4)),
+        millis(8),
+        millis(10),
+    )
 }
 
 /// The `N` bytes at `offset` of a slice long enough.
@@ -80,9 +87,9 @@ pub(super) fn grid_coordinates(point: [f32; 3]) -> [usize; 3] {
 /// within it, both x-major.
 #[inline]
 pub(super) fn block_and_cell([x, y, z]: [usize; 3]) -> (usize, usize) {
-    let n = BLOCK_CELLS_PER_AXIS;
-    let block = ((x / n) * BLOCKS_PER_AXIS + y / n) * BLOCKS_PER_AXIS + z / n;
-    (block, ((x % n) * n + y % n) * n + z % n)
+    let n = BLOCK_WIDTH;
+    let block = (x / n) * BLOCKS_PER_AXIS + y / n;
+    (block, ((x % n) * n + y % n) * CELLS_PER_AXIS + z)
 }
 
 /// The table of `stars`.

@@ -280,10 +280,11 @@ fn tiny_queries_touch_few_cells_and_stars() {
         let direction =
             equatorial_direction(TAU * random.next(), (2.0 * random.next() - 1.0).asin());
         let cone = Cone::new(direction.as_vec3(), radius).unwrap();
-        cone.cell_runs(|block, run| {
-            cells += run.len();
-            stars += index.home_lists(block).cells(run).len();
-        });
+        let (low, high) = grid_box(cone.axis, cone.reach);
+        cells += (0..3)
+            .map(|axis| high[axis] - low[axis] + 1)
+            .product::<usize>();
+        index.runs(&cone, |run| stars += run.len());
         let (block, cell) = block_and_cell(grid_coordinates(cone.axis));
         near += index.near_lists(block).cells(cell..cell + 1).len();
     }
@@ -301,7 +302,14 @@ fn the_embedded_table_is_the_table_of_the_embedded_catalogue() {
     let stars: Vec<table::Star> = Catalogue::embedded()
         .stars()
         .iter()
-        .map(|star| (star.right_ascension, star.declination, star.magnitude, star.b_v))
+        .map(|star| {
+            (
+                star.right_ascension,
+                star.declination,
+                star.magnitude,
+                star.b_v,
+            )
+        })
         .collect();
     assert!(EMBEDDED_TABLE == table::encode(&stars).as_slice());
     let table = StarIndex::embedded(10.0, temperature_colour).table;
@@ -346,7 +354,9 @@ fn lists_built_block_by_block_are_those_of_the_whole_grid() {
         for x in low[0]..=high[0] {
             for y in low[1]..=high[1] {
                 for z in low[2]..=high[2] {
-                    near.entry(cell_number([x, y, z])).or_insert_with(Vec::new).push(star);
+                    near.entry(cell_number([x, y, z]))
+                        .or_insert_with(Vec::new)
+                        .push(star);
                 }
             }
         }
@@ -355,15 +365,26 @@ fn lists_built_block_by_block_are_those_of_the_whole_grid() {
     for block in 0..BLOCK_COUNT {
         let [x0, y0, z0] = block_origin(block);
         let (home_lists, near_lists) = (index.home_lists(block), index.near_lists(block));
-        for (x, y, z) in (0..BLOCK_CELLS).map(|c| (c / 64, c / 8 % 8, c % 8)) {
+        let (width, depth) = (BLOCK_WIDTH, CELLS_PER_AXIS);
+        for (x, y, z) in
+            (0..BLOCK_CELLS).map(|c| (c / (width * depth), c / depth % width, c % depth))
+        {
             let [x, y, z] = [x0 + x, y0 + y, z0 + z];
             let (_, cell) = block_and_cell([x, y, z]);
             let global = cell_number([x, y, z]);
             let expected = |lists: &HashMap<usize, Vec<IndexedStar>>| {
                 lists.get(&global).unwrap_or(&none).clone()
             };
-            assert_eq!(home_lists.cells(cell..cell + 1), expected(&home), "{x} {y} {z}");
-            assert_eq!(near_lists.cells(cell..cell + 1), expected(&near), "{x} {y} {z}");
+            assert_eq!(
+                home_lists.cells(cell..cell + 1),
+                expected(&home),
+                "{x} {y} {z}"
+            );
+            assert_eq!(
+                near_lists.cells(cell..cell + 1),
+                expected(&near),
+                "{x} {y} {z}"
+            );
         }
     }
     assert_eq!(index.len(), filed.len());

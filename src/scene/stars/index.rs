@@ -100,13 +100,18 @@ struct CellLists {
     starts: Vec<u32>,
 }
 
-/// A star of the table: where it is in the table, its direction and its grid cell.
+/// A star of the table.
 #[derive(Clone, Copy)]
 struct Entry {
+    /// Its place in the table.
     position: usize,
+    /// Unit vector towards it.
     direction: Vec3,
+    /// Its magnitude.
     magnitude: f32,
+    /// Its colour index B−V.
     b_v: f32,
+    /// The grid coordinates of its cell.
     cell: [usize; 3],
 }
 
@@ -262,17 +267,8 @@ impl StarIndex {
             low[1] + BLOCK_WIDTH - 1,
             CELLS_PER_AXIS - 1,
         ];
-        let mut candidates: Vec<(usize, usize, Entry)> = neighbours(block)
-            .flat_map(|other| self.entries(other))
-            .filter(|entry| {
-                let (star_low, star_high) = near_box(entry.direction);
-                (0..3).all(|axis| star_low[axis] <= high[axis] && star_high[axis] >= low[axis])
-            })
-            .map(|entry| (cell_number(entry.cell), entry.position, entry))
-            .collect();
-        candidates.sort_unstable_by_key(|&(cell, position, _)| (cell, position));
         let mut filed = Vec::new();
-        for (_, _, entry) in candidates {
+        for entry in self.near_candidates(block, low, high) {
             let star = self.indexed_star(&entry);
             let (star_low, star_high) = near_box(entry.direction);
             let [from, to] = [star_low, star_high].map(|corner| {
@@ -287,6 +283,21 @@ impl StarIndex {
             }
         }
         CellLists::sorted(filed)
+    }
+
+    /// The stars of the blocks around `block` (itself included) whose near box meets the
+    /// cells from `low` to `high` (those of `block`), sorted by their own cell over the
+    /// whole grid and, within one, in the catalogue's order (the table's).
+    fn near_candidates(&self, block: usize, low: [usize; 3], high: [usize; 3]) -> Vec<Entry> {
+        let mut candidates: Vec<Entry> = neighbours(block)
+            .flat_map(|other| self.entries(other))
+            .filter(|entry| {
+                let (star_low, star_high) = near_box(entry.direction);
+                (0..3).all(|axis| star_low[axis] <= high[axis] && star_high[axis] >= low[axis])
+            })
+            .collect();
+        candidates.sort_unstable_by_key(|entry| (cell_number(entry.cell), entry.position));
+        candidates
     }
 
     /// The stars of `block` in the table below the magnitude limit, in table order.

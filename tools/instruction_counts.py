@@ -64,8 +64,7 @@ def run(args, cwd=ROOT, env=None):
 
 
 def command(args):
-    return " ".join(["RAYON_NUM_THREADS=1", "lensing", "--quiet", "render", *args,
-                     "--threads", "1"])
+    return " ".join(["lensing", "--quiet", "render", *args, "--threads", "1"])
 
 
 def machine():
@@ -86,11 +85,7 @@ def measure(binary, root, label):
             argv = ["valgrind", "--tool=callgrind", f"--callgrind-out-file={out}",
                     f"--log-file={log}", str(binary), "--quiet", "render",
                     str(root / args[0]), *args[1:], "--threads", "1"]
-            # RAYON_NUM_THREADS as well: `render` checks the file's frames in parallel
-            # before it reads --threads, so the pool then has one thread per core, and
-            # the counts would vary with how the work was split between them.
-            done = subprocess.run(argv, cwd=scratch, capture_output=True, text=True,
-                                  env=dict(os.environ, RAYON_NUM_THREADS="1"))
+            done = subprocess.run(argv, cwd=scratch, capture_output=True, text=True)
             if done.returncode != 0:
                 fail(f"render {name!r} exited with {done.returncode}:\n{done.stdout}"
                      f"{done.stderr}{log.read_text() if log.exists() else ''}")

@@ -10,7 +10,7 @@
 //! names prefixed `right.`, and the `multiView` attribute lists `left` and `right`. Nothing
 //! depends on the clock, so the same film and settings always give the same bytes. Blocks
 //! are built one at a time straight from the film and compressed on the calling thread (the
-//! renderer parallelises over frames).
+//! next frame renders meanwhile: a run keeps a frame in flight).
 
 use std::io::{self, Seek, Write};
 use std::path::Path;

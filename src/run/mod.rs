@@ -4,6 +4,7 @@
 
 pub(crate) mod file_limit;
 mod folders;
+mod in_flight;
 mod kept;
 mod leftovers;
 mod lock;
@@ -26,11 +27,10 @@ use crate::encode::writer::{FrameImages, Writer, srgb8_images};
 use crate::encode::{Output, OutputKind};
 use crate::error::{Error, write_error};
 use crate::fingerprint::Fingerprint;
-use crate::render::RowProgress;
-use crate::render::frame::render_frame_reporting;
-use crate::render::{Film, Stats};
+use crate::render::{Film, RenderedFrame, RowProgress, Stats};
 use crate::sequence::Sequence;
 use crate::tracer::TableBuild;
+use in_flight::{Rendered, Renderer};
 use kept::KeptFrames;
 use lock::lock_outputs;
 use manifest::{Manifest, Verdict};
@@ -299,8 +299,8 @@ fn record(target: &mut Target, files: &[PathBuf], settings: u64) -> Result<(), E
 
 /// Renders `frames` of `sequence` into its outputs (a GIF or video of part of the frames
 /// named for them, [`Sequence::outputs_for`]), calling `progress` within each frame and
-/// after it ([`Event`]). Holds
-/// the outputs' locks while it runs, and records every file it writes in its output's
+/// after it ([`Event`]). Each frame is written while the next one renders ([`in_flight`]).
+/// Holds the outputs' locks while it runs, and records every file it writes in its output's
 /// manifest. For tests only, the environment variable `LENSING_TEST_HOLD_AFTER_FRAME` holds
 /// the run after a frame ([`crate::testing::HOLD_AFTER_FRAME`]).
 pub fn run(
@@ -320,38 +320,118 @@ pub fn run(
     leftovers::remove_partials(&outputs, &frames, frames == (0..sequence.frames()));
     let started = Instant::now();
     let mut summary = Summary::default();
-    let mut targets = targets(sequence, &outputs, &frames, options, &mut summary)?;
+    let targets = targets(sequence, &outputs, &frames, options, &mut summary)?;
+    let mut run = Run {
+        sequence,
+        options,
+        targets,
+        summary,
+        folders: folders::OutputFolders::watch(&outputs),
+        display_referred: outputs.iter().any(Output::is_display_referred),
+        started,
+    };
     let cache = sequence.tracer_cache();
-    let display_referred = outputs.iter().any(Output::is_display_referred);
-    let folders = folders::OutputFolders::watch(&outputs);
-    for index in frames.clone() {
-        folders.check()?;
-        let fingerprint = sequence.frame_fingerprint(index);
-        if options.resume
-            && frame_is_done(&targets, (index, fingerprint), &mut summary.rendered_again)
-        {
-            add_kept_frame(&mut targets, index)?;
-            summary.skipped += 1;
-            continue;
+    let halt = AtomicBool::new(false);
+    std::thread::scope(|scope| {
+        let renderer = Renderer::start(scope, sequence, &cache, &options.stop, &halt);
+        run.frames(&frames, &renderer, &mut progress)
+    })?;
+    run.finish()
+}
+
+/// A run under way: what it writes into, and what it has done.
+struct Run<'a> {
+    sequence: &'a Sequence,
+    options: &'a RunOptions,
+    targets: Vec<Target<'a>>,
+    summary: Summary,
+    folders: folders::OutputFolders,
+    /// Whether any output shows display values (and so needs the look).
+    display_referred: bool,
+    started: Instant,
+}
+
+impl Run<'_> {
+    /// Renders and writes `frames` in order, each written while `renderer` renders the
+    /// next, and adds the kept frames of those a resumed run skips.
+    fn frames(
+        &mut self,
+        frames: &Range<u32>,
+        renderer: &Renderer,
+        progress: &mut impl FnMut(Event),
+    ) -> Result<(), Error> {
+        let mut next = self.next_to_render(frames.start..frames.end)?;
+        self.add_skipped(frames.start..next.map_or(frames.end, |(index, _)| index))?;
+        if let Some((index, _)) = next {
+            renderer.render(index);
         }
-        let frame_started = Instant::now();
-        let rows = &mut |rows| progress(Event::Rows(rows));
-        let Some(frame) = render_frame_reporting(sequence, index, &cache, &options.stop, rows)
-        else {
-            return Err(interrupted(&summary, &targets));
-        };
-        // The folders may have gone while the frame was rendered.
-        folders.check()?;
-        summary.stats.add(frame.stats());
+        while let Some((index, fingerprint)) = next {
+            let Rendered {
+                index: came,
+                frame,
+                started,
+                tables,
+            } = renderer.receive(&mut |rows| progress(Event::Rows(rows)));
+            debug_assert_eq!(came, index, "frames come back in order");
+            // A frame that was finished after a stop (while the one before was written, or
+            // the run held) is discarded like one the stop cut short.
+            let Some(frame) = frame.filter(|_| !stopped(self.options)) else {
+                return Err(interrupted(&self.summary, &self.targets));
+            };
+            // The folders may have gone while the frame was rendered.
+            self.folders.check()?;
+            next = self.next_to_render(index + 1..frames.end)?;
+            if let Some((later, _)) = next {
+                renderer.render(later);
+            }
+            self.write(&frame, (index, fingerprint))?;
+            self.report(&frame, index, (started, tables), progress);
+            self.add_skipped(index + 1..next.map_or(frames.end, |(later, _)| later))?;
+        }
+        Ok(())
+    }
+
+    /// The first frame of `frames` to render, with its [`Sequence::frame_fingerprint`]:
+    /// the first one unless the run resumes, else the first whose files are not all
+    /// complete and current. Looks at the output folders before each frame.
+    fn next_to_render(&mut self, frames: Range<u32>) -> Result<Option<(u32, u64)>, Error> {
+        for index in frames {
+            self.folders.check()?;
+            let fingerprint = self.sequence.frame_fingerprint(index);
+            let again = &mut self.summary.rendered_again;
+            if !(self.options.resume && frame_is_done(&self.targets, (index, fingerprint), again)) {
+                return Ok(Some((index, fingerprint)));
+            }
+        }
+        Ok(None)
+    }
+
+    /// Adds `frames`, which a resumed run skips, to the GIFs and videos being made.
+    fn add_skipped(&mut self, frames: Range<u32>) -> Result<(), Error> {
+        for index in frames {
+            add_kept_frame(&mut self.targets, index)?;
+            self.summary.skipped += 1;
+        }
+        Ok(())
+    }
+
+    /// Writes `frame` (frame `index`, whose [`Sequence::frame_fingerprint`] is
+    /// `fingerprint`) into every output and records its files.
+    fn write(
+        &mut self,
+        frame: &RenderedFrame,
+        (index, fingerprint): (u32, u64),
+    ) -> Result<(), Error> {
+        self.summary.stats.add(frame.stats());
         let films = frame.films();
         let raw: Vec<Cow<Film>> = films.iter().map(Cow::Borrowed).collect();
         // Bloom and metering only for outputs that show them.
-        let (display, transform) = if display_referred {
-            sequence.look().prepare(films, frame.exposure())
+        let (display, transform) = if self.display_referred {
+            self.sequence.look().prepare(films, frame.exposure())
         } else {
             (raw.clone(), ToneTransform::exposure(frame.exposure()))
         };
-        for target in &mut targets {
+        for target in &mut self.targets {
             let shown = if target.output.is_display_referred() {
                 &display
             } else {
@@ -366,44 +446,65 @@ pub fn run(
             };
             let settings = frame_settings(target.output, fingerprint);
             match add_rendered_frame(target, &images, settings) {
-                Ok(written) => summary.written.extend(written),
-                Err(_) if stopped(options) => return Err(interrupted(&summary, &targets)),
+                Ok(written) => self.summary.written.extend(written),
+                Err(_) if stopped(self.options) => {
+                    return Err(interrupted(&self.summary, &self.targets));
+                }
                 Err(error) => return Err(error),
             }
         }
-        summary.frames += 1;
+        self.summary.frames += 1;
+        Ok(())
+    }
+
+    /// Reports `frame` (frame `index`), just written, with when its render began and the
+    /// ray tables built for it, and for tests holds there if asked.
+    fn report(
+        &self,
+        frame: &RenderedFrame,
+        index: u32,
+        (started, tables): (Instant, Vec<TableBuild>),
+        progress: &mut impl FnMut(Event),
+    ) {
+        let summary = &self.summary;
         progress(Event::Frame(Progress {
             done: summary.frames + summary.skipped,
-            rays_per_second: summary.stats.rays as f64 / started.elapsed().as_secs_f64(),
+            rays_per_second: summary.stats.rays as f64 / self.started.elapsed().as_secs_f64(),
             index,
-            seconds: frame_started.elapsed().as_secs_f64(),
+            seconds: started.elapsed().as_secs_f64(),
             rays: frame.stats().rays,
-            tables: cache.take_builds(),
+            tables,
         }));
-        crate::testing::hold_after_frame(index, &options.stop);
+        crate::testing::hold_after_frame(index, &self.options.stop);
     }
-    folders.check()?;
-    for i in 0..targets.len() {
-        // What a stop while this output is finished leaves unwritten: it and those after it.
-        let if_stopped = interrupted(&summary, &targets);
-        let target = &mut targets[i];
-        if let Some(writer) = target.writer.take() {
-            let written = match writer.finish() {
-                Ok(written) => written,
-                Err(_) if stopped(options) => return Err(if_stopped),
-                Err(error) => return Err(error),
-            };
-            let whole = target.whole;
-            record(target, &written, whole)?;
-            summary.written.extend(written);
+
+    /// Completes the GIFs and videos once every frame is in, records them, and removes
+    /// their kept frames.
+    fn finish(mut self) -> Result<Summary, Error> {
+        self.folders.check()?;
+        let (options, summary, targets) = (self.options, &mut self.summary, &mut self.targets);
+        for i in 0..targets.len() {
+            // What a stop while this output is finished leaves unwritten: it and those after it.
+            let if_stopped = interrupted(summary, targets);
+            let target = &mut targets[i];
+            if let Some(writer) = target.writer.take() {
+                let written = match writer.finish() {
+                    Ok(written) => written,
+                    Err(_) if stopped(options) => return Err(if_stopped),
+                    Err(error) => return Err(error),
+                };
+                let whole = target.whole;
+                record(target, &written, whole)?;
+                summary.written.extend(written);
+            }
+            if let Some(kept) = target.kept.take() {
+                let folder = kept.folder().to_path_buf();
+                kept.remove().map_err(write_error(&folder))?;
+            }
         }
-        if let Some(kept) = target.kept.take() {
-            let folder = kept.folder().to_path_buf();
-            kept.remove().map_err(write_error(&folder))?;
-        }
+        self.summary.seconds = self.started.elapsed().as_secs_f64();
+        Ok(self.summary)
     }
-    summary.seconds = started.elapsed().as_secs_f64();
-    Ok(summary)
 }
 
 /// Whether the run has been asked to stop (Ctrl-C, SIGTERM, SIGHUP).

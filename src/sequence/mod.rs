@@ -901,4 +901,19 @@ mod tests {
         assert_ne!(with("Velocity(x: 0.1)"), with("Velocity(x: 0.2)"));
         assert_ne!(resting, with("FreeFall"));
     }
+
+    #[test]
+    fn a_run_of_more_than_one_frame_needs_the_film_of_the_frame_in_flight() {
+        let text = "(frames: 3, resolution: (40, 30), samples: 1, \
+                    camera: (orbit: (radius: 12.0)), outputs: [Png(path: \"f.####.png\")])";
+        let sequence = Sequence::from_ron(text, Path::new("m.ron"), &Overrides::default()).unwrap();
+        let film = 40 * 30 * std::mem::size_of::<crate::render::PixelValue>() as u64;
+        let (one, two) = (sequence.memory_needed(1), sequence.memory_needed(2));
+        // One manifest record more, and the film of the frame rendered while one is written.
+        assert_eq!(two.bytes - one.bytes, film + build::MANIFEST_RECORD_BYTES);
+        assert_eq!(
+            sequence.memory_needed(3).bytes - two.bytes,
+            build::MANIFEST_RECORD_BYTES
+        );
+    }
 }

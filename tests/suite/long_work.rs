@@ -55,6 +55,41 @@ fn progress_is_reported_within_a_frame_for_every_band_of_rows() {
     }
 }
 
+#[test]
+fn frames_in_flight_report_in_order_each_once_its_file_is_written() {
+    let dir = Scratch::new("event-order");
+    let out = dir.join("out");
+    let file = dir.write(
+        "order.ron",
+        format!(
+            "(frames: 4, resolution: (24, 100), samples: 1, camera: (orbit: (radius: 12.0)),
+              outputs: [Png(path: \"{}/f.####.png\")])",
+            out.display()
+        ),
+    );
+    let sequence = Sequence::load(&file, &Overrides::default()).unwrap();
+    let mut frame = 0;
+    run(
+        &sequence,
+        0..4,
+        &RunOptions::default(),
+        |event| match event {
+            Event::Rows(rows) => assert_eq!(rows.index, frame, "rows of another frame"),
+            Event::Frame(p) => {
+                assert_eq!((p.index, p.done), (frame, frame + 1));
+                let written = out.join(format!("f.{:04}.png", frame + 1));
+                assert!(
+                    written.is_file(),
+                    "frame {frame} reported before it was written"
+                );
+                frame += 1;
+            }
+        },
+    )
+    .unwrap();
+    assert_eq!(frame, 4);
+}
+
 /// The rays a render of `text`'s first frame traced, and what the sequence says it traces.
 fn rays_of(dir: &Scratch, text: &str) -> (u64, lensing::report::RayCount) {
     let file = dir.write("rays.ron", text);

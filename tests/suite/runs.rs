@@ -540,3 +540,49 @@ fn a_run_whose_output_folder_is_removed_stops_at_the_next_frame() {
         "frames went on into a re-created folder"
     );
 }
+
+#[test]
+fn a_frame_that_cannot_be_written_while_the_next_renders_stops_the_run_naming_its_file() {
+    let dir = Scratch::new("in-flight-error");
+    orbit_shot(
+        &dir,
+        "shot",
+        6,
+        (16, 12),
+        "Png(path: \"out/f.####.png\"), Gif(path: \"out/a.gif\")",
+    );
+    let held = lensing(["render", "shot.ron"])
+        .dir(dir.path())
+        .spawn_held(0, dir.join("hold"));
+    // Frame 1 renders while the run holds after frame 0; a folder in the place of its file
+    // makes writing it fail, with frame 2 rendering by then.
+    std::fs::create_dir_all(dir.join("out/f.0002.png/in-the-way")).unwrap();
+    let output = held.release();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert_eq!(output.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("out/f.0002.png: cannot write"), "{stderr}");
+    let mut names: Vec<String> = std::fs::read_dir(dir.join("out"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|name| !name.starts_with('.'))
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["f.0001.png", "f.0002.png"],
+        "frame 0 and the folder"
+    );
+    assert!(dir.join("out/f.0002.png").is_dir());
+    let kept = dir.join("out/.a.gif.frames");
+    let partial = |folder: &Path| {
+        std::fs::read_dir(folder).unwrap().any(|e| {
+            e.unwrap()
+                .file_name()
+                .to_string_lossy()
+                .ends_with(".partial")
+        })
+    };
+    assert!(!partial(&dir.join("out")), "a temporary file was left");
+    assert!(!partial(&kept), "a temporary kept frame was left");
+    assert_eq!(pngs_in(&kept), 1, "frame 0 kept for the GIF, and only it");
+}

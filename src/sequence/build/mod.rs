@@ -200,10 +200,11 @@ pub struct MemoryNeed {
 /// What a run of `frames` frames holds at once: per view the film and its arranged copy,
 /// bloom's working images, the window of traced samples (which grows with the samples per
 /// pixel), every frame of every GIF (8-bit RGB per pixel), and the manifest's record of
-/// every file ([`MANIFEST_RECORD_BYTES`] each). Motion blur adds its sub-frames into the one
-/// film as they are rendered, so they need nothing more. The frames kept while a GIF or a
-/// video is made are on disk and read back one frame at a time, so they need no more than
-/// the frames themselves.
+/// every file ([`MANIFEST_RECORD_BYTES`] each). With more than one frame, the next frame's
+/// film per view too: it is rendered while the one before is written. Motion blur adds its
+/// sub-frames into the one film as they are rendered, so they need nothing more. The frames
+/// kept while a GIF or a video is made are on disk and read back one frame at a time, so
+/// they need no more than the frames themselves.
 pub(crate) fn memory_needed(
     settings: &Settings,
     frames: u32,
@@ -213,7 +214,8 @@ pub(crate) fn memory_needed(
 ) -> MemoryNeed {
     let pixels = u64::from(settings.width()) * u64::from(settings.height()) * u64::from(views);
     let bloom_images = if look.bloom().is_some() { 6 } else { 0 };
-    let films = pixels * 2 * std::mem::size_of::<PixelValue>() as u64
+    let in_flight = u64::from(frames > 1);
+    let films = pixels * (2 + in_flight) * std::mem::size_of::<PixelValue>() as u64
         + pixels * bloom_images * std::mem::size_of::<glam::Vec3>() as u64;
     let gifs = outputs
         .iter()

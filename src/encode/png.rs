@@ -3,6 +3,7 @@
 use std::io;
 use std::path::Path;
 
+use glam::Vec3;
 use image::ImageEncoder;
 use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use rayon::prelude::*;
@@ -27,21 +28,33 @@ pub enum PngCompression {
 
 /// The film's beauty pass through `transform` as 8-bit sRGB, row by row.
 pub fn beauty_srgb8(film: &Film, transform: &ToneTransform) -> Vec<u8> {
-    film.beauty
-        .par_iter()
-        .flat_map_iter(|p| srgb8(transform.apply(p.rgb)))
-        .collect()
+    beauty_bytes::<3>(film, |rgb| srgb8(transform.apply(rgb)))
 }
 
 /// The film's beauty pass through `transform` as 16-bit sRGB samples in this machine's byte
 /// order, as the image crate's encoder takes them (it writes them big-endian, as PNG stores
 /// them).
 fn beauty_srgb16_ne(film: &Film, transform: &ToneTransform) -> Vec<u8> {
-    film.beauty
-        .par_iter()
-        .flat_map_iter(|p| srgb16(transform.apply(p.rgb)).map(u16::to_ne_bytes))
-        .flatten_iter()
-        .collect()
+    beauty_bytes::<6>(film, |rgb| {
+        let [r, g, b] = srgb16(transform.apply(rgb)).map(u16::to_ne_bytes);
+        [r[0], r[1], g[0], g[1], b[0], b[1]]
+    })
+}
+
+/// The film's beauty pass as `N` bytes a pixel from `encode`, row by row, each row converted
+/// in parallel straight into its place.
+fn beauty_bytes<const N: usize>(film: &Film, encode: impl Fn(Vec3) -> [u8; N] + Sync) -> Vec<u8> {
+    let width = (film.width as usize).max(1);
+    let mut bytes = vec![0; film.beauty.len() * N];
+    bytes
+        .par_chunks_mut(width * N)
+        .zip(film.beauty.par_chunks(width))
+        .for_each(|(row, pixels)| {
+            for (out, pixel) in row.chunks_exact_mut(N).zip(pixels) {
+                out.copy_from_slice(&encode(pixel.rgb));
+            }
+        });
+    bytes
 }
 
 /// Writes the film's beauty pass through `transform` to `path` as an 8-bit (or 16-bit)

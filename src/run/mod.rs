@@ -44,7 +44,8 @@ pub struct Progress {
     pub rays_per_second: f64,
     /// The frame just rendered (numbered from 0).
     pub index: u32,
-    /// Wall-clock seconds that frame took, its files written.
+    /// Wall-clock seconds from the start of that frame's render until its files were
+    /// written (the frame before was being written as it began to render).
     pub seconds: f64,
     /// Rays traced for that frame.
     pub rays: u64,

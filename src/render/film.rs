@@ -88,6 +88,23 @@ impl Film {
         }
     }
 
+    /// [`Film::blank`], reusing the memory of `spare` (a film no longer needed) when it has
+    /// that size and room for the same passes: every value set to zero, no new pages.
+    pub fn blank_reusing(spare: Option<Film>, width: u32, height: u32, passes: bool) -> Film {
+        let count = width as usize * height as usize;
+        match spare {
+            Some(mut film)
+                if (film.width, film.height) == (width, height)
+                    && film.passes.len() == if passes { count } else { 0 } =>
+            {
+                film.beauty.fill(Beauty::default());
+                film.passes.fill(Passes::default());
+                film
+            }
+            _ => Film::blank(width, height, passes),
+        }
+    }
+
     /// Whether the film holds render passes.
     pub fn has_passes(&self) -> bool {
         !self.passes.is_empty()

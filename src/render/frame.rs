@@ -37,6 +37,11 @@ impl RenderedFrame {
     pub fn stats(&self) -> &Stats {
         &self.stats
     }
+
+    /// Its films, for a later frame to render into ([`render_frame_reporting`]).
+    pub(crate) fn into_films(self) -> Vec<Film> {
+        self.films
+    }
 }
 
 /// The pixel rows a render of frame `index` traces: the image's height for each view, at
@@ -65,7 +70,7 @@ pub fn render_frame(
     cache: &TracerCache,
     stop: &AtomicBool,
 ) -> Option<RenderedFrame> {
-    render_frame_reporting(sequence, index, cache, stop, &mut |_| {})
+    render_frame_reporting(sequence, index, cache, stop, &mut |_| {}, Vec::new())
 }
 
 /// How far the render of a frame has got: pixel rows finished of all the rows its views
@@ -80,13 +85,15 @@ pub struct RowProgress {
     pub rows: u64,
 }
 
-/// [`render_frame`], calling `progress` after every chunk of rows rendered.
+/// [`render_frame`], calling `progress` after every chunk of rows rendered, and rendering
+/// into the memory of `spare` (the films of a frame written already) where it can.
 pub(crate) fn render_frame_reporting(
     sequence: &Sequence,
     index: u32,
     cache: &TracerCache,
     stop: &AtomicBool,
     progress: &mut dyn FnMut(RowProgress),
+    mut spare: Vec<Film>,
 ) -> Option<RenderedFrame> {
     let unchecked = sequence.motion_blur().is_some() && !sequence.sub_frames_were_checked(index);
     if unchecked && sequence.check_frames(&(index..index + 1)).is_err() {
@@ -116,7 +123,10 @@ pub(crate) fn render_frame_reporting(
         stats.add(&counts);
         Some(())
     };
-    let blank = || Film::blank(settings.width(), settings.height(), settings.passes());
+    let mut blank = || {
+        let (width, height) = (settings.width(), settings.height());
+        Film::blank_reusing(spare.pop(), width, height, settings.passes())
+    };
     let films = if sequence.motion_blur().is_none() {
         own.views
             .iter()

@@ -13,8 +13,8 @@ use std::sync::mpsc::{Receiver, Sender, channel};
 use std::thread::Scope;
 use std::time::Instant;
 
-use crate::render::RowProgress;
 use crate::render::frame::{RenderedFrame, render_frame_reporting};
+use crate::render::{Film, RowProgress};
 use crate::sequence::Sequence;
 use crate::tracer::{TableBuild, TracerCache};
 
@@ -39,10 +39,13 @@ enum Message {
     Done(Rendered),
 }
 
+/// A frame to render, and the films of a frame written already to render it into.
+type Job = (u32, Vec<Film>);
+
 /// The run's end of the render thread. Dropping it halts the frame being rendered (between
 /// chunks of rows) and lets the thread end; the scope it was started in waits for that.
 pub(super) struct Renderer<'a> {
-    jobs: Option<Sender<u32>>,
+    jobs: Option<Sender<Job>>,
     messages: Receiver<Message>,
     halt: &'a AtomicBool,
 }
@@ -61,8 +64,8 @@ impl<'a> Renderer<'a> {
         let (jobs, asked) = channel();
         let (told, messages) = channel();
         scope.spawn(move || {
-            for index in asked {
-                let done = render_one(sequence, index, cache, (stop, halt), &told);
+            for job in asked {
+                let done = render_one(sequence, job, cache, (stop, halt), &told);
                 if told.send(Message::Done(done)).is_err() {
                     return;
                 }
@@ -75,12 +78,13 @@ impl<'a> Renderer<'a> {
         }
     }
 
-    /// Asks for frame `index`; the thread starts it at once if it is idle.
-    pub(super) fn render(&self, index: u32) {
+    /// Asks for frame `index`, to be rendered into the memory of `spare` (the films of a
+    /// frame written already, or none); the thread starts it at once if it is idle.
+    pub(super) fn render(&self, index: u32, spare: Vec<Film>) {
         if let Some(jobs) = &self.jobs {
             // The thread only ends once the jobs are closed, or by a panic, which
             // `receive` passes on.
-            let _ = jobs.send(index);
+            let _ = jobs.send((index, spare));
         }
     }
 
@@ -103,13 +107,14 @@ impl Drop for Renderer<'_> {
     }
 }
 
-/// Renders frame `index` on the render thread, telling `told` its rows' progress; gives up
+/// Renders frame `index` on the render thread into the memory of the films `spare`,
+/// telling `told` its rows' progress; gives up
 /// once either flag of `stops` (the run's stop, the renderer's halt) is set. The run's stop
 /// is copied into the halt before the frame and after every chunk of rows, which is where
 /// the render looks at it.
 fn render_one(
     sequence: &Sequence,
-    index: u32,
+    (index, spare): Job,
     cache: &TracerCache,
     (stop, halt): (&AtomicBool, &AtomicBool),
     told: &Sender<Message>,
@@ -121,10 +126,11 @@ fn render_one(
     };
     let started = Instant::now();
     relay();
-    let frame = render_frame_reporting(sequence, index, cache, halt, &mut |rows| {
+    let rows = &mut |rows| {
         relay();
         let _ = told.send(Message::Rows(rows));
-    });
+    };
+    let frame = render_frame_reporting(sequence, index, cache, halt, rows, spare);
     Rendered {
         index,
         frame,

@@ -364,8 +364,10 @@ impl Run<'_> {
         let mut next = self.next_to_render(frames.start..frames.end)?;
         self.add_skipped(frames.start..next.map_or(frames.end, |(index, _)| index))?;
         if let Some((index, _)) = next {
-            renderer.render(index);
+            renderer.render(index, Vec::new());
         }
+        // The films of the frame written last, for the one after the next to render into.
+        let mut spare = Vec::new();
         while let Some((index, fingerprint)) = next {
             let Rendered {
                 index: came,
@@ -383,10 +385,11 @@ impl Run<'_> {
             self.folders.check()?;
             next = self.next_to_render(index + 1..frames.end)?;
             if let Some((later, _)) = next {
-                renderer.render(later);
+                renderer.render(later, std::mem::take(&mut spare));
             }
             self.write(&frame, (index, fingerprint))?;
             self.report(&frame, index, (started, tables), progress);
+            spare = frame.into_films();
             self.add_skipped(index + 1..next.map_or(frames.end, |(later, _)| later))?;
         }
         Ok(())

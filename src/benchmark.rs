@@ -310,6 +310,50 @@ impl SpeedCase {
     }
 }
 
+/// A whole-process row of `lensing bench`: `lensing render` of one of the frozen scenes of
+/// `benches/scenes/`, timed from outside, start-up and the files written included.
+#[derive(Clone, Copy, Debug)]
+pub struct WholeProcessCase {
+    /// What is measured, as the table names it.
+    pub name: &'static str,
+    /// The scene, relative to the repository.
+    pub scene: &'static str,
+    /// Further arguments of `lensing render`.
+    pub args: &'static [&'static str],
+    /// The name of the `--output` file (in a scratch folder).
+    pub output: &'static str,
+    /// The most runs it is measured in.
+    pub most_runs: usize,
+}
+
+/// The whole-process rows of `lensing bench`: the first three measurements of the speed
+/// work's targets (docs/PERFORMANCE.md), the long two in at most 3 runs.
+pub fn whole_process_cases() -> Vec<WholeProcessCase> {
+    vec![
+        WholeProcessCase {
+            name: "default.ron 1024x786, 1 sample",
+            scene: "benches/scenes/default.ron",
+            args: &["--resolution", "1024x786", "--samples", "1"],
+            output: "default.png",
+            most_runs: usize::MAX,
+        },
+        WholeProcessCase {
+            name: "turntable_1080.ron (24 frames 1920x1080)",
+            scene: "benches/scenes/turntable_1080.ron",
+            args: &[],
+            output: "turntable.####.png",
+            most_runs: 3,
+        },
+        WholeProcessCase {
+            name: "orbit.ron 640x360, 1 sample (120-frame GIF)",
+            scene: "benches/scenes/orbit.ron",
+            args: &["--resolution", "640x360", "--samples", "1"],
+            output: "orbit.gif",
+            most_runs: 3,
+        },
+    ]
+}
+
 /// The samplings `lensing bench`'s quality rows compare with 16×16, each with its name.
 pub fn quality_samplings() -> Vec<(&'static str, Sampling)> {
     vec![

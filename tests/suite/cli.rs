@@ -490,3 +490,25 @@ fn threads_sets_the_worker_pool_before_the_file_is_checked() {
         "{one} threads with --threads 1, {eight} with --threads 8"
     );
 }
+
+#[test]
+fn bench_times_the_speed_targets_as_whole_processes() {
+    let output = lensing(["bench", "--runs", "1", "--quality", "32x24"]).ok();
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    for name in [
+        "default.ron 1024x786, 1 sample",
+        "turntable_1080.ron (24 frames 1920x1080)",
+        "orbit.ron 640x360, 1 sample (120-frame GIF)",
+    ] {
+        let line = stdout
+            .lines()
+            .find(|line| line.contains(name))
+            .unwrap_or_else(|| panic!("no row {name} in:\n{stdout}"));
+        let seconds: f64 = line[line.find(name).unwrap() + name.len()..]
+            .trim()
+            .trim_end_matches(" s")
+            .parse()
+            .unwrap_or_else(|_| panic!("no time in {line:?}"));
+        assert!(seconds > 0.0, "{line}");
+    }
+}

@@ -225,6 +225,11 @@ fn motion_blur_adds_its_sub_frames_into_one_film_whatever_their_number() {
             .peak_memory()
     };
     let (one, eight) = (peak(1), peak(8));
+    // The premise: the kernel gave a peak, and the one-sub-frame run holds a whole film.
+    assert!(
+        one > film,
+        "1 sub-frame peaked at {one} bytes, less than its film of {film}"
+    );
     assert!(
         eight < one + film + film / 2,
         "8 sub-frames peaked at {eight} bytes against {one} for 1 (a film is {film})"

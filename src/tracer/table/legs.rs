@@ -183,7 +183,7 @@ impl OrbitLegs {
     }
 
     /// The leg of the orbit of impact parameter `b` > b_c from its periapsis out to
-    /// infinity, kept as u·b ([`Row::scaled`]).
+    /// infinity, kept as u·b ([`Leg`]).
     fn escaping_leg(b: f64, strength: f64) -> Leg {
         let row = integrate_row(periapsis(b, strength), 0.0, strength, SAMPLES_PER_LEG);
         debug_assert_eq!(row.end, RowEnd::Escaped, "b {b}");

@@ -4,8 +4,6 @@ use std::io;
 use std::path::Path;
 
 use glam::Vec3;
-use image::ImageEncoder;
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
 use rayon::prelude::*;
 use serde::Deserialize;
 
@@ -13,6 +11,9 @@ use super::atomic::write_atomically;
 use crate::color::quantize::{srgb8, srgb16};
 use crate::color::tone::ToneTransform;
 use crate::render::Film;
+pub(crate) use file::{Deflate, RgbImage};
+
+pub(crate) mod file;
 
 /// How hard the PNG encoder compresses: a trade of file size against time.
 #[derive(Clone, Copy, Debug, Default, Deserialize, PartialEq, Eq)]
@@ -31,12 +32,11 @@ pub fn beauty_srgb8(film: &Film, transform: &ToneTransform) -> Vec<u8> {
     beauty_bytes::<3>(film, |rgb| srgb8(transform.apply(rgb)))
 }
 
-/// The film's beauty pass through `transform` as 16-bit sRGB samples in this machine's byte
-/// order, as the image crate's encoder takes them (it writes them big-endian, as PNG stores
-/// them).
-fn beauty_srgb16_ne(film: &Film, transform: &ToneTransform) -> Vec<u8> {
+/// The film's beauty pass through `transform` as 16-bit sRGB samples, big-endian as PNG
+/// stores them.
+fn beauty_srgb16_be(film: &Film, transform: &ToneTransform) -> Vec<u8> {
     beauty_bytes::<6>(film, |rgb| {
-        let [r, g, b] = srgb16(transform.apply(rgb)).map(u16::to_ne_bytes);
+        let [r, g, b] = srgb16(transform.apply(rgb)).map(u16::to_be_bytes);
         [r[0], r[1], g[0], g[1], b[0], b[1]]
     })
 }
@@ -66,25 +66,21 @@ pub fn write_png(
     sixteen_bit: bool,
     path: &Path,
 ) -> io::Result<()> {
-    let (bytes, colour) = if sixteen_bit {
-        (
-            beauty_srgb16_ne(film, transform),
-            image::ExtendedColorType::Rgb16,
-        )
+    let samples = if sixteen_bit {
+        beauty_srgb16_be(film, transform)
     } else {
-        (
-            beauty_srgb8(film, transform),
-            image::ExtendedColorType::Rgb8,
-        )
+        beauty_srgb8(film, transform)
     };
-    let (level, filter) = match compression {
-        PngCompression::Fast => (CompressionType::Fast, FilterType::Sub),
-        PngCompression::Default => (CompressionType::Default, FilterType::Adaptive),
-        PngCompression::Best => (CompressionType::Best, FilterType::Adaptive),
+    let deflate = match compression {
+        PngCompression::Fast => Deflate::Fast,
+        PngCompression::Default => Deflate::Level(6),
+        PngCompression::Best => Deflate::Level(9),
     };
-    write_atomically(path, |writer| {
-        PngEncoder::new_with_quality(writer, level, filter)
-            .write_image(&bytes, film.width, film.height, colour)
-            .map_err(io::Error::other)
-    })
+    let image = RgbImage {
+        width: film.width,
+        height: film.height,
+        sixteen_bit,
+        samples: &samples,
+    };
+    write_atomically(path, |out| file::write(out, &image, deflate))
 }

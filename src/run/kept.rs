@@ -8,11 +8,11 @@
 use std::io;
 use std::path::{Path, PathBuf};
 
-use image::codecs::png::{CompressionType, FilterType, PngEncoder};
-use image::{ExtendedColorType, ImageEncoder, ImageReader};
+use image::ImageReader;
 
 use super::manifest::{Manifest, Verdict};
 use crate::encode::atomic::write_atomically;
+use crate::encode::png::{Deflate, RgbImage, file as png_file};
 use crate::encode::writer::Srgb8Image;
 use crate::encode::{Output, own_files};
 
@@ -82,16 +82,13 @@ impl KeptFrames {
         own_files::create_folder(&self.folder)?;
         for (place, image) in images.iter().enumerate() {
             let file = self.file(index, place);
-            write_atomically(&file, |out| {
-                PngEncoder::new_with_quality(out, CompressionType::Fast, FilterType::Adaptive)
-                    .write_image(
-                        &image.rgb,
-                        image.width,
-                        image.height,
-                        ExtendedColorType::Rgb8,
-                    )
-                    .map_err(io::Error::other)
-            })?;
+            let png = RgbImage {
+                width: image.width,
+                height: image.height,
+                sixteen_bit: false,
+                samples: &image.rgb,
+            };
+            write_atomically(&file, |out| png_file::write(out, &png, Deflate::Fast))?;
             self.manifest.record(&file, settings)?;
         }
         Ok(())

@@ -195,6 +195,42 @@ fn a_16_bit_png_reads_back_in_pillow_as_the_8_bit_png_of_the_same_frame() {
     }
 }
 
+#[test]
+fn pngs_of_every_compression_deflated_in_bands_read_back_in_zlib_and_pillow_alike() {
+    // 400×300 is 361 KB of rows at 8 bits, several bands of the parallel deflate.
+    let dir = Scratch::new("png_bands");
+    let names = ["fast.png", "default.png", "best.png"];
+    let outputs: Vec<String> = names
+        .iter()
+        .zip(["Fast", "Default", "Best"])
+        .map(|(name, compression)| {
+            format!(
+                "Png(path: {:?}, compression: {compression})",
+                dir.join(name)
+            )
+        })
+        .collect();
+    let file = dir.write(
+        "bands.ron",
+        format!(
+            "(resolution: (400, 300), samples: 1, camera: (position: (0.0, 1.0, -20.0), fov: 50.0),
+              scene: (sky: Stars(), disk: (inner: 3.0, outer: 12.0), dust: (strength: 0.03)),
+              outputs: [{}])",
+            outputs.join(", ")
+        ),
+    );
+    lensing(["render"]).arg(&file).ok();
+    let paths: Vec<String> = names
+        .iter()
+        .map(|n| dir.join(n).to_string_lossy().into_owned())
+        .collect();
+    let mut args = vec!["20000"];
+    args.extend(paths.iter().map(String::as_str));
+    if let Some(out) = run_oracle("check_png_stream.py", &["PIL"], &args) {
+        assert!(out.contains("ok"), "{out}");
+    }
+}
+
 /// The numbered files of a PNG and an EXR sequence.
 fn sequence_files(dir: &Path) -> Vec<PathBuf> {
     let mut files: Vec<PathBuf> = std::fs::read_dir(dir)

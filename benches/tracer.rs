@@ -101,7 +101,7 @@ fn frame_1920x1080_table(bencher: Bencher, sky: &str) {
     let sky = view.scene().sky().with_kind(kind).unwrap();
     let scene = view.scene().clone().with_sky(sky);
     let view = View::new(*view.camera(), scene, view.gravity()).unwrap();
-    let tracer = view.tracer(&sequence.tracer_cache());
+    let tracer = view.tracer(&sequence.tracer_cache(), sequence.settings());
     bencher.bench(|| black_box(render(&view, &tracer, sequence.settings())));
 }
 /// Sample radius of the star-index benchmarks (radians), about the renderer's.

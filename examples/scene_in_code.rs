@@ -26,7 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let view = View::new(camera, scene, 1.0)?;
     let settings = Settings::new(200, 150, Sampling::Grid(1), false)?;
     let cache = TracerCache::new(TracerMode::Auto, lensing::Integrator::default());
-    let (film, stats) = render(&view, &view.tracer(&cache), &settings);
+    let (film, stats) = render(&view, &view.tracer(&cache, &settings), &settings);
     let dark = film
         .beauty
         .iter()

@@ -62,7 +62,7 @@ fn embedded(
 /// and returns the seconds the render took and its counts.
 pub fn time_frame(sequence: &Sequence) -> (f64, Stats) {
     let view = &sequence.frame(0).views[0];
-    let tracer = view.tracer(&sequence.tracer_cache());
+    let tracer = view.tracer(&sequence.tracer_cache(), sequence.settings());
     let started = Instant::now();
     let (_, stats) = render(view, &tracer, sequence.settings());
     (started.elapsed().as_secs_f64(), stats)
@@ -73,7 +73,7 @@ pub fn time_frame(sequence: &Sequence) -> (f64, Stats) {
 pub fn time_look(sequence: &Sequence) -> f64 {
     let spec = sequence.frame(0);
     let view = &spec.views[0];
-    let tracer = view.tracer(&sequence.tracer_cache());
+    let tracer = view.tracer(&sequence.tracer_cache(), sequence.settings());
     let (film, _) = render(view, &tracer, sequence.settings());
     let films = [film];
     let started = Instant::now();
@@ -109,7 +109,7 @@ pub fn quality(width: u32, height: u32, samplings: &[Sampling], runs: usize) -> 
     };
     let image = |sequence: &Sequence| {
         let view = &sequence.frame(0).views[0];
-        let tracer = view.tracer(&sequence.tracer_cache());
+        let tracer = view.tracer(&sequence.tracer_cache(), sequence.settings());
         let (film, stats) = render(view, &tracer, sequence.settings());
         (beauty_srgb8(&film, &ToneTransform::exposure(0.0)), stats)
     };

@@ -77,7 +77,9 @@ pub use scene::texture::{Texture, TextureError};
 pub use sequence::frame_range::{FrameRange, FrameRangeError};
 pub use sequence::{CameraMotion, FrameSpec, MotionBlur, Overrides, Sequence, ViewSet};
 pub use spacetime::disk_orbit::Shifts;
-pub use tracer::{Integrator, Scheme, TableBuild, Tracer, TracerCache, TracerMode};
+pub use tracer::{
+    Integrator, Scheme, TABLE_FROM_RAYS, TableBuild, Tracer, TracerCache, TracerMode,
+};
 
 /// What `lensing check` says of a sequence, as data: [`report::SequenceReport`].
 pub mod report {

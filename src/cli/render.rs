@@ -12,7 +12,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use lensing::Error;
 use lensing::report::warnings;
 use lensing::{Event, Progress, RunOptions, Summary, run};
-use lensing::{Integrator, Scheme, TableBuild, TracerMode};
+use lensing::{Integrator, Scheme, TABLE_FROM_RAYS, TableBuild, TracerMode};
 use lensing::{Overrides, Sequence};
 
 use crate::{RenderArgs, Verbosity, set_threads};
@@ -108,7 +108,8 @@ pub fn describe_tracer(sequence: &Sequence) -> String {
     match sequence.tracer() {
         TracerMode::Auto => format!(
             "auto: a ray table per observer radius and gravity strength where a table can \
-             serve (outside the photon sphere), else integration ({integrator})"
+             serve (outside the photon sphere; the rays of views of fewer than {TABLE_FROM_RAYS} \
+             first-pass rays on the orbit legs directly), else integration ({integrator})"
         ),
         TracerMode::Integrate => format!("integrate every ray ({integrator})"),
         TracerMode::Table => {
@@ -136,10 +137,12 @@ fn report_frame(sequence: &Sequence, progress: &Progress) {
     let cache = sequence.tracer_cache();
     let mut backends: Vec<&str> = Vec::new();
     for view in &sequence.frame(progress.index).views {
-        let backend = if cache.uses_table(view.camera().position().length(), view.gravity()) {
-            "table"
-        } else {
+        let backend = if !cache.uses_table(view.camera().position().length(), view.gravity()) {
             "integrate"
+        } else if sequence.settings().first_pass_rays() < TABLE_FROM_RAYS {
+            "orbit legs"
+        } else {
+            "table"
         };
         if !backends.contains(&backend) {
             backends.push(backend);

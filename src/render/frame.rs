@@ -111,7 +111,7 @@ pub(crate) fn render_frame_reporting(
         let before = rows.done;
         let counts = render_into(
             view,
-            &view.tracer(cache),
+            &view.tracer(cache, settings),
             settings,
             into,
             stop,

@@ -83,9 +83,10 @@ impl View {
         self.gravity
     }
 
-    /// The back-end `cache` chooses for this view's observer.
-    pub fn tracer(&self, cache: &TracerCache) -> Tracer {
-        cache.for_observer(self.camera.position(), self.gravity)
+    /// The back-end `cache` chooses for this view's observer, rendered with `settings`.
+    pub fn tracer(&self, cache: &TracerCache, settings: &Settings) -> Tracer {
+        let rays = settings.first_pass_rays();
+        cache.for_observer(self.camera.position(), self.gravity, rays)
     }
 }
 
@@ -254,6 +255,12 @@ impl Settings {
     /// Samples per pixel.
     pub fn sampling(&self) -> Sampling {
         self.sampling
+    }
+
+    /// Rays the first pass traces: a k×k grid in every pixel.
+    pub fn first_pass_rays(&self) -> u64 {
+        let k = u64::from(self.sampling.first_pass());
+        u64::from(self.width) * u64::from(self.height) * k * k
     }
 
     /// Whether the passes besides the beauty image are rendered.

@@ -62,7 +62,7 @@ impl Sequence {
         let small = Settings::new(CALIBRATION_WIDTH, height, Sampling::Grid(1), false)
             .expect("a small grid-sampled image keeps every rule of the settings");
         let view = &self.frame(0).views[0];
-        let tracer = view.tracer(&self.tracer_cache());
+        let tracer = view.tracer(&self.tracer_cache(), &small);
         let started = Instant::now();
         let (_, stats) = render(view, &tracer, &small);
         stats.rays as f64 / started.elapsed().as_secs_f64().max(1e-9)

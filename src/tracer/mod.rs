@@ -31,6 +31,8 @@ pub enum Tracer {
     Integrate(Integrator),
     /// Look rays up in a table built for the observer's radius and gravity strength.
     Table(Arc<RayTable>),
+    /// Trace rays directly on the orbit legs of the gravity strength, at any radius.
+    Legs(Arc<OrbitLegs>),
 }
 
 impl Tracer {
@@ -43,6 +45,7 @@ impl Tracer {
                 integrator.trace(position, direction, strength)
             }
             Tracer::Table(table) => table.trace(position, local),
+            Tracer::Legs(legs) => legs.trace(position, local),
         }
     }
 
@@ -63,6 +66,7 @@ impl Tracer {
                 }
             }
             Tracer::Table(table) => table.trace_each(position, locals, visit),
+            Tracer::Legs(legs) => legs.trace_each(position, locals, visit),
         }
     }
 }
@@ -81,6 +85,14 @@ pub enum TracerMode {
 
 /// How many tables [`TracerCache`] keeps (stereo eyes, and a few radii revisited).
 const CACHED_TABLES: usize = 4;
+
+/// The fewest first-pass rays of a view for which [`TracerCache`] makes a table of the
+/// observer's radius; the rays of smaller views are traced on the orbit legs directly. A
+/// table is 1,024 rows read off the legs; a ray costs a few hundred instructions more on
+/// the legs than in a table. Measured on a frame of the fly-by (8 radii, adaptive
+/// sampling; docs/PERFORMANCE.md), the legs take 14% fewer instructions at 32×24, as many
+/// at 64×48 and 8% more at 96×72.
+pub const TABLE_FROM_RAYS: u64 = 3_000;
 
 /// A ray table [`TracerCache`] built: for which observer, and how long it took.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -139,11 +151,18 @@ impl TracerCache {
         self.mode != TracerMode::Integrate && RayTable::serves(radius, strength)
     }
 
-    /// The back-end for an observer at `position` in gravity strength `strength`.
-    pub fn for_observer(&self, position: DVec3, strength: f64) -> Tracer {
+    /// The back-end for an observer at `position` in gravity strength `strength` whose
+    /// view traces `rays` rays in its first pass: a ray table of its radius from
+    /// [`TABLE_FROM_RAYS`] rays up, the orbit legs directly below. Which it is depends on
+    /// the view alone, never on what the cache holds, so that every `--frames` range and
+    /// every resume renders the same bytes.
+    pub fn for_observer(&self, position: DVec3, strength: f64, rays: u64) -> Tracer {
         let radius = position.length();
         if !self.uses_table(radius, strength) {
             return Tracer::Integrate(self.integrator);
+        }
+        if rays < TABLE_FROM_RAYS {
+            return Tracer::Legs(self.legs_of(strength));
         }
         let radius = table_radius(radius);
         let mut tables = lock(&self.tables);
@@ -235,8 +254,14 @@ mod tests {
     fn the_cache_reports_each_table_it_builds_once() {
         let cache = TracerCache::new(TracerMode::Auto, Integrator::default());
         let here = DVec3::new(0.0, 1.0, -20.0);
-        assert!(matches!(cache.for_observer(here, 1.0), Tracer::Table(_)));
-        assert!(matches!(cache.for_observer(here, 1.0), Tracer::Table(_)));
+        assert!(matches!(
+            cache.for_observer(here, 1.0, TABLE_FROM_RAYS),
+            Tracer::Table(_)
+        ));
+        assert!(matches!(
+            cache.for_observer(here, 1.0, TABLE_FROM_RAYS),
+            Tracer::Table(_)
+        ));
         let builds = cache.take_builds();
         assert_eq!(builds.len(), 1, "{builds:?}");
         assert_eq!(builds[0].strength, 1.0);
@@ -249,9 +274,29 @@ mod tests {
         // Inside the photon sphere the table cannot serve: nothing is built.
         let near = DVec3::new(0.0, 0.0, -1.2);
         assert!(matches!(
-            cache.for_observer(near, 1.0),
+            cache.for_observer(near, 1.0, TABLE_FROM_RAYS),
             Tracer::Integrate(_)
         ));
         assert!(cache.take_builds().is_empty());
+    }
+
+    #[test]
+    fn small_views_trace_on_the_legs_with_no_table_and_share_the_legs_with_tables() {
+        let cache = TracerCache::new(TracerMode::Auto, Integrator::default());
+        let here = DVec3::new(0.0, 1.0, -20.0);
+        let Tracer::Legs(small) = cache.for_observer(here, 1.0, TABLE_FROM_RAYS - 1) else {
+            panic!("a view of fewer rays than a table pays for is traced on the legs");
+        };
+        assert!(cache.take_builds().is_empty(), "no table was made");
+        let Tracer::Table(_) = cache.for_observer(here * 2.0, 1.0, TABLE_FROM_RAYS) else {
+            panic!("a larger view gets a table");
+        };
+        let Tracer::Legs(again) = cache.for_observer(here * 3.0, 1.0, 1) else {
+            panic!("a small view at another radius is traced on the legs too");
+        };
+        assert!(
+            Arc::ptr_eq(&small, &again),
+            "one set of legs per gravity strength"
+        );
     }
 }

@@ -11,7 +11,7 @@ use lensing::internals::sequence::{Overrides, Sequence};
 use lensing::internals::spacetime::{coordinate_direction, impact_parameter_of};
 use lensing::internals::tracer::table::legs::OrbitLegs;
 use lensing::internals::tracer::table::{RayTable, capture_impact_parameter};
-use lensing::internals::tracer::{Ending, Integrator, Scheme, TracerMode};
+use lensing::internals::tracer::{Ending, Integrator, Path as RayPath, Scheme, TracerMode};
 
 use crate::common::harness::render_view;
 
@@ -38,13 +38,34 @@ fn tracing_rays_together_gives_the_paths_of_rays_traced_one_by_one() {
     for (local, path) in locals.iter().zip(&together) {
         assert_eq!(*path, table.trace(position, *local), "{local}");
     }
+    // The same for rays traced on the orbit legs directly.
+    let legs = OrbitLegs::new(1.0);
+    let mut together = Vec::new();
+    legs.trace_each(position, &locals, |path| together.push(path.clone()));
+    assert_eq!(together.len(), locals.len());
+    for (local, path) in locals.iter().zip(&together) {
+        assert_eq!(*path, legs.trace(position, *local), "{local}");
+    }
 }
+
+/// A way of tracing the ray leaving a position in a local-frame direction.
+type Trace<'a> = &'a dyn Fn(DVec3, DVec3) -> RayPath;
 
 #[test]
 fn table_and_integrator_agree_on_escape_directions_disk_radii_and_capture() {
-    let integrator = Integrator::new(Scheme::DormandPrince { tolerance: 1e-10 }, 100_000).unwrap();
     for (r, strength) in [(20.0, 1.0), (4.0, 1.0), (10.0, 0.5), (8.0, 0.0)] {
         let table = RayTable::build(r, strength);
+        let legs = OrbitLegs::new(strength);
+        agrees_with_the_integrator(r, strength, &|p, l| table.trace(p, l));
+        agrees_with_the_integrator(r, strength, &|p, l| legs.trace(p, l));
+    }
+}
+
+/// `trace` and the integrator agree on the escape directions, the disk crossings and
+/// capture of rays in every direction from radius `r` in gravity `strength`.
+fn agrees_with_the_integrator(r: f64, strength: f64, trace: Trace) {
+    let integrator = Integrator::new(Scheme::DormandPrince { tolerance: 1e-10 }, 100_000).unwrap();
+    {
         let position = DVec3::new(0.3, 1.0, -r).normalize() * r;
         let b_capture = capture_impact_parameter(strength);
         let (mut directions_checked, mut radii_checked) = (0, 0);
@@ -55,7 +76,7 @@ fn table_and_integrator_agree_on_escape_directions_disk_radii_and_capture() {
                 continue; // the shadow's edge
             }
             let integrated = integrator.trace(position, v, strength);
-            let looked_up = table.trace(position, local);
+            let looked_up = trace(position, local);
             match (integrated.ending, looked_up.ending) {
                 (Ending::Escaped { direction: a }, Ending::Escaped { direction: b }) => {
                     assert!(a.angle_between(b) < 1e-4, "r {r} s {strength}: {a} vs {b}");
@@ -200,24 +221,34 @@ fn in_weak_gravity_rays_grazing_the_horizon_ball_meet_it_where_a_straight_line_w
 /// derivative of the swept angle from the orbit's closed form in elliptic integrals.
 #[test]
 fn the_tables_end_stretch_is_the_derivative_of_the_escape_angle() {
+    let legs = OrbitLegs::new(1.0);
+    for r0 in [3.0, 20.0, 300.0] {
+        let table = RayTable::from_legs(r0, &legs);
+        stretch_is_the_derivative_of_the_escape_angle(r0, &|p, l| table.trace(p, l));
+        stretch_is_the_derivative_of_the_escape_angle(r0, &|p, l| legs.trace(p, l));
+    }
+}
+
+/// `trace`'s dΘ/dψ of rays from radius `r0` in full gravity against the derivative of the
+/// exact swept angle.
+fn stretch_is_the_derivative_of_the_escape_angle(r0: f64, trace: Trace) {
     use crate::common::orbit::escape_angle;
-    let r0 = 20.0;
-    let table = RayTable::build(r0, 1.0);
     let position = DVec3::new(0.0, 0.0, -r0);
     let radial = position.normalize();
     let critical = std::f64::consts::PI
         - lensing::internals::spacetime::exact::shadow_angular_radius(r0).unwrap();
     let mut slopes = Vec::new();
-    for psi in [0.2, 0.8, 1.5, 2.3, 2.8, critical - 0.02, critical - 0.003] {
+    let even = [0.07, 0.28, 0.52, 0.8, 0.97].map(|f| f * critical);
+    for psi in even.into_iter().chain([critical - 0.02, critical - 0.003]) {
         let local = (radial * psi.cos() + DVec3::X * psi.sin()).normalize();
-        let path = table.trace(position, local);
+        let path = trace(position, local);
         let stretch = path.end_stretch.expect("the table knows the stretch");
         let h = 1e-5;
         let exact =
             (escape_angle(r0, psi + h).unwrap() - escape_angle(r0, psi - h).unwrap()) / (2.0 * h);
         assert!(
             (stretch - exact).abs() < 2e-3 * exact.abs(),
-            "ψ {psi}: {stretch} vs {exact}"
+            "r {r0} ψ {psi}: {stretch} vs {exact}"
         );
         slopes.push(exact);
     }
@@ -225,14 +256,14 @@ fn the_tables_end_stretch_is_the_derivative_of_the_escape_angle() {
     // sphere, where the stretch diverges.
     let least = slopes.iter().copied().fold(f64::INFINITY, f64::min);
     let most = slopes.iter().copied().fold(0.0, f64::max);
-    assert!(least < 1.1 && most > 100.0, "dΘ/dψ checked: {slopes:?}");
+    assert!(least < 1.3 && most > 100.0, "dΘ/dψ checked: {slopes:?}");
 }
 
-/// The escape direction the table gives the ray leaving `position` at angle `psi` from the
+/// The escape direction `trace` gives the ray leaving `position` at angle `psi` from the
 /// outward radial direction, towards +x.
-fn table_escape(table: &RayTable, position: DVec3, psi: f64) -> DVec3 {
+fn escape(trace: Trace, position: DVec3, psi: f64) -> DVec3 {
     let local = position.normalize() * psi.cos() + DVec3::X * psi.sin();
-    match table.trace(position, local).ending {
+    match trace(position, local).ending {
         Ending::Escaped { direction } => direction,
         other => panic!("r {} ψ {psi}: {other:?}", position.length()),
     }
@@ -261,8 +292,12 @@ fn tables_from_one_set_of_legs_serve_every_radius_to_within_1e_5_rad() {
         // Tangential rays: the observer at or near its orbit's periapsis.
         let tangential =
             (-500..500).map(|i| std::f64::consts::FRAC_PI_2 + 2e-5 * (f64::from(i) + 0.5));
-        for (i, psi) in even.chain(near).chain(tangential).enumerate() {
-            let found = table_escape(&table, position, psi);
+        let per_table = |p, l| table.trace(p, l);
+        let on_legs = |p, l| legs.trace(p, l);
+        let rays = even.chain(near).chain(tangential).enumerate();
+        for ((i, psi), trace) in rays.flat_map(|ray| [(ray, &per_table as Trace), (ray, &on_legs)])
+        {
+            let found = escape(trace, position, psi);
             // The closed form loses precision far out: the integrator stands in there.
             if r0 <= 1000.0 {
                 let theta = escape_angle(r0, psi).unwrap();
@@ -290,5 +325,5 @@ fn tables_from_one_set_of_legs_serve_every_radius_to_within_1e_5_rad() {
             }
         }
     }
-    assert!(checked > 15000, "{checked}");
+    assert!(checked > 30000, "{checked}");
 }

@@ -282,7 +282,7 @@ fn tiny_sequence(dir: &Scratch) -> PathBuf {
     dir.write(
         "tiny.ron",
         format!(
-            "(frames: 2, resolution: (32, 24), samples: 1,
+            "(frames: 2, resolution: (64, 48), samples: 1,
               camera: (orbit: (radius: 12.0, inclination: 10.0)),
               scene: (disk: (inner: 3.0, outer: 9.0)),
               outputs: [Png(path: {:?})])",
@@ -332,6 +332,13 @@ fn verbose_prints_the_tracer_each_table_built_and_each_frame() {
     }
     // An orbit keeps its radius: one table serves both frames.
     assert_eq!(stderr.matches("built the ray table").count(), 1, "{stderr}");
+    // A view of fewer rays than a table pays for is traced on the orbit legs, no table made.
+    let result = lensing(["render", "--verbose", "--resolution", "32x24"])
+        .arg(&file)
+        .ok();
+    let stderr = String::from_utf8_lossy(&result.stderr);
+    assert!(stderr.contains("Mrays/s (orbit legs)"), "{stderr}");
+    assert!(!stderr.contains("built the ray table"), "{stderr}");
 }
 
 #[test]

@@ -94,7 +94,12 @@ fn motion_blur_of_a_turntable_is_the_mean_of_its_sub_frame_stills() {
             let time =
                 f64::from(index) + shutter * ((f64::from(i) + 0.5) / f64::from(samples) - 0.5);
             let view = &still.frame_at(time).views[0];
-            render(view, &view.tracer(&still.tracer_cache()), still.settings()).0
+            render(
+                view,
+                &view.tracer(&still.tracer_cache(), still.settings()),
+                still.settings(),
+            )
+            .0
         })
         .collect();
     let blurred_frame = &frame(&with_blur, index)[0];

@@ -202,7 +202,7 @@ fn mangled_sequence_files_never_make_the_loader_or_a_frame_panic() {
                 }
                 let (_, cache) = caches.iter().find(|(k, _)| *k == key).unwrap();
                 let view = &spec.views[0];
-                render(view, &view.tracer(cache), &settings);
+                render(view, &view.tracer(cache, &settings), &settings);
                 true
             }));
             match outcome {

@@ -103,7 +103,7 @@ fn check_star_images(velocity: DVec3, shifted: bool) {
         let sky = scene.sky().clone().with_shift(shifted);
         let scene = scene.with_sky(sky);
         let view = View::new(camera, scene, 1.0).unwrap();
-        let (film, _) = render(&view, &view.tracer(&cache), &settings);
+        let (film, _) = render(&view, &view.tracer(&cache, &settings), &settings);
         // The primary image lies on the source's side of the hole, the secondary opposite
         // (sides taken in the static observer's frame, which aberration keeps apart).
         let mut flux = [0.0_f64; 2];

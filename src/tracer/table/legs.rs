@@ -15,9 +15,11 @@ use std::sync::OnceLock;
 use rayon::prelude::*;
 
 use super::capture_impact_parameter;
-use super::interpolate::{HermiteBasis, catmull_rom, extended};
+use super::interpolate::{HermiteBasis, catmull_rom, catmull_rom_slopes, extended};
 use super::row::{Row, RowEnd, column_rate, integrate_row};
 use crate::spacetime::exact::CRITICAL_IMPACT_PARAMETER;
+
+mod trace;
 
 /// Legs on each side of the capture impact parameter.
 const LEGS_PER_SIDE: usize = 512;
@@ -229,7 +231,14 @@ impl OrbitLegs {
         let (x, _) = side.place(y, ratio);
         let base = (x as usize).min(LEGS_PER_SIDE - 2); // x ≥ 0: truncation is the floor
         let lookup = Lookup::new(side, base, x - base as f64, if captured { 1.0 } else { b });
-        let observer = lookup.locate(u0, scale * along.abs() / sin, captured, self.strength);
+        let observer = lookup
+            .locate(
+                (u0, scale * along.abs() / sin),
+                captured,
+                self.strength,
+                NEWTON_STEPS,
+            )
+            .chi;
         let from = if along < 0.0 { -observer } else { observer };
         let meets_horizon = along < 0.0 && captured;
         let sweep = if meets_horizon { 0.0 } else { lookup.end_angle } - from;
@@ -278,6 +287,8 @@ struct Leg {
     guide: [u8; GUIDE + 1],
     /// 1/u(0).
     per_first: f64,
+    /// The swept angle between samples, L/([`SAMPLES_PER_LEG`] − 1).
+    step: f64,
 }
 
 /// Steps of a leg's [`Leg::guide`].
@@ -302,6 +313,7 @@ impl Leg {
             *entry = j as u8;
         }
         Leg {
+            step: row.end_angle / (SAMPLES_PER_LEG - 1) as f64,
             row,
             unscale: 1.0 / scale,
             guide,
@@ -314,8 +326,14 @@ impl Leg {
 struct Lookup<'a> {
     /// The leg's total swept angle L.
     end_angle: f64,
+    /// dL/d(leg position).
+    end_slope: f64,
+    /// The dust column along the whole leg.
+    end_column: f64,
     legs: [&'a Leg; 4],
     weights: [f64; 4],
+    /// The derivatives of the weights with respect to the leg position.
+    slopes: [f64; 4],
     /// The ray's S ([`Leg`]): the blended legs hold u·S.
     scale: f64,
 }
@@ -328,10 +346,14 @@ impl<'a> Lookup<'a> {
         let leg = |k: usize| side.row((base + k).saturating_sub(1).min(last));
         let legs = [leg(0), leg(1), leg(2), leg(3)];
         let weights = extended(base, side.rows.len(), catmull_rom(fraction));
+        let slopes = extended(base, side.rows.len(), catmull_rom_slopes(fraction));
         Lookup {
             end_angle: (0..4).map(|k| weights[k] * legs[k].row.end_angle).sum(),
+            end_slope: (0..4).map(|k| slopes[k] * legs[k].row.end_angle).sum(),
+            end_column: (0..4).map(|k| weights[k] * legs[k].row.end_column).sum(),
             legs,
             weights,
+            slopes,
             scale,
         }
     }
@@ -341,25 +363,32 @@ impl<'a> Lookup<'a> {
     /// samples), with the derivatives u', S(−u + (3/2)s u²) (u its own u·S over S) and
     /// the stored dC/dφ; the legs blended with the Catmull-Rom weights.
     fn at(&self, t: f64, strength: f64) -> [f64; 3] {
-        let [u, slope, column] = self.scaled_at(t, strength);
+        let [u, slope, column] = self.blend_at(t, strength).value;
         let unscale = 1.0 / self.scale;
         [u * unscale, slope * unscale, column]
     }
 
-    /// (u·S, u'·S, C) at fraction `t` ([`Lookup::at`]).
-    fn scaled_at(&self, t: f64, strength: f64) -> [f64; 3] {
+    /// The legs' (u·S, u'·S, C) at fraction `t` blended with the weights ([`Lookup::at`]),
+    /// and their u·S blended with the weights' slopes: ∂(u·S)/∂(leg position) at fixed t.
+    fn blend_at(&self, t: f64, strength: f64) -> Blended {
         let last = SAMPLES_PER_LEG - 1;
         let x = t.clamp(0.0, 1.0) * last as f64;
         let j = (x as usize).min(last - 1);
         let basis = HermiteBasis::new(x - j as f64);
-        let mut out = [0.0; 3];
-        for (leg, weight) in self.legs.iter().zip(self.weights) {
+        let mut out = Blended {
+            value: [0.0; 3],
+            across: 0.0,
+        };
+        for ((leg, weight), slope) in self.legs.iter().zip(self.weights).zip(self.slopes) {
             let curvature = |u: f64| -u + 1.5 * strength * u * u * leg.unscale;
             let (a, b) = (&leg.row.samples[j], &leg.row.samples[j + 1]);
-            let h = leg.row.end_angle / last as f64;
-            out[0] += weight * basis.blend(a[0], h * a[1], b[0], h * b[1]);
-            out[1] += weight * basis.blend(a[1], h * curvature(a[0]), b[1], h * curvature(b[0]));
-            out[2] += weight * basis.blend(a[2], h * a[3], b[2], h * b[3]);
+            let h = leg.step;
+            let u = basis.blend(a[0], h * a[1], b[0], h * b[1]);
+            out.value[0] += weight * u;
+            out.value[1] +=
+                weight * basis.blend(a[1], h * curvature(a[0]), b[1], h * curvature(b[0]));
+            out.value[2] += weight * basis.blend(a[2], h * a[3], b[2], h * b[3]);
+            out.across += slope * u;
         }
         out
     }
@@ -397,22 +426,34 @@ impl<'a> Lookup<'a> {
     /// The observer's place on the leg: the swept angle χ from the leg's inner end where
     /// u = `u0`, on a leg along which u falls from its inner end to 0. In the sample step
     /// that holds it, a first guess from the inverse of the step's cubic Hermite curve
-    /// (χ as a function of u, with the slopes 1/u' at its ends), then Newton's method on
-    /// the legs' curves. Within the first step from a periapsis, where u' vanishes and u
-    /// alone would fix χ only to the square root of its error, the same on the orbit's
-    /// slope there, `slope` (U'(χ) = −slope, with dU'/dχ = −u + (3/2)s u²). All in the
-    /// legs' units, u·S.
-    fn locate(&self, u0: f64, slope: f64, captured: bool, strength: f64) -> f64 {
+    /// (χ as a function of u, with the slopes 1/u' at its ends), then `newton_steps` steps
+    /// of Newton's method on the legs' curves. Within the first step from a periapsis,
+    /// where u' vanishes and u alone would fix χ only to the square root of its error, the
+    /// same on the orbit's slope there, `slope` (U'(χ) = −slope, with
+    /// dU'/dχ = −u + (3/2)s u²). All in the legs' units, u·S. The place keeps the legs'
+    /// blend where the last step started: the step is below the legs' precision, so those
+    /// values stand for the ones at χ.
+    fn locate(
+        &self,
+        (u0, slope): (f64, f64),
+        captured: bool,
+        strength: f64,
+        newton_steps: usize,
+    ) -> Place {
         let (u0, slope) = (u0 * self.scale, slope * self.scale);
         let step = self.end_angle / (SAMPLES_PER_LEG - 1) as f64;
+        let per_leg = 1.0 / self.end_angle;
         let unscale = 1.0 / self.scale;
         let curvature = |u: f64| -u + 1.5 * strength * u * u * unscale;
         let newton = |mut chi: f64, (least, most): (f64, f64), change: &dyn Fn([f64; 3]) -> f64| {
-            for _ in 0..NEWTON_STEPS {
-                let values = self.scaled_at(chi / self.end_angle, strength);
-                chi = (chi - change(values)).clamp(least, most);
+            let mut legs = self.blend_at(chi * per_leg, strength);
+            for k in 0..newton_steps {
+                if k > 0 {
+                    legs = self.blend_at(chi * per_leg, strength);
+                }
+                chi = (chi - change(legs.value)).clamp(least, most);
             }
-            chi
+            Place { chi, legs }
         };
         let [first, first_slope] = self.sample(0);
         let [second, second_slope] = self.sample(1);
@@ -431,7 +472,10 @@ impl<'a> Lookup<'a> {
             });
         }
         if u0 >= first {
-            return 0.0;
+            return Place {
+                chi: 0.0,
+                legs: self.blend_at(0.0, strength),
+            };
         }
         let j = self.step_holding(u0);
         let ([above, above_slope], [below, below_slope]) = (self.sample(j), self.sample(j + 1));
@@ -441,6 +485,22 @@ impl<'a> Lookup<'a> {
             if du < 0.0 { (u - u0) / du } else { 0.0 }
         })
     }
+}
+
+/// Where on its leg a ray's observer sits ([`Lookup::locate`]).
+struct Place {
+    /// The swept angle from the leg's inner end.
+    chi: f64,
+    /// The legs' blend where the last Newton step started.
+    legs: Blended,
+}
+
+/// The legs' values at a point of a leg, blended ([`Lookup::blend_at`]).
+struct Blended {
+    /// (u·S, u'·S, C).
+    value: [f64; 3],
+    /// ∂(u·S)/∂(leg position) at fixed fraction of the leg.
+    across: f64,
 }
 
 /// Newton steps [`Lookup::locate`] takes from its first guess.

@@ -284,6 +284,6 @@ pub fn load(text: &str) -> Sequence {
 /// View `view` of frame 0 of `sequence`, rendered.
 pub fn render_view(sequence: &Sequence, view: usize) -> Film {
     let view = &sequence.frame(0).views[view];
-    let tracer = view.tracer(&sequence.tracer_cache());
+    let tracer = view.tracer(&sequence.tracer_cache(), sequence.settings());
     render(view, &tracer, sequence.settings()).0
 }

@@ -390,8 +390,8 @@ const SMALL: f64 = 1e-4;
 const OFFSET: f64 = 2000.0;
 
 /// ⌊x⌋ + [`OFFSET`], for x > -1000.
-fn cell(x: f64) -> f64 {
-    ((x + OFFSET) as i64) as f64
+fn cell(x: f64) -> i64 {
+    (x + OFFSET) as i64
 }
 
 /// The mean of the square wave s(x) = 1 for even ⌊x⌋, -1 for odd, over x = `at` + a·p + b·q
@@ -411,7 +411,8 @@ fn square_wave_mean(at: f64, a: f64, b: f64) -> f64 {
     let h = 0.5 * (wide + narrow);
     let first = cell(at - h);
     if first == cell(at + h) {
-        return if first % 2.0 == 0.0 { 1.0 } else { -1.0 };
+        // The parity of the integer, not f64's `%`, which is a call to libm's fmod.
+        return if first & 1 == 0 { 1.0 } else { -1.0 };
     }
     let mean = if narrow < SMALL {
         (first_integral(at + 0.5 * wide) - first_integral(at - 0.5 * wide)) / wide

@@ -40,6 +40,9 @@ pub enum SkyKind {
 pub struct Sky {
     kind: SkyKind,
     rotation: Mat3,
+    /// The rotation from the scene frame to the sky frame, none for an unturned sky (which
+    /// then costs no rotations per sample).
+    to_sky: Option<Mat3>,
     shifted: bool,
 }
 
@@ -56,6 +59,7 @@ impl Sky {
         Ok(Sky {
             kind,
             rotation: Mat3::IDENTITY,
+            to_sky: None,
             shifted: false,
         })
     }
@@ -68,8 +72,10 @@ impl Sky {
             "rotation",
             format_args!("must be finite numbers, got {angles}"),
         )?;
+        let rotation = Sky::rotation_from_degrees(angles);
         Ok(Sky {
-            rotation: Sky::rotation_from_degrees(angles),
+            rotation,
+            to_sky: (rotation != Mat3::IDENTITY).then(|| rotation.transpose()),
             ..self.clone()
         })
     }
@@ -87,6 +93,7 @@ impl Sky {
     pub fn with_kind(&self, kind: SkyKind) -> Checked<Sky> {
         Ok(Sky {
             rotation: self.rotation,
+            to_sky: self.to_sky,
             shifted: self.shifted,
             ..Sky::new(kind)?
         })
@@ -145,12 +152,16 @@ impl Sky {
         if let SkyKind::Black = self.kind {
             return Vec3::ZERO;
         }
-        let to_sky = self.rotation.transpose();
-        let d = to_sky * direction;
-        let local = Footprint {
-            dx: to_sky * footprint.dx,
-            dy: to_sky * footprint.dy,
-            lens: footprint.lens.map(|lens| lens.rotated(to_sky)),
+        let (d, local) = match self.to_sky {
+            None => (direction, *footprint),
+            Some(to_sky) => (
+                to_sky * direction,
+                Footprint {
+                    dx: to_sky * footprint.dx,
+                    dy: to_sky * footprint.dy,
+                    lens: footprint.lens.map(|lens| lens.rotated(to_sky)),
+                },
+            ),
         };
         match (&self.kind, part) {
             (SkyKind::Stars(stars), SkyLight::All) => stars.radiance(d, &local, shift),

@@ -42,7 +42,7 @@ pub struct Sky {
     rotation: Mat3,
     /// The rotation from the scene frame to the sky frame, none for an unturned sky (which
     /// then costs no rotations per sample).
-    to_sky: Option<Mat3>,
+    unturning: Option<Mat3>,
     shifted: bool,
 }
 
@@ -59,7 +59,7 @@ impl Sky {
         Ok(Sky {
             kind,
             rotation: Mat3::IDENTITY,
-            to_sky: None,
+            unturning: None,
             shifted: false,
         })
     }
@@ -75,7 +75,7 @@ impl Sky {
         let rotation = Sky::rotation_from_degrees(angles);
         Ok(Sky {
             rotation,
-            to_sky: (rotation != Mat3::IDENTITY).then(|| rotation.transpose()),
+            unturning: (rotation != Mat3::IDENTITY).then(|| rotation.transpose()),
             ..self.clone()
         })
     }
@@ -93,7 +93,7 @@ impl Sky {
     pub fn with_kind(&self, kind: SkyKind) -> Checked<Sky> {
         Ok(Sky {
             rotation: self.rotation,
-            to_sky: self.to_sky,
+            unturning: self.unturning,
             shifted: self.shifted,
             ..Sky::new(kind)?
         })
@@ -152,7 +152,7 @@ impl Sky {
         if let SkyKind::Black = self.kind {
             return Vec3::ZERO;
         }
-        let (d, local) = match self.to_sky {
+        let (d, local) = match self.unturning {
             None => (direction, *footprint),
             Some(to_sky) => (
                 to_sky * direction,

@@ -201,3 +201,46 @@ enum SkyLight {
     Background,
     PointStars,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_turned_sky_shows_at_a_turned_direction_what_the_unturned_one_shows() {
+        let stars = || SkyKind::Stars(Starfield::new(1.0, 0.04, 7.0).unwrap());
+        let plain = Sky::new(stars()).unwrap();
+        let angles = Vec3::new(20.0, -35.0, 50.0);
+        let turned = Sky::new(stars()).unwrap().rotated(angles).unwrap();
+        let rotation = turned.rotation();
+        let (mut lit_by_stars, mut checked) = (0, 0);
+        for i in 0..4000 {
+            // Directions spread over the sphere (a golden-angle spiral), footprints 0.3°.
+            let z = 1.0 - 2.0 * (i as f32 + 0.5) / 4000.0;
+            let phi = i as f32 * 2.399_963;
+            let s = (1.0 - z * z).sqrt();
+            let d = Vec3::new(s * phi.cos(), s * phi.sin(), z);
+            let footprint = Footprint::isotropic(d, 0.005);
+            let seen = plain.radiance(d, &footprint, 1.0);
+            let moved = Footprint {
+                dx: rotation * footprint.dx,
+                dy: rotation * footprint.dy,
+                lens: None,
+            };
+            let turned_seen = turned.radiance(rotation * d, &moved, 1.0);
+            // f32 rotations move a direction by about 1e-7 rad, a star within a footprint of
+            // 0.005 rad by 2e-5 of a pixel: its weight by about 1e-4, more in its faint tail
+            // (where 1e-8 is a ten-thousandth of a star's peak here).
+            assert!(
+                (seen - turned_seen).length() <= 1e-3 * seen.length() + 1e-8,
+                "{d}: {seen} vs {turned_seen}"
+            );
+            checked += 1;
+            lit_by_stars += usize::from(plain.point_stars(d, &footprint, 1.0) != Vec3::ZERO);
+        }
+        assert!(
+            checked == 4000 && lit_by_stars > 40,
+            "{lit_by_stars} directions saw stars"
+        );
+    }
+}

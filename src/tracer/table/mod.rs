@@ -190,17 +190,14 @@ impl RayTable {
     /// disk-plane crossing, then every ray's look-ups. Each stage's rays are independent, so
     /// the processor overlaps their long chains of dependent operations (square root, atan2,
     /// log), which a single ray must wait out one after another.
-    pub fn trace_each(&self, position: DVec3, locals: &[DVec3], mut visit: impl FnMut(&Path)) {
+    pub fn trace_each(&self, position: DVec3, locals: &[DVec3], visit: impl FnMut(&Path)) {
         let radial = position.normalize();
-        let mut starts = [RayStart::default(); BLOCK];
-        for block in locals.chunks(BLOCK) {
-            for (start, &local) in starts.iter_mut().zip(block) {
-                *start = self.start(radial, local);
-            }
-            for start in &starts[..block.len()] {
-                visit(&self.follow(radial, start));
-            }
-        }
+        in_blocks(
+            locals,
+            |local| self.start(radial, local),
+            |start| self.follow(radial, start),
+            visit,
+        );
     }
 
     /// The plane and row position of the ray leaving in direction `local`, where the unit
@@ -309,6 +306,26 @@ impl RayTable {
 
 /// Rays [`RayTable::trace_each`] takes through each stage together.
 const BLOCK: usize = 32;
+
+/// The paths of the rays in the local-frame directions `locals`, passed to `visit` in
+/// order, traced in blocks of [`BLOCK`] rays in two stages: `start` of every ray of a block
+/// first, then `follow` of each.
+fn in_blocks<S: Copy + Default>(
+    locals: &[DVec3],
+    start: impl Fn(DVec3) -> S,
+    follow: impl Fn(&S) -> Path,
+    mut visit: impl FnMut(&Path),
+) {
+    let mut starts = [S::default(); BLOCK];
+    for block in locals.chunks(BLOCK) {
+        for (slot, &local) in starts.iter_mut().zip(block) {
+            *slot = start(local);
+        }
+        for slot in &starts[..block.len()] {
+            visit(&follow(slot));
+        }
+    }
+}
 
 /// What the first stage of a look-up finds for one ray.
 #[derive(Clone, Copy, Debug, Default)]

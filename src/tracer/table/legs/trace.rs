@@ -8,7 +8,7 @@
 
 use glam::DVec3;
 
-use super::super::{BLOCK, first_plane_crossing, plane_point};
+use super::super::{first_plane_crossing, in_blocks, plane_point};
 use super::{Lookup, OrbitLegs, Side};
 use crate::tracer::path::{DiskCrossing, Ending, FARTHEST_CROSSING, Face, MAX_CROSSINGS, Path};
 
@@ -52,17 +52,14 @@ impl OrbitLegs {
     /// The paths of the rays leaving `position` in the unit local-frame directions
     /// `locals`, passed to `visit` in order: the same paths as [`OrbitLegs::trace`], in two
     /// stages over blocks of rays (as [`super::super::RayTable::trace_each`] does).
-    pub fn trace_each(&self, position: DVec3, locals: &[DVec3], mut visit: impl FnMut(&Path)) {
+    pub fn trace_each(&self, position: DVec3, locals: &[DVec3], visit: impl FnMut(&Path)) {
         let radial = position.normalize();
-        let mut starts = [RayStart::default(); BLOCK];
-        for block in locals.chunks(BLOCK) {
-            for (start, &local) in starts.iter_mut().zip(block) {
-                *start = self.start(position, local);
-            }
-            for start in &starts[..block.len()] {
-                visit(&self.follow(radial, start));
-            }
-        }
+        in_blocks(
+            locals,
+            |local| self.start(position, local),
+            |start| self.follow(radial, start),
+            visit,
+        );
     }
 
     /// The plane, impact parameter and leg position of the ray leaving `position` in

@@ -113,7 +113,11 @@ pub fn describe_tracer(sequence: &Sequence) -> String {
         ),
         TracerMode::Integrate => format!("integrate every ray ({integrator})"),
         TracerMode::Table => {
-            "table: a ray table per gravity strength, serving every observer radius".into()
+            format!(
+                "table: a ray table per observer radius and gravity strength (the rays of \
+                 views of fewer than {TABLE_FROM_RAYS} first-pass rays on the orbit legs \
+                 directly), refused where it cannot serve"
+            )
         }
     }
 }

@@ -111,7 +111,9 @@ pub(crate) fn render_frame_reporting(
         let before = rows.done;
         let counts = render_into(
             view,
-            &view.tracer(cache, settings),
+            // The back-end of the sequence's own settings, also for the data passes'
+            // one-sample render: one frame's renders all trace alike.
+            &view.tracer(cache, sequence.settings()),
             settings,
             into,
             stop,

@@ -7,6 +7,7 @@ use std::time::Instant;
 
 use super::Sequence;
 use crate::render::{Sampling, Settings, render};
+use crate::tracer::Tracer;
 
 /// Pixels across the calibration render (its height keeps the frame's aspect).
 const CALIBRATION_WIDTH: u32 = 256;
@@ -53,7 +54,8 @@ impl Sequence {
 
     /// Rays per second this machine traces for frame 0 of this sequence: its first view
     /// rendered at [`CALIBRATION_WIDTH`] pixels across, one ray per pixel, with the
-    /// sequence's tracer (a ray table it needs is built first, not timed).
+    /// back-end the sequence's own views get (a ray table it needs is built first, or the
+    /// orbit legs are all integrated first, not timed).
     pub fn calibrate(&self) -> f64 {
         let settings = self.settings();
         let height = (u64::from(settings.height()) * u64::from(CALIBRATION_WIDTH)
@@ -62,7 +64,10 @@ impl Sequence {
         let small = Settings::new(CALIBRATION_WIDTH, height, Sampling::Grid(1), false)
             .expect("a small grid-sampled image keeps every rule of the settings");
         let view = &self.frame(0).views[0];
-        let tracer = view.tracer(&self.tracer_cache(), &small);
+        let tracer = view.tracer(&self.tracer_cache(), settings);
+        if let Tracer::Legs(legs) = &tracer {
+            legs.fill();
+        }
         let started = Instant::now();
         let (_, stats) = render(view, &tracer, &small);
         stats.rays as f64 / started.elapsed().as_secs_f64().max(1e-9)

@@ -79,7 +79,9 @@ pub enum TracerMode {
     Auto,
     /// Always integrate.
     Integrate,
-    /// Always the table (the sequence is refused where it cannot serve).
+    /// Always the table back-end: a ray table of the observer's radius, or for small views
+    /// the orbit legs it is read off, as for `Auto` (the sequence is refused where they
+    /// cannot serve).
     Table,
 }
 
@@ -154,8 +156,8 @@ impl TracerCache {
     /// The back-end for an observer at `position` in gravity strength `strength` whose
     /// view traces `rays` rays in its first pass: a ray table of its radius from
     /// [`TABLE_FROM_RAYS`] rays up, the orbit legs directly below. Which it is depends on
-    /// the view alone, never on what the cache holds, so that every `--frames` range and
-    /// every resume renders the same bytes.
+    /// the observer and the render's settings alone, never on what the cache holds, so
+    /// that every `--frames` range and every resume renders the same bytes.
     pub fn for_observer(&self, position: DVec3, strength: f64, rays: u64) -> Tracer {
         let radius = position.length();
         if !self.uses_table(radius, strength) {

@@ -239,10 +239,32 @@ fn stretch_is_the_derivative_of_the_escape_angle(r0: f64, trace: Trace) {
         - lensing::internals::spacetime::exact::shadow_angular_radius(r0).unwrap();
     let mut slopes = Vec::new();
     let even = [0.07, 0.28, 0.52, 0.8, 0.97].map(|f| f * critical);
-    for psi in even.into_iter().chain([critical - 0.02, critical - 0.003]) {
+    // Outward rays of b near b_c, whose legs wind round the photon sphere before they
+    // reach the observer: Θ is a difference of two large angles there.
+    let capture = capture_impact_parameter(1.0);
+    let outward_capture = (capture * (1.0 - 1.0 / r0).sqrt() / r0).asin();
+    let near_capture: Vec<f64> = [-1e-2, -1e-3, -1e-4, 1e-4, 1e-3, 1e-2]
+        .into_iter()
+        .map(|d| outward_capture + d)
+        .filter(|&psi| psi > 1e-3)
+        .collect();
+    let (mut near_known, mut near_unknown) = (0, 0);
+    for psi in even
+        .into_iter()
+        .chain([critical - 0.02, critical - 0.003])
+        .chain(near_capture.iter().copied())
+    {
         let local = (radial * psi.cos() + DVec3::X * psi.sin()).normalize();
         let path = trace(position, local);
-        let stretch = path.end_stretch.expect("the table knows the stretch");
+        let is_near = near_capture.contains(&psi);
+        // The legs leave the stretch unknown (for the renderer to estimate from the
+        // neighbouring samples) very near b_c; everywhere else it is known.
+        let Some(stretch) = path.end_stretch else {
+            assert!(is_near, "r {r0} ψ {psi}: no stretch");
+            near_unknown += 1;
+            continue;
+        };
+        near_known += usize::from(is_near);
         let h = 1e-5;
         let exact =
             (escape_angle(r0, psi + h).unwrap() - escape_angle(r0, psi - h).unwrap()) / (2.0 * h);
@@ -257,6 +279,10 @@ fn stretch_is_the_derivative_of_the_escape_angle(r0: f64, trace: Trace) {
     let least = slopes.iter().copied().fold(f64::INFINITY, f64::min);
     let most = slopes.iter().copied().fold(0.0, f64::max);
     assert!(least < 1.3 && most > 100.0, "dΘ/dψ checked: {slopes:?}");
+    assert!(
+        near_known >= 2 && near_known + near_unknown == near_capture.len(),
+        "r {r0}: {near_known} of the rays near b_c checked"
+    );
 }
 
 /// The escape direction `trace` gives the ray leaving `position` at angle `psi` from the
@@ -326,4 +352,48 @@ fn tables_from_one_set_of_legs_serve_every_radius_to_within_1e_5_rad() {
         }
     }
     assert!(checked > 30000, "{checked}");
+}
+
+/// Near the radial axis, where an orbit's leg is short and its slope steep (b → 0), the
+/// tables and the legs still place the observer right: rays within 1e-6 to 1e-3 rad of
+/// straight out escape within 1% of their small swept angle of the exact one (and 1e-5 rad),
+/// and their dust columns are the integrator's, at radii from 3 to 1000.
+#[test]
+fn rays_along_the_radial_axis_escape_and_gather_dust_as_the_integrator_says() {
+    use crate::common::orbit::escape_angle;
+    let legs = OrbitLegs::new(1.0);
+    let integrator =
+        Integrator::new(Scheme::DormandPrince { tolerance: 1e-11 }, 1_000_000).unwrap();
+    let mut checked = 0;
+    for r0 in [3.0, 20.0, 1000.0] {
+        let table = RayTable::from_legs(r0, &legs);
+        let position = DVec3::new(0.0, 0.0, -r0);
+        let per_table = |p, l| table.trace(p, l);
+        let on_legs = |p, l| legs.trace(p, l);
+        for psi in (0..=30).map(|i| 1e-6 * 10f64.powf(f64::from(i) / 10.0)) {
+            let local = position.normalize() * psi.cos() + DVec3::X * psi.sin();
+            let v = coordinate_direction(position, local, 1.0);
+            let integrated = integrator.trace(position, v, 1.0);
+            let theta = escape_angle(r0, psi).unwrap();
+            let exact = position.normalize() * theta.cos() + DVec3::X * theta.sin();
+            for trace in [&per_table as Trace, &on_legs] {
+                let path = trace(position, local);
+                let Ending::Escaped { direction } = path.ending else {
+                    panic!("r {r0} ψ {psi}: {:?}", path.ending);
+                };
+                let error = direction.angle_between(exact);
+                assert!(
+                    error <= 1e-5 && error <= 1e-2 * theta,
+                    "r {r0} ψ {psi}: {error:e} rad from the exact angle {theta:e}"
+                );
+                let (dust, reference) = (path.dust_after, integrated.dust_after);
+                assert!(
+                    (dust - reference).abs() <= 1e-4 * reference,
+                    "r {r0} ψ {psi}: dust column {dust} against the integrator's {reference}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 3 * 31 * 2);
 }

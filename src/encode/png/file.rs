@@ -8,9 +8,9 @@
 //! joined, are one valid stream; the Adler-32 checksums of the bands are combined into the
 //! stream's. A band's matches never reach back into the band before it, which makes the
 //! file a fraction of a per cent larger than one compressor's. The bands depend on the
-//! image's size alone, never on the number of cores, so every thread count writes the same
-//! bytes. [`Deflate::Fast`] is fdeflate's single pass, quicker on one core than any band
-//! of the others on two.
+//! image alone (its size and bit depth), never on the number of cores, so every thread
+//! count writes the same bytes. [`Deflate::Fast`] is fdeflate's single pass, quicker on one
+//! core than any band of the others on two.
 
 use std::io::{self, Write};
 

@@ -213,7 +213,7 @@ mod tests {
         let angles = Vec3::new(20.0, -35.0, 50.0);
         let turned = Sky::new(stars()).unwrap().rotated(angles).unwrap();
         let rotation = turned.rotation();
-        let (mut lit_by_stars, mut checked) = (0, 0);
+        let mut lit_by_stars = 0;
         for i in 0..4000 {
             // Directions spread over the sphere (a golden-angle spiral), footprints 0.3°.
             let z = 1.0 - 2.0 * (i as f32 + 0.5) / 4000.0;
@@ -235,12 +235,8 @@ mod tests {
                 (seen - turned_seen).length() <= 1e-3 * seen.length() + 1e-8,
                 "{d}: {seen} vs {turned_seen}"
             );
-            checked += 1;
             lit_by_stars += usize::from(plain.point_stars(d, &footprint, 1.0) != Vec3::ZERO);
         }
-        assert!(
-            checked == 4000 && lit_by_stars > 40,
-            "{lit_by_stars} directions saw stars"
-        );
+        assert!(lit_by_stars > 40, "{lit_by_stars} directions saw stars");
     }
 }

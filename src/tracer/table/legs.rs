@@ -236,7 +236,7 @@ impl OrbitLegs {
                 (u0, scale * along.abs() / sin),
                 captured,
                 self.strength,
-                NEWTON_STEPS,
+                ROW_NEWTON_STEPS,
             )
             .chi;
         let from = if along < 0.0 { -observer } else { observer };
@@ -332,6 +332,11 @@ struct Lookup<'a> {
     end_column: f64,
     legs: [&'a Leg; 4],
     weights: [f64; 4],
+    /// The weights of the legs' rates u' in the blended leg's: w_k·L_k/L. The blend is
+    /// taken at a fixed fraction t of each leg, χ_k = t·L_k, so d/dχ of the blend is
+    /// Σ w_k (L_k/L) u'_k, which differs from Σ w_k u'_k where the legs' lengths differ
+    /// (most near b = 0, where L_k shrinks as b and u'_k grows as 1/b).
+    rate_weights: [f64; 4],
     /// The derivatives of the weights with respect to the leg position.
     slopes: [f64; 4],
     /// The ray's S ([`Leg`]): the blended legs hold u·S.
@@ -347,12 +352,15 @@ impl<'a> Lookup<'a> {
         let legs = [leg(0), leg(1), leg(2), leg(3)];
         let weights = extended(base, side.rows.len(), catmull_rom(fraction));
         let slopes = extended(base, side.rows.len(), catmull_rom_slopes(fraction));
+        let end_angle: f64 = (0..4).map(|k| weights[k] * legs[k].row.end_angle).sum();
+        let per_end = 1.0 / end_angle;
         Lookup {
-            end_angle: (0..4).map(|k| weights[k] * legs[k].row.end_angle).sum(),
+            end_angle,
             end_slope: (0..4).map(|k| slopes[k] * legs[k].row.end_angle).sum(),
             end_column: (0..4).map(|k| weights[k] * legs[k].row.end_column).sum(),
             legs,
             weights,
+            rate_weights: std::array::from_fn(|k| weights[k] * legs[k].row.end_angle * per_end),
             slopes,
             scale,
         }
@@ -361,7 +369,8 @@ impl<'a> Lookup<'a> {
     /// (u, u', C) at fraction `t` of the leg: in each leg a cubic Hermite curve between
     /// the samples around t (the same two in every leg, as all have the same number of
     /// samples), with the derivatives u', S(−u + (3/2)s u²) (u its own u·S over S) and
-    /// the stored dC/dφ; the legs blended with the Catmull-Rom weights.
+    /// the stored dC/dφ; the legs blended with the Catmull-Rom weights (their rates u'
+    /// with [`Lookup::rate_weights`]).
     fn at(&self, t: f64, strength: f64) -> [f64; 3] {
         let [u, slope, column] = self.blend_at(t, strength).value;
         let unscale = 1.0 / self.scale;
@@ -379,14 +388,16 @@ impl<'a> Lookup<'a> {
             value: [0.0; 3],
             across: 0.0,
         };
-        for ((leg, weight), slope) in self.legs.iter().zip(self.weights).zip(self.slopes) {
+        for (k, leg) in self.legs.iter().enumerate() {
             let curvature = |u: f64| -u + 1.5 * strength * u * u * leg.unscale;
             let (a, b) = (&leg.row.samples[j], &leg.row.samples[j + 1]);
             let h = leg.step;
             let u = basis.blend(a[0], h * a[1], b[0], h * b[1]);
+            let (weight, rate_weight, slope) =
+                (self.weights[k], self.rate_weights[k], self.slopes[k]);
             out.value[0] += weight * u;
             out.value[1] +=
-                weight * basis.blend(a[1], h * curvature(a[0]), b[1], h * curvature(b[0]));
+                rate_weight * basis.blend(a[1], h * curvature(a[0]), b[1], h * curvature(b[0]));
             out.value[2] += weight * basis.blend(a[2], h * a[3], b[2], h * b[3]);
             out.across += slope * u;
         }
@@ -396,9 +407,9 @@ impl<'a> Lookup<'a> {
     /// (u·S, u'·S) at sample `j` of the blended leg.
     fn sample(&self, j: usize) -> [f64; 2] {
         let mut out = [0.0; 2];
-        for (leg, weight) in self.legs.iter().zip(self.weights) {
-            out[0] += weight * leg.row.samples[j][0];
-            out[1] += weight * leg.row.samples[j][1];
+        for (k, leg) in self.legs.iter().enumerate() {
+            out[0] += self.weights[k] * leg.row.samples[j][0];
+            out[1] += self.rate_weights[k] * leg.row.samples[j][1];
         }
         out
     }
@@ -503,8 +514,9 @@ struct Blended {
     across: f64,
 }
 
-/// Newton steps [`Lookup::locate`] takes from its first guess.
-const NEWTON_STEPS: usize = 2;
+/// Newton steps [`Lookup::locate`] takes from its first guess when a table's row is read off
+/// the legs (once per row, so precision comes before cost).
+const ROW_NEWTON_STEPS: usize = 2;
 
 /// Where in a step of length `step` a falling curve takes the value `target`, from the
 /// curve's values and rates at the step's two ends, `ends`: the cubic Hermite curve of the

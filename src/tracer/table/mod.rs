@@ -292,14 +292,17 @@ impl RayTable {
         let weights = extended(base, count, catmull_rom(start.fraction));
         let slopes = extended(base, count, catmull_rom_slopes(start.fraction));
         let blend = |f: fn(&Row) -> f64| -> f64 { (0..4).map(|k| weights[k] * f(rows[k])).sum() };
+        let end_angle = blend(|r| r.end_angle);
+        let per_end = 1.0 / end_angle;
         Lookup {
-            end_angle: blend(|r| r.end_angle),
+            end_angle,
             end_slope: (0..4).map(|k| slopes[k] * rows[k].end_angle).sum(),
             end_direction: [blend(|r| r.end_direction[0]), blend(|r| r.end_direction[1])],
             end_column: blend(|r| r.end_column),
             captured: start.captured,
             rows,
             weights,
+            rate_weights: std::array::from_fn(|k| weights[k] * rows[k].end_angle * per_end),
         }
     }
 }
@@ -357,6 +360,9 @@ struct Lookup<'a> {
     captured: bool,
     rows: [&'a Row; 4],
     weights: [f64; 4],
+    /// The weights of the rows' rates u' in the blended row's: w_k·L_k/L (the blend is
+    /// taken at a fixed fraction of each row's sweep L_k; see the orbit legs' look-up).
+    rate_weights: [f64; 4],
 }
 
 impl Lookup<'_> {
@@ -371,11 +377,13 @@ impl Lookup<'_> {
         let basis = HermiteBasis::new(x - j as f64);
         let curvature = |u: f64| -u + 1.5 * strength * u * u;
         let mut out = [0.0; 3];
-        for (row, weight) in self.rows.iter().zip(self.weights) {
+        for (k, row) in self.rows.iter().enumerate() {
             let (a, b) = (row.samples[j], row.samples[j + 1]);
             let h = row.end_angle * (1.0 / last as f64);
+            let (weight, rate_weight) = (self.weights[k], self.rate_weights[k]);
             out[0] += weight * basis.blend(a[0], h * a[1], b[0], h * b[1]);
-            out[1] += weight * basis.blend(a[1], h * curvature(a[0]), b[1], h * curvature(b[0]));
+            out[1] +=
+                rate_weight * basis.blend(a[1], h * curvature(a[0]), b[1], h * curvature(b[0]));
             out[2] += weight * basis.blend(a[2], h * a[3], b[2], h * b[3]);
         }
         out

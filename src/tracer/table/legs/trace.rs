@@ -39,7 +39,22 @@ struct RayStart {
     /// S, the factor of u in the side's legs: b, or 1 below b_c; and dS/d(leg position).
     leg_scale: f64,
     leg_scale_per_leg: f64,
+    /// Whether dΘ/dψ is worked out ([`end_stretch`]): not for outward rays within
+    /// [`STRETCH_GAP`] of b_c.
+    stretch_known: bool,
 }
+
+/// Newton steps that place the observer on its legs ([`Lookup::locate`]): what is left
+/// after one is far below the legs' precision.
+const RAY_NEWTON_STEPS: usize = 1;
+
+/// How near b_c (in the side's y = |b − b_c|/b approximately) an outward ray's dΘ/dψ is
+/// left unknown. Θ = L − χ_o there is the difference of the leg's length and the observer's
+/// place, and their rates with ψ both grow as 1/y and cancel: at r = 20 the difference is
+/// off by 18% at y ≈ 4·10⁻⁵ and by 0.3% at 4·10⁻⁴, at r = 3 by 0.3% at 10⁻⁴. The
+/// renderer then estimates the stretch from the neighbouring samples, as for integrated
+/// rays; the band is far narrower than a pixel of the small views traced on the legs.
+const STRETCH_GAP: f64 = 1e-3;
 
 impl OrbitLegs {
     /// The path of the ray leaving `position` (at a radius a ray table serves,
@@ -97,6 +112,7 @@ impl OrbitLegs {
                 share * per_b,
             )
         };
+        let inward = along < 0.0;
         let (x, density) = side.place(y, ratio);
         let legs_per_b = density * y_per_b;
         let base = (x as usize).min(side.rows.len() - 2); // x ≥ 0: truncation is the floor
@@ -106,7 +122,7 @@ impl OrbitLegs {
             first_crossing,
             towards_crossing,
             captured,
-            inward: along < 0.0,
+            inward,
             base,
             fraction: x - base as f64,
             u0,
@@ -115,9 +131,10 @@ impl OrbitLegs {
             legs_per_psi: legs_per_b * b * along * per_sin,
             // The factor d(leg position)/dψ / |u₀'| without cot ψ, which cancels (finite
             // also where the ray is tangential and both vanish).
-            legs_per_slope: legs_per_b * b * per_scale * along.signum(),
+            legs_per_slope: legs_per_b * b * per_scale * if inward { -1.0 } else { 1.0 },
             leg_scale: if captured { 1.0 } else { b },
             leg_scale_per_leg: if captured { 0.0 } else { 1.0 / legs_per_b },
+            stretch_known: inward || y >= STRETCH_GAP,
         }
     }
 
@@ -141,8 +158,12 @@ impl OrbitLegs {
         );
         let leg = lookup.end_angle;
         let per_leg = 1.0 / leg;
-        // One Newton step: what is left after it is far below the legs' precision.
-        let place = lookup.locate((start.u0, start.slope), start.captured, self.strength, 1);
+        let place = lookup.locate(
+            (start.u0, start.slope),
+            start.captured,
+            self.strength,
+            RAY_NEWTON_STEPS,
+        );
         let (observer, at_observer) = (place.chi, place.legs);
         // The ray's swept angle ξ runs along the leg's signed angle χ = from + ξ: out from
         // the observer for an outward ray, in through χ = 0 for an inward one (past the
@@ -194,13 +215,9 @@ impl OrbitLegs {
         path.dust_after = end_column - last_column;
         // ∂U/∂x of U = (u·S)/S, at u = u₀.
         let u_per_leg = (at_observer.across - start.u0 * start.leg_scale_per_leg) / start.leg_scale;
-        path.end_stretch = Some(end_stretch(
-            start,
-            &lookup,
-            observer,
-            u_per_leg,
-            meets_horizon,
-        ));
+        path.end_stretch = start
+            .stretch_known
+            .then(|| end_stretch(start, &lookup, observer, u_per_leg, meets_horizon));
         path.ending = if meets_horizon {
             Ending::Horizon { position: end }
         } else {

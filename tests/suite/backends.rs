@@ -397,3 +397,58 @@ fn rays_along_the_radial_axis_escape_and_gather_dust_as_the_integrator_says() {
     }
     assert_eq!(checked, 3 * 31 * 2);
 }
+
+/// The same along the inward axis: rays within 1e-6 to 1e-3 rad of straight in meet the
+/// horizon sphere where the integrator says and gather its dust column. On the legs the
+/// horizon point is within 1e-3 of the small angle the ray sweeps round the hole. A table
+/// of the observer's radius is held to the 1e-3 rad of the other horizon tests: its rows
+/// are spaced geometrically towards the axis, and the linear extension past its last row
+/// makes its swept angle there 0.8% (r = 20) to 1.5% (r = 1000) short, of angles of at
+/// most a few 1e-3 rad.
+#[test]
+fn rays_straight_in_meet_the_horizon_where_the_integrator_says() {
+    let legs = OrbitLegs::new(1.0);
+    let integrator =
+        Integrator::new(Scheme::DormandPrince { tolerance: 1e-11 }, 1_000_000).unwrap();
+    let mut checked = 0;
+    for r0 in [3.0, 20.0, 1000.0] {
+        let table = RayTable::from_legs(r0, &legs);
+        let position = DVec3::new(0.0, 0.0, -r0);
+        let per_table = |p, l| table.trace(p, l);
+        let on_legs = |p, l| legs.trace(p, l);
+        for gap in (0..=30).map(|i| 1e-6 * 10f64.powf(f64::from(i) / 10.0)) {
+            let psi = std::f64::consts::PI - gap;
+            let local = position.normalize() * psi.cos() + DVec3::X * psi.sin();
+            let v = coordinate_direction(position, local, 1.0);
+            let integrated = integrator.trace(position, v, 1.0);
+            let Ending::Horizon { position: expected } = integrated.ending else {
+                panic!("r {r0} ψ {psi}: the integrated ray falls in");
+            };
+            // The angle the ray sweeps round the hole, which the bound is relative to, and
+            // angles by their chords (`angle_between` resolves only about 1.5e-8 rad).
+            let chord = |a: DVec3, b: DVec3| (a.normalize() - b.normalize()).length();
+            let swept = chord(expected, position);
+            for (trace, bound) in [
+                (&per_table as Trace, 1e-3),
+                (&on_legs, 1e-3 * swept + 1e-12),
+            ] {
+                let path = trace(position, local);
+                let Ending::Horizon { position: found } = path.ending else {
+                    panic!("r {r0} ψ {psi}: {:?}", path.ending);
+                };
+                let error = chord(found, expected);
+                assert!(
+                    error <= bound,
+                    "r {r0} ψ {psi}: {error:e} rad from the integrator's, of {swept:e} swept"
+                );
+                let (dust, reference) = (path.dust_after, integrated.dust_after);
+                assert!(
+                    (dust - reference).abs() <= 1e-4 * reference,
+                    "r {r0} ψ {psi}: dust column {dust} against the integrator's {reference}"
+                );
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, 3 * 31 * 2);
+}

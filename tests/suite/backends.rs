@@ -399,12 +399,11 @@ fn rays_along_the_radial_axis_escape_and_gather_dust_as_the_integrator_says() {
 }
 
 /// The same along the inward axis: rays within 1e-6 to 1e-3 rad of straight in meet the
-/// horizon sphere where the integrator says and gather its dust column. On the legs the
-/// horizon point is within 1e-3 of the small angle the ray sweeps round the hole. A table
-/// of the observer's radius is held to the 1e-3 rad of the other horizon tests: its rows
-/// are spaced geometrically towards the axis, and the linear extension past its last row
-/// makes its swept angle there 0.8% (r = 20) to 1.5% (r = 1000) short, of angles of at
-/// most a few 1e-3 rad.
+/// horizon sphere where the integrator says, within 1e-3 of the small angle they sweep
+/// round the hole, and gather its dust column. (A table's rows spaced geometrically up to
+/// the axis, as they were where the shadow is narrow, made that angle 0.8% short at r = 20
+/// and 1.5% at r = 1000: the linear extension past the last row held the secant of a
+/// growing spacing.)
 #[test]
 fn rays_straight_in_meet_the_horizon_where_the_integrator_says() {
     let legs = OrbitLegs::new(1.0);
@@ -428,17 +427,14 @@ fn rays_straight_in_meet_the_horizon_where_the_integrator_says() {
             // angles by their chords (`angle_between` resolves only about 1.5e-8 rad).
             let chord = |a: DVec3, b: DVec3| (a.normalize() - b.normalize()).length();
             let swept = chord(expected, position);
-            for (trace, bound) in [
-                (&per_table as Trace, 1e-3),
-                (&on_legs, 1e-3 * swept + 1e-12),
-            ] {
+            for trace in [&per_table as Trace, &on_legs] {
                 let path = trace(position, local);
                 let Ending::Horizon { position: found } = path.ending else {
                     panic!("r {r0} ψ {psi}: {:?}", path.ending);
                 };
                 let error = chord(found, expected);
                 assert!(
-                    error <= bound,
+                    error <= 1e-3 * swept + 1e-12,
                     "r {r0} ψ {psi}: {error:e} rad from the integrator's, of {swept:e} swept"
                 );
                 let (dust, reference) = (path.dust_after, integrated.dust_after);

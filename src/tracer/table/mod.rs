@@ -38,32 +38,43 @@ const RADIAL_GAP: f64 = 1e-7;
 /// the mapping w(δ) = ln(δ/δ₀) + δ/δ₁ equals i·w(span)/(N - 1): geometric spacing towards the
 /// critical angle, where orbits wind and change fastest, and even spacing far from it, with
 /// a smooth change between (so that cubic interpolation across rows keeps its order).
-/// δ₀ = [`CRITICAL_GAP`], δ₁ = [`KNEE`].
+/// δ₀ = [`CRITICAL_GAP`], δ₁ = [`knee`] of the side's span: the rows towards the radial
+/// axis are evenly spaced also where the side is narrow (the shadow of a far observer), so
+/// that the linear extension past the last row holds the linear change of a ray's swept
+/// angle with its distance from the axis.
 #[derive(Clone, Debug)]
 struct Side {
     rows: Vec<Row>,
     /// (N - 1)/w(span): rows per unit of the mapped coordinate (the last row is at w(span)).
     rows_per_unit: f64,
+    /// 1/δ₁.
+    per_knee: f64,
 }
 
-/// Where the row spacing turns from geometric to even (radians from the critical angle).
+/// Where the row spacing turns from geometric to even (radians from the critical angle),
+/// at most: a tenth of a narrower side's span.
 const KNEE: f64 = 0.2;
 
-/// The mapping w(δ) of row positions (see [`Side`]).
-fn mapped(delta: f64) -> f64 {
+/// δ₁ of a side of span `span` (see [`Side`]).
+fn knee(span: f64) -> f64 {
+    KNEE.min(0.1 * span)
+}
+
+/// The mapping w(δ) of row positions (see [`Side`]), with 1/δ₁ = `per_knee`.
+fn mapped(delta: f64, per_knee: f64) -> f64 {
     let delta = delta.max(CRITICAL_GAP);
-    (delta * (1.0 / CRITICAL_GAP)).ln() + delta * (1.0 / KNEE)
+    (delta * (1.0 / CRITICAL_GAP)).ln() + delta * per_knee
 }
 
 /// The inverse of [`mapped`], by Newton's method from the log-dominated side; never nearer
 /// the critical angle than [`CRITICAL_GAP`].
-fn unmapped(w: f64) -> f64 {
-    if w <= mapped(CRITICAL_GAP) {
+fn unmapped(w: f64, per_knee: f64) -> f64 {
+    if w <= mapped(CRITICAL_GAP, per_knee) {
         return CRITICAL_GAP;
     }
-    let mut delta = (CRITICAL_GAP * w.exp()).min(KNEE * w);
+    let mut delta = (CRITICAL_GAP * w.exp()).min(w / per_knee);
     for _ in 0..60 {
-        let step = (mapped(delta) - w) / (1.0 / delta + 1.0 / KNEE);
+        let step = (mapped(delta, per_knee) - w) / (1.0 / delta + per_knee);
         delta = (delta - step).max(0.5 * delta);
         if step.abs() <= 1e-15 * delta {
             break;
@@ -73,20 +84,15 @@ fn unmapped(w: f64) -> f64 {
 }
 
 impl Side {
-    /// Distance from the critical angle of row `i` of a side reaching `extent`.
-    fn delta(i: usize, extent: f64) -> f64 {
-        unmapped(extent * i as f64 / (ROWS_PER_SIDE - 1) as f64)
-    }
-
     /// Fractional row index of distance `delta` from the critical angle.
     fn position(&self, delta: f64) -> f64 {
-        (mapped(delta) * self.rows_per_unit).clamp(0.0, (ROWS_PER_SIDE - 1) as f64)
+        (mapped(delta, self.per_knee) * self.rows_per_unit).clamp(0.0, (ROWS_PER_SIDE - 1) as f64)
     }
 
     /// Rows per radian at distance `delta` from the critical angle: the derivative of
     /// [`Side::position`], dw/dδ = 1/δ + 1/δ₁ scaled.
     fn density(&self, delta: f64) -> f64 {
-        self.rows_per_unit * (1.0 / delta.max(CRITICAL_GAP) + 1.0 / KNEE)
+        self.rows_per_unit * (1.0 / delta.max(CRITICAL_GAP) + self.per_knee)
     }
 }
 
@@ -143,17 +149,20 @@ impl RayTable {
         let pi = std::f64::consts::PI;
         let critical = pi - sin_critical.min(1.0).asin();
         let side = |span: f64, sign: f64| {
-            let extent = mapped(span);
+            let per_knee = 1.0 / knee(span);
+            let extent = mapped(span, per_knee);
             let rows = (0..ROWS_PER_SIDE)
                 .into_par_iter()
                 .map(|i| {
-                    let psi = critical + sign * Side::delta(i, extent);
+                    let w = extent * i as f64 / (ROWS_PER_SIDE - 1) as f64;
+                    let psi = critical + sign * unmapped(w, per_knee);
                     legs.observer_row(1.0 / radius, psi, SAMPLES_PER_ROW)
                 })
                 .collect();
             Side {
                 rows,
                 rows_per_unit: (ROWS_PER_SIDE - 1) as f64 / extent,
+                per_knee,
             }
         };
         RayTable {

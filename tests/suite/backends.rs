@@ -354,13 +354,11 @@ fn tables_from_one_set_of_legs_serve_every_radius_to_within_1e_5_rad() {
     assert!(checked > 30000, "{checked}");
 }
 
-/// Near the radial axis, where an orbit's leg is short and its slope steep (b → 0), the
-/// tables and the legs still place the observer right: rays within 1e-6 to 1e-3 rad of
-/// straight out escape within 1% of their small swept angle of the exact one (and 1e-5 rad),
-/// and their dust columns are the integrator's, at radii from 3 to 1000.
-#[test]
-fn rays_along_the_radial_axis_escape_and_gather_dust_as_the_integrator_says() {
-    use crate::common::orbit::escape_angle;
+/// Calls `check` for rays within 1e-6 to 1e-3 rad of the radial axis (of straight in if
+/// `inward`, else of straight out) from radii 3, 20 and 1000 in full gravity, with the
+/// radius, ψ, the integrator's path and the path of a table of that radius and then of the
+/// orbit legs; returns how many paths were checked.
+fn along_the_axis(inward: bool, check: impl Fn(f64, f64, &RayPath, &RayPath)) -> usize {
     let legs = OrbitLegs::new(1.0);
     let integrator =
         Integrator::new(Scheme::DormandPrince { tolerance: 1e-11 }, 1_000_000).unwrap();
@@ -368,33 +366,54 @@ fn rays_along_the_radial_axis_escape_and_gather_dust_as_the_integrator_says() {
     for r0 in [3.0, 20.0, 1000.0] {
         let table = RayTable::from_legs(r0, &legs);
         let position = DVec3::new(0.0, 0.0, -r0);
-        let per_table = |p, l| table.trace(p, l);
-        let on_legs = |p, l| legs.trace(p, l);
-        for psi in (0..=30).map(|i| 1e-6 * 10f64.powf(f64::from(i) / 10.0)) {
+        for gap in (0..=30).map(|i| 1e-6 * 10f64.powf(f64::from(i) / 10.0)) {
+            let psi = if inward {
+                std::f64::consts::PI - gap
+            } else {
+                gap
+            };
             let local = position.normalize() * psi.cos() + DVec3::X * psi.sin();
             let v = coordinate_direction(position, local, 1.0);
             let integrated = integrator.trace(position, v, 1.0);
-            let theta = escape_angle(r0, psi).unwrap();
-            let exact = position.normalize() * theta.cos() + DVec3::X * theta.sin();
-            for trace in [&per_table as Trace, &on_legs] {
-                let path = trace(position, local);
-                let Ending::Escaped { direction } = path.ending else {
-                    panic!("r {r0} ψ {psi}: {:?}", path.ending);
-                };
-                let error = direction.angle_between(exact);
-                assert!(
-                    error <= 1e-5 && error <= 1e-2 * theta,
-                    "r {r0} ψ {psi}: {error:e} rad from the exact angle {theta:e}"
-                );
-                let (dust, reference) = (path.dust_after, integrated.dust_after);
-                assert!(
-                    (dust - reference).abs() <= 1e-4 * reference,
-                    "r {r0} ψ {psi}: dust column {dust} against the integrator's {reference}"
-                );
+            for path in [table.trace(position, local), legs.trace(position, local)] {
+                check(r0, psi, &integrated, &path);
                 checked += 1;
             }
         }
     }
+    checked
+}
+
+/// The dust column of `path` is the integrator's (of `integrated`) within 1e-4.
+fn gathers_the_integrators_dust(r0: f64, psi: f64, integrated: &RayPath, path: &RayPath) {
+    let (dust, reference) = (path.dust_after, integrated.dust_after);
+    assert!(
+        (dust - reference).abs() <= 1e-4 * reference,
+        "r {r0} ψ {psi}: dust column {dust} against the integrator's {reference}"
+    );
+}
+
+/// Near the radial axis, where an orbit's leg is short and its slope steep (b → 0), the
+/// tables and the legs still place the observer right: rays within 1e-6 to 1e-3 rad of
+/// straight out escape within 1% of their small swept angle of the exact one (and 1e-5 rad),
+/// and their dust columns are the integrator's, at radii from 3 to 1000.
+#[test]
+fn rays_along_the_radial_axis_escape_and_gather_dust_as_the_integrator_says() {
+    use crate::common::orbit::escape_angle;
+    let checked = along_the_axis(false, |r0, psi, integrated, path| {
+        let theta = escape_angle(r0, psi).unwrap();
+        let radial = DVec3::new(0.0, 0.0, -1.0);
+        let exact = radial * theta.cos() + DVec3::X * theta.sin();
+        let Ending::Escaped { direction } = path.ending else {
+            panic!("r {r0} ψ {psi}: {:?}", path.ending);
+        };
+        let error = direction.angle_between(exact);
+        assert!(
+            error <= 1e-5 && error <= 1e-2 * theta,
+            "r {r0} ψ {psi}: {error:e} rad from the exact angle {theta:e}"
+        );
+        gathers_the_integrators_dust(r0, psi, integrated, path);
+    });
     assert_eq!(checked, 3 * 31 * 2);
 }
 
@@ -406,45 +425,23 @@ fn rays_along_the_radial_axis_escape_and_gather_dust_as_the_integrator_says() {
 /// growing spacing.)
 #[test]
 fn rays_straight_in_meet_the_horizon_where_the_integrator_says() {
-    let legs = OrbitLegs::new(1.0);
-    let integrator =
-        Integrator::new(Scheme::DormandPrince { tolerance: 1e-11 }, 1_000_000).unwrap();
-    let mut checked = 0;
-    for r0 in [3.0, 20.0, 1000.0] {
-        let table = RayTable::from_legs(r0, &legs);
-        let position = DVec3::new(0.0, 0.0, -r0);
-        let per_table = |p, l| table.trace(p, l);
-        let on_legs = |p, l| legs.trace(p, l);
-        for gap in (0..=30).map(|i| 1e-6 * 10f64.powf(f64::from(i) / 10.0)) {
-            let psi = std::f64::consts::PI - gap;
-            let local = position.normalize() * psi.cos() + DVec3::X * psi.sin();
-            let v = coordinate_direction(position, local, 1.0);
-            let integrated = integrator.trace(position, v, 1.0);
-            let Ending::Horizon { position: expected } = integrated.ending else {
-                panic!("r {r0} ψ {psi}: the integrated ray falls in");
-            };
-            // The angle the ray sweeps round the hole, which the bound is relative to, and
-            // angles by their chords (`angle_between` resolves only about 1.5e-8 rad).
-            let chord = |a: DVec3, b: DVec3| (a.normalize() - b.normalize()).length();
-            let swept = chord(expected, position);
-            for trace in [&per_table as Trace, &on_legs] {
-                let path = trace(position, local);
-                let Ending::Horizon { position: found } = path.ending else {
-                    panic!("r {r0} ψ {psi}: {:?}", path.ending);
-                };
-                let error = chord(found, expected);
-                assert!(
-                    error <= 1e-3 * swept + 1e-12,
-                    "r {r0} ψ {psi}: {error:e} rad from the integrator's, of {swept:e} swept"
-                );
-                let (dust, reference) = (path.dust_after, integrated.dust_after);
-                assert!(
-                    (dust - reference).abs() <= 1e-4 * reference,
-                    "r {r0} ψ {psi}: dust column {dust} against the integrator's {reference}"
-                );
-                checked += 1;
-            }
-        }
-    }
+    let checked = along_the_axis(true, |r0, psi, integrated, path| {
+        let Ending::Horizon { position: expected } = integrated.ending else {
+            panic!("r {r0} ψ {psi}: the integrated ray falls in");
+        };
+        // The angle the ray sweeps round the hole, which the bound is relative to, and
+        // angles by their chords (`angle_between` resolves only about 1.5e-8 rad).
+        let chord = |a: DVec3, b: DVec3| (a.normalize() - b.normalize()).length();
+        let swept = chord(expected, DVec3::new(0.0, 0.0, -r0));
+        let Ending::Horizon { position: found } = path.ending else {
+            panic!("r {r0} ψ {psi}: {:?}", path.ending);
+        };
+        let error = chord(found, expected);
+        assert!(
+            error <= 1e-3 * swept + 1e-12,
+            "r {r0} ψ {psi}: {error:e} rad from the integrator's, of {swept:e} swept"
+        );
+        gathers_the_integrators_dust(r0, psi, integrated, path);
+    });
     assert_eq!(checked, 3 * 31 * 2);
 }

@@ -380,6 +380,7 @@ fn neighbours(rows: &[Row], base: usize) -> [&Row; 4] {
 /// radial direction is `radial`: cos ψ and sin ψ of its angle ψ from `radial`, and the
 /// unit vector in the plane perpendicular to `radial` towards `local` (any, for a radial
 /// ray).
+#[inline]
 fn ray_plane(radial: DVec3, local: DVec3) -> (f64, f64, DVec3) {
     let along = local.dot(radial);
     let tangential = local - along * radial;
@@ -398,6 +399,7 @@ fn ray_plane(radial: DVec3, local: DVec3) -> (f64, f64, DVec3) {
 /// [`first_plane_crossing`], while ξ is below the ray's whole `sweep` and the orbit nearer
 /// than [`FARTHEST_CROSSING`]; `at(ξ)` gives u, u' and the dust column there, counted from
 /// `start_column`.
+#[inline(always)]
 fn plane_crossings(
     (radial, across): (DVec3, DVec3),
     (first, towards): (f64, DVec3),

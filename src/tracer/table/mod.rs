@@ -212,7 +212,14 @@ impl RayTable {
     /// The plane and row position of the ray leaving in direction `local`, where the unit
     /// outward radial direction is `radial`.
     fn start(&self, radial: DVec3, local: DVec3) -> RayStart {
-        let (along, sin, across) = ray_plane(radial, local);
+        let along = local.dot(radial);
+        let tangential = local - along * radial;
+        let sin = tangential.length();
+        let across = if sin > 1e-12 {
+            tangential * (1.0 / sin)
+        } else {
+            radial.any_orthonormal_vector()
+        };
         let psi = sin.atan2(along);
         let (side, delta, captured) = if psi < self.critical {
             (&self.escaping, self.critical - psi, false)
@@ -239,13 +246,37 @@ impl RayTable {
     fn follow(&self, radial: DVec3, start: &RayStart) -> Path {
         let across = start.across;
         let lookup = self.lookup(start);
+        let mut path = Path::new();
+        let mut last_column = 0.0;
+        let (first, mut outward) = (start.first_crossing, start.towards_crossing);
+        // `outward` turned a quarter turn forwards in the plane.
+        let mut ahead = radial.cross(across).cross(outward);
         let per_sweep = 1.0 / lookup.end_angle;
-        let (mut path, last_column) = plane_crossings(
-            (radial, across),
-            (start.first_crossing, start.towards_crossing),
-            (lookup.end_angle, 0.0),
-            |phi| lookup.at(phi * per_sweep, self.strength),
-        );
+        for k in 0..MAX_CROSSINGS {
+            let phi = first + k as f64 * std::f64::consts::PI;
+            if phi >= lookup.end_angle {
+                break;
+            }
+            let [u, slope, column] = lookup.at(phi * per_sweep, self.strength);
+            if u * FARTHEST_CROSSING <= 1.0 {
+                break;
+            }
+            let (direction, position) = plane_point(outward, ahead, u, slope);
+            // The next crossing is half a turn further on.
+            (outward, ahead) = (-outward, -ahead);
+            path.push_crossing(DiskCrossing {
+                position: DVec3::new(position.x, 0.0, position.z),
+                face: if direction.y < 0.0 {
+                    Face::Top
+                } else {
+                    Face::Bottom
+                },
+                direction,
+                order: k as u8 + 1,
+                dust_before: column - last_column,
+            });
+            last_column = column;
+        }
         let [cos_end, sin_end] = lookup.end_direction;
         let end = (cos_end * radial + sin_end * across).normalize();
         path.dust_after = lookup.end_column - last_column;
@@ -374,69 +405,6 @@ fn neighbours(rows: &[Row], base: usize) -> [&Row; 4] {
     let last = rows.len() - 1;
     let row = |k: usize| &rows[(base + k).saturating_sub(1).min(last)];
     [row(0), row(1), row(2), row(3)]
-}
-
-/// The plane of the ray leaving in the unit direction `local` where the unit outward
-/// radial direction is `radial`: cos ψ and sin ψ of its angle ψ from `radial`, and the
-/// unit vector in the plane perpendicular to `radial` towards `local` (any, for a radial
-/// ray).
-#[inline]
-fn ray_plane(radial: DVec3, local: DVec3) -> (f64, f64, DVec3) {
-    let along = local.dot(radial);
-    let tangential = local - along * radial;
-    let sin = tangential.length();
-    let across = if sin > 1e-12 {
-        tangential * (1.0 / sin)
-    } else {
-        radial.any_orthonormal_vector()
-    };
-    (along, sin, across)
-}
-
-/// A path holding the disk-plane crossings of a ray in the plane spanned by `radial` and
-/// `across` (see [`ray_plane`]), and the dust column at the last of them: the k-th at the
-/// swept angle ξ = first + kπ, `first` and the unit vector towards it from
-/// [`first_plane_crossing`], while ξ is below the ray's whole `sweep` and the orbit nearer
-/// than [`FARTHEST_CROSSING`]; `at(ξ)` gives u, u' and the dust column there, counted from
-/// `start_column`.
-#[inline(always)]
-fn plane_crossings(
-    (radial, across): (DVec3, DVec3),
-    (first, towards): (f64, DVec3),
-    (sweep, start_column): (f64, f64),
-    at: impl Fn(f64) -> [f64; 3],
-) -> (Path, f64) {
-    let mut path = Path::new();
-    let mut last_column = start_column;
-    let mut outward = towards;
-    // `outward` turned a quarter turn forwards in the plane.
-    let mut ahead = radial.cross(across).cross(outward);
-    for k in 0..MAX_CROSSINGS {
-        let xi = first + k as f64 * std::f64::consts::PI;
-        if xi >= sweep {
-            break;
-        }
-        let [u, slope, column] = at(xi);
-        if u * FARTHEST_CROSSING <= 1.0 {
-            break;
-        }
-        let (direction, position) = plane_point(outward, ahead, u, slope);
-        // The next crossing is half a turn further on.
-        (outward, ahead) = (-outward, -ahead);
-        path.push_crossing(DiskCrossing {
-            position: DVec3::new(position.x, 0.0, position.z),
-            face: if direction.y < 0.0 {
-                Face::Top
-            } else {
-                Face::Bottom
-            },
-            direction,
-            order: k as u8 + 1,
-            dust_before: column - last_column,
-        });
-        last_column = column;
-    }
-    (path, last_column)
 }
 
 /// The first swept angle in (0, π] where the plane spanned by `radial` and `across` meets

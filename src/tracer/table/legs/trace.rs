@@ -8,9 +8,9 @@
 
 use glam::DVec3;
 
-use super::super::{first_plane_crossing, in_blocks, plane_crossings, ray_plane};
+use super::super::{first_plane_crossing, in_blocks, plane_point};
 use super::{Lookup, OrbitLegs, Side};
-use crate::tracer::path::{Ending, Path};
+use crate::tracer::path::{DiskCrossing, Ending, FARTHEST_CROSSING, Face, MAX_CROSSINGS, Path};
 
 /// What the first stage of tracing finds for one ray.
 #[derive(Clone, Copy, Debug, Default)]
@@ -84,8 +84,15 @@ impl OrbitLegs {
     fn start(&self, position: DVec3, local: DVec3) -> RayStart {
         let u0 = 1.0 / position.length();
         let radial = position * u0;
-        let (along, sin, across) = ray_plane(radial, local);
+        let along = local.dot(radial);
+        let tangential = local - along * radial;
+        let sin = tangential.length();
         let per_sin = 1.0 / sin.max(1e-300);
+        let across = if sin > 1e-12 {
+            tangential * per_sin
+        } else {
+            radial.any_orthonormal_vector()
+        };
         let scale = u0 * (1.0 - self.strength * u0).sqrt();
         let per_scale = 1.0 / scale;
         let b = sin * per_scale;
@@ -165,17 +172,39 @@ impl OrbitLegs {
         let meets_horizon = start.inward && start.captured;
         let sweep = if meets_horizon { 0.0 } else { leg } - from;
         let signed = |chi: f64, column: f64| if chi < 0.0 { -column } else { column };
-        let (mut path, last_column) = plane_crossings(
-            (radial, across),
-            (start.first_crossing, start.towards_crossing),
-            (sweep, signed(from, at_observer.value[2])),
-            |xi| {
-                let chi = from + xi;
-                let [u, slope, column] = lookup.at(chi.abs() * per_leg, self.strength);
-                // Behind χ = 0 the orbit's mirror image: u' and the column change sign.
-                [u, signed(chi, slope), signed(chi, column)]
-            },
-        );
+        let mut last_column = signed(from, at_observer.value[2]);
+        let mut path = Path::new();
+        let (first, mut outward) = (start.first_crossing, start.towards_crossing);
+        // `outward` turned a quarter turn forwards in the plane.
+        let mut ahead = radial.cross(across).cross(outward);
+        for k in 0..MAX_CROSSINGS {
+            let xi = first + k as f64 * std::f64::consts::PI;
+            if xi >= sweep {
+                break;
+            }
+            let chi = from + xi;
+            let [u, leg_slope, column] = lookup.at(chi.abs() * per_leg, self.strength);
+            if u * FARTHEST_CROSSING <= 1.0 {
+                break;
+            }
+            let slope = if chi < 0.0 { -leg_slope } else { leg_slope };
+            let (direction, position) = plane_point(outward, ahead, u, slope);
+            // The next crossing is half a turn further on.
+            (outward, ahead) = (-outward, -ahead);
+            let column = signed(chi, column);
+            path.push_crossing(DiskCrossing {
+                position: DVec3::new(position.x, 0.0, position.z),
+                face: if direction.y < 0.0 {
+                    Face::Top
+                } else {
+                    Face::Bottom
+                },
+                direction,
+                order: k as u8 + 1,
+                dust_before: column - last_column,
+            });
+            last_column = column;
+        }
         let (sin_end, cos_end) = sweep.sin_cos();
         let end = (cos_end * radial + sin_end * across).normalize();
         let end_column = if meets_horizon {

@@ -40,10 +40,12 @@ pub fn run_check(
     );
     if let Some(blur) = report.motion_blur {
         say!(
-            "  motion blur: {} sub-frames over {} of each frame interval (a {}° shutter)",
+            "  motion blur: {} time samples per pixel over {} of each frame interval (a {}° \
+             shutter), each pixel's own, among {} instants",
             blur.samples(),
             blur.shutter(),
-            blur.shutter() * 360.0
+            blur.shutter() * 360.0,
+            blur.samples() * blur.instants_per_stratum()
         );
     }
     print_work(&report.rays, sequence.calibrate());

@@ -137,7 +137,7 @@ fn describe_integrator(integrator: &Integrator) -> String {
 /// back-ends of its views, then the ray tables built for it (their time is part of the
 /// frame's).
 fn report_frame(sequence: &Sequence, progress: &Progress) {
-    // The back-ends at the frame's own time (motion blur's sub-frames lie close to it).
+    // The back-ends at the frame's own time (motion blur's instants lie close to it).
     let cache = sequence.tracer_cache();
     let mut backends: Vec<&str> = Vec::new();
     for view in &sequence.frame(progress.index).views {
@@ -164,7 +164,7 @@ fn report_frame(sequence: &Sequence, progress: &Progress) {
     }
 }
 
-/// The ray tables of a frame in one line (motion blur's sub-frames may each need one).
+/// The ray tables of a frame in one line (motion blur's instants may share one).
 fn describe_builds(builds: &[TableBuild]) -> Option<String> {
     let seconds: f64 = builds.iter().map(|b| b.seconds).sum();
     let span = |value: fn(&TableBuild) -> f64, show: fn(f64) -> String| {

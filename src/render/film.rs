@@ -135,11 +135,14 @@ pub(crate) enum Blend {
     /// Every value replaced (a frame without motion blur).
     Replace,
     /// The beauty and the emission passes added, times the weight; the data passes left
-    /// as they are (one of motion blur's sub-frames, its weight 1/sub-frames).
+    /// as they are (one of motion blur's strata, its weight 1/strata).
     Add(f32),
     /// Only the data passes replaced (motion blur's render through each pixel's centre at
     /// the frame's own time).
     Data,
+    /// The beauty and the emission passes there multiplied by the factor, the pixel given
+    /// ignored (a moving pixel's strata weighed against its further time samples).
+    Scale(f32),
 }
 
 impl Blend {
@@ -177,6 +180,17 @@ impl Blend {
             Blend::Data => {
                 if let Some(passes) = passes {
                     passes.data = data;
+                }
+            }
+            Blend::Scale(factor) => {
+                beauty.rgb *= factor;
+                beauty.alpha *= factor;
+                if let Some(p) = passes {
+                    p.sky *= factor;
+                    p.disk *= factor;
+                    p.dust *= factor;
+                    p.horizon *= factor;
+                    p.horizon_mask *= factor;
                 }
             }
         }

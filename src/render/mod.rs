@@ -14,14 +14,19 @@
 pub mod bloom;
 mod film;
 pub(crate) mod frame;
+mod instants;
 pub mod look;
 mod pixel;
 mod refine;
 mod samples;
+mod time_samples;
 
 pub(crate) use film::Blend;
 pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
 pub use frame::{RenderedFrame, RowProgress, render_frame};
+pub use instants::Instants;
+use time_samples::add_time_samples;
+pub(crate) use time_samples::{Spread, extra_rays_per_pixel};
 
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -280,7 +285,7 @@ pub struct Stats {
     pub step_limit: u64,
     /// Rays whose state became NaN or infinite (shaded black).
     pub non_finite: u64,
-    /// Pixels rendered (of every view, and every sub-frame of motion blur).
+    /// Pixels rendered (of every view, and every stratum of motion blur).
     pub pixels: u64,
     /// Of those, pixels refined by adaptive sampling.
     pub refined: u64,
@@ -365,8 +370,7 @@ pub(crate) fn render_reporting(
 
 /// Renders one view into `film` (of the settings' size, with passes when they are
 /// rendered), each pixel put there as `blend` says, pixel row by pixel row as they are
-/// finished; otherwise as [`render_reporting`]. Motion blur's sub-frames are added into
-/// one film this way, so a frame holds one film whatever its sub-frames.
+/// finished; otherwise as [`render_reporting`].
 pub(crate) fn render_into(
     view: &View,
     tracer: &Tracer,
@@ -375,12 +379,100 @@ pub(crate) fn render_into(
     stop: &AtomicBool,
     rows_done: &mut dyn FnMut(u32),
 ) -> Option<Stats> {
+    let target = Target {
+        film,
+        blend,
+        spread: None,
+        spare_rows: &mut Vec::new(),
+    };
+    render_moments_into(
+        &Moments::one(view, tracer),
+        settings,
+        target,
+        stop,
+        rows_done,
+    )
+}
+
+/// Where a render's pixels go: into `film` as `blend` says, each pixel's luminance added
+/// to its `spread` when given (one per pixel, row by row), and the rows of traced samples
+/// taken from and left in `spare_rows`, so that the renders of one frame reuse one set of
+/// rows.
+struct Target<'a> {
+    /// The film, of the settings' size, with passes when they are rendered.
+    film: &'a mut Film,
+    /// How pixels go into it.
+    blend: Blend,
+    /// Each pixel's range over a blurred frame's strata, when kept.
+    spread: Option<&'a mut [Spread]>,
+    /// Sample rows of earlier renders, for reuse.
+    spare_rows: &'a mut Vec<Vec<Sample>>,
+}
+
+/// The views of one render, one per instant, with their back-ends, and which instant each
+/// pixel is seen at: one stratum of a motion-blurred frame's shutter, or a single instant.
+pub(crate) struct Moments<'a> {
+    /// The view at each instant.
+    pub views: &'a [View],
+    /// The back-end of each instant's view.
+    pub tracers: &'a [Tracer],
+    /// How pixels pick an instant; as many as `views`.
+    pub instants: Instants,
+    /// The time samples per pixel of the frame this render is a stratum of (1 for a render
+    /// at one instant): a refined pixel's sub-samples are shared among them, each stratum
+    /// taking fewer at offsets of its own.
+    pub strata: u32,
+    /// The pixels rendered (row by row), every one when `None`; the others are left as
+    /// they are in the film.
+    pub pixels: Option<&'a [bool]>,
+    /// Where in its cell of the k×k grid every first-pass sample lies, in [0, 1)²: ½, ½
+    /// puts it in the middle.
+    pub offset: DVec2,
+}
+
+impl<'a> Moments<'a> {
+    /// `view` at a single instant, traced by `tracer`.
+    pub(crate) fn one(view: &'a View, tracer: &'a Tracer) -> Moments<'a> {
+        Moments {
+            views: std::slice::from_ref(view),
+            tracers: std::slice::from_ref(tracer),
+            instants: Instants::ONE,
+            strata: 1,
+            pixels: None,
+            offset: DVec2::splat(0.5),
+        }
+    }
+}
+
+/// [`render_into`] with each pixel seen at its own instant of `moments`, into `target`.
+/// Motion blur's strata are added into one film this way, so a frame holds one film
+/// whatever its time samples.
+fn render_moments_into(
+    moments: &Moments,
+    settings: &Settings,
+    target: Target,
+    stop: &AtomicBool,
+    rows_done: &mut dyn FnMut(u32),
+) -> Option<Stats> {
+    let Target {
+        film,
+        blend,
+        mut spread,
+        spare_rows,
+    } = target;
+    assert!(
+        moments.views.len() == moments.instants.count()
+            && moments.tracers.len() == moments.instants.count(),
+        "a view and a back-end for every instant"
+    );
     let k = settings.sampling.first_pass();
     let rows_per_chunk = (CHUNK_SAMPLE_ROWS / k).max(1);
-    let mut window = SampleWindow::new(view, tracer, settings, blend);
+    let mut window = SampleWindow::new(moments, settings, blend);
+    window.spare = std::mem::take(spare_rows);
     let width = settings.width as usize;
     for start in (0..settings.height).step_by(rows_per_chunk as usize) {
         if stop.load(Ordering::Relaxed) {
+            *spare_rows = window.into_rows();
             return None;
         }
         let end = (start + rows_per_chunk).min(settings.height);
@@ -389,59 +481,33 @@ pub(crate) fn render_into(
         window.cover(first..last);
         let pixels = start as usize * width..end as usize * width;
         let chunk_passes = film.has_passes().then(|| &mut film.passes[pixels.clone()]);
-        window.fill(start, &mut film.beauty[pixels], chunk_passes);
+        let chunk_spread = spread.as_deref_mut().map(|s| &mut s[pixels.clone()]);
+        window.fill(start, &mut film.beauty[pixels], chunk_passes, chunk_spread);
         rows_done(end);
     }
     window.stats.pixels += u64::from(settings.width) * u64::from(settings.height);
-    Some(window.stats)
+    let stats = window.stats;
+    *spare_rows = window.into_rows();
+    Some(stats)
 }
 
-/// The traced sample rows a chunk of pixel rows needs.
-struct SampleWindow<'a> {
+/// What one instant of a render needs: its view, the tracing of its rays, the shading and
+/// refinement of its pixels.
+struct Moment<'a> {
     view: &'a View,
-    settings: &'a Settings,
     tracing: Tracing<'a>,
     shading: Shading<'a>,
     refinement: Option<Refinement>,
-    /// How pixels go into the film.
-    blend: Blend,
-    /// The sample row of `rows[0]`.
-    first_row: u32,
-    /// Traced sample rows, each `width·k` samples.
-    rows: Vec<Vec<Sample>>,
-    /// Rows traced for earlier chunks, kept for reuse.
-    spare: Vec<Vec<Sample>>,
-    stats: Stats,
 }
 
-impl SampleGrid for SampleWindow<'_> {
-    fn at(&self, column: i64, row: i64) -> Option<&Sample> {
-        let width = i64::from(self.sample_width());
-        let index = row - i64::from(self.first_row);
-        if column < 0 || column >= width || index < 0 {
-            return None;
-        }
-        self.rows.get(index as usize)?.get(column as usize)
-    }
-
-    fn point(&self, column: i64, row: i64) -> DVec2 {
-        (DVec2::new(column as f64, row as f64) + 0.5) / f64::from(self.k())
-    }
-}
-
-impl<'a> SampleWindow<'a> {
-    fn new(
-        view: &'a View,
-        tracer: &'a Tracer,
-        settings: &'a Settings,
-        blend: Blend,
-    ) -> SampleWindow<'a> {
+impl<'a> Moment<'a> {
+    /// `view` at one instant, traced by `tracer`, rendered with `settings`.
+    fn new(view: &'a View, tracer: &'a Tracer, settings: &'a Settings) -> Moment<'a> {
         let (width, height) = (settings.width, settings.height);
         let pixel_angle = view.camera.pixel_angle(height);
         let radius = view.camera.position().length();
-        SampleWindow {
+        Moment {
             view,
-            settings,
             tracing: Tracing::new(view, tracer, settings),
             shading: Shading {
                 scene: &view.scene,
@@ -461,6 +527,76 @@ impl<'a> SampleWindow<'a> {
                 let widest = pixel_angle * view.camera.boost().largest_doppler();
                 Refinement::new(adaptive, radius, view.gravity, widest)
             }),
+        }
+    }
+}
+
+/// k of the k×k sub-samples a pixel refined to `level` gets in each of `strata` renders:
+/// `level` itself for one; in a stratum of motion blur's n, ⌈level/√n⌉ (at least 1), so
+/// that its strata together hold about as many as a still's refined pixel, each at offsets
+/// of its own ([`Instants::offset`]).
+pub(crate) fn level_in_stratum(level: u32, strata: u32) -> u32 {
+    if strata == 1 {
+        return level;
+    }
+    let per = f64::from(level) / f64::from(strata).sqrt();
+    (per.ceil() as u32).clamp(1, level)
+}
+
+/// The traced sample rows a chunk of pixel rows needs.
+struct SampleWindow<'a> {
+    settings: &'a Settings,
+    /// Each instant's view, tracing and shading.
+    moments: Vec<Moment<'a>>,
+    /// Which instant each pixel is seen at.
+    instants: Instants,
+    /// The strata of the frame's shutter ([`Moments::strata`]).
+    strata: u32,
+    /// The pixels rendered ([`Moments::pixels`]).
+    pixels: Option<&'a [bool]>,
+    /// Where first-pass samples lie in their cells ([`Moments::offset`]).
+    offset: DVec2,
+    /// How pixels go into the film.
+    blend: Blend,
+    /// The sample row of `rows[0]`.
+    first_row: u32,
+    /// Traced sample rows, each `width·k` samples.
+    rows: Vec<Vec<Sample>>,
+    /// Rows traced for earlier chunks, kept for reuse.
+    spare: Vec<Vec<Sample>>,
+    stats: Stats,
+}
+
+impl SampleGrid for SampleWindow<'_> {
+    fn at(&self, column: i64, row: i64) -> Option<&Sample> {
+        let width = i64::from(self.sample_width());
+        let index = row - i64::from(self.first_row);
+        if column < 0 || column >= width || index < 0 {
+            return None;
+        }
+        let sample = self.rows.get(index as usize)?.get(column as usize)?;
+        (sample.kind != Sample::LEFT_OUT_KIND).then_some(sample)
+    }
+
+    fn point(&self, column: i64, row: i64) -> DVec2 {
+        (DVec2::new(column as f64, row as f64) + self.offset) / f64::from(self.k())
+    }
+}
+
+impl<'a> SampleWindow<'a> {
+    fn new(moments: &Moments<'a>, settings: &'a Settings, blend: Blend) -> SampleWindow<'a> {
+        SampleWindow {
+            settings,
+            moments: moments
+                .views
+                .iter()
+                .zip(moments.tracers)
+                .map(|(view, tracer)| Moment::new(view, tracer, settings))
+                .collect(),
+            instants: moments.instants,
+            strata: moments.strata,
+            pixels: moments.pixels,
+            offset: moments.offset,
             blend,
             first_row: 0,
             rows: Vec::new(),
@@ -475,6 +611,17 @@ impl<'a> SampleWindow<'a> {
 
     fn sample_width(&self) -> u32 {
         self.settings.width * self.k()
+    }
+
+    /// All its rows of samples, for another render to reuse.
+    fn into_rows(mut self) -> Vec<Vec<Sample>> {
+        self.spare.append(&mut self.rows);
+        self.spare
+    }
+
+    /// The instant pixel (`x`, `y`) is seen at.
+    fn moment(&self, x: u32, y: u32) -> &Moment<'a> {
+        &self.moments[self.instants.of_pixel(x, y)]
     }
 
     /// Makes the window hold exactly the sample rows `needed`, keeping rows it already
@@ -505,32 +652,91 @@ impl<'a> SampleWindow<'a> {
 
     /// Traces sample row `row` into `samples` (emptied first).
     fn trace_row(&self, row: u32, mut samples: Vec<Sample>) -> (Vec<Sample>, Stats) {
-        let k = f64::from(self.k());
-        let y = (f64::from(row) + 0.5) / k;
-        let points: Vec<DVec2> = (0..self.sample_width())
-            .map(|column| DVec2::new((f64::from(column) + 0.5) / k, y))
+        let k = self.k();
+        let columns = (0..self.sample_width()).filter(|&column| self.renders(column / k, row / k));
+        let points: Vec<DVec2> = columns
+            .clone()
+            .map(|column| self.point(i64::from(column), i64::from(row)))
             .collect();
         let mut stats = Stats::default();
         samples.clear();
-        self.tracing.trace(&points, &mut samples, &mut stats);
+        if let [moment] = self.moments.as_slice() {
+            moment.tracing.trace(&points, &mut samples, &mut stats);
+        } else {
+            self.trace_by_instant(&points, &mut samples, &mut stats);
+        }
+        if self.pixels.is_some() {
+            // The pixels left out hold a sample no grid gives out.
+            let traced = std::mem::take(&mut samples);
+            samples.resize(self.sample_width() as usize, Sample::LEFT_OUT);
+            for (column, sample) in columns.zip(traced) {
+                samples[column as usize] = sample;
+            }
+        }
         (samples, stats)
+    }
+
+    /// Whether pixel (`x`, `y`) is rendered ([`Moments::pixels`]).
+    fn renders(&self, x: u32, y: u32) -> bool {
+        self.pixels
+            .is_none_or(|pixels| pixels[(y * self.settings.width + x) as usize])
+    }
+
+    /// Traces the rays through `points` as [`Tracing::trace`] does, each at the instant of
+    /// its pixel: those of one instant together, their samples put back in the order of
+    /// `points`.
+    fn trace_by_instant(&self, points: &[DVec2], out: &mut Vec<Sample>, stats: &mut Stats) {
+        let instant: Vec<usize> = points.iter().map(|&p| self.instants.of_point(p)).collect();
+        let mut order: Vec<usize> = (0..points.len()).collect();
+        order.sort_by_key(|&i| instant[i]);
+        let mut traced = Vec::with_capacity(points.len());
+        let mut group = Vec::new();
+        for same in order.chunk_by(|&a, &b| instant[a] == instant[b]) {
+            group.clear();
+            group.extend(same.iter().map(|&i| points[i]));
+            self.moments[instant[same[0]]]
+                .tracing
+                .trace(&group, &mut traced, stats);
+        }
+        let mut place = vec![0; points.len()];
+        for (at, &i) in order.iter().enumerate() {
+            place[i] = at;
+        }
+        out.extend(place.iter().map(|&at| traced[at]));
     }
 
     /// Fills the pixel rows from `first_pixel_row` on, in parallel: their beauty into `beauty`
     /// and, when given, their passes into `passes` (both row by row).
-    fn fill(&mut self, first_pixel_row: u32, beauty: &mut [Beauty], passes: Option<&mut [Passes]>) {
+    fn fill(
+        &mut self,
+        first_pixel_row: u32,
+        beauty: &mut [Beauty],
+        passes: Option<&mut [Passes]>,
+        spread: Option<&mut [Spread]>,
+    ) {
         let width = self.settings.width as usize;
+        let rows = beauty.len() / width;
         let passes_rows: Vec<Option<&mut [Passes]>> = match passes {
             Some(passes) => passes.chunks_mut(width).map(Some).collect(),
-            None => beauty.chunks(width).map(|_| None).collect(),
+            None => (0..rows).map(|_| None).collect(),
+        };
+        let spread_rows: Vec<Option<&mut [Spread]>> = match spread {
+            Some(spread) => spread.chunks_mut(width).map(Some).collect(),
+            None => (0..rows).map(|_| None).collect(),
         };
         let this = &*self;
         let stats: Vec<Stats> = beauty
             .par_chunks_mut(width)
             .zip(passes_rows)
+            .zip(spread_rows)
             .enumerate()
-            .map(|(i, (beauty_row, passes_row))| {
-                this.fill_row(first_pixel_row + i as u32, beauty_row, passes_row)
+            .map(|(i, ((beauty_row, passes_row), spread_row))| {
+                this.fill_row(
+                    first_pixel_row + i as u32,
+                    beauty_row,
+                    passes_row,
+                    spread_row,
+                )
             })
             .collect();
         for row in &stats {
@@ -539,33 +745,103 @@ impl<'a> SampleWindow<'a> {
     }
 
     /// Fills pixel row `y`: its beauty, and its passes when given, put there as the
-    /// window's blend says; refines the pixels that need it when sampling is adaptive
-    /// (their first pass not put into the film).
-    fn fill_row(&self, y: u32, beauty: &mut [Beauty], mut passes: Option<&mut [Passes]>) -> Stats {
+    /// window's blend says, each pixel's luminance added to its `spread` when given;
+    /// refines the pixels that need it when sampling is adaptive (their first pass not put
+    /// into the film).
+    fn fill_row(
+        &self,
+        y: u32,
+        beauty: &mut [Beauty],
+        mut passes: Option<&mut [Passes]>,
+        mut spread: Option<&mut [Spread]>,
+    ) -> Stats {
         let k = self.k();
         let mut refine = Vec::new();
         let mut refined_data = Vec::new();
         for (x, b) in (0..).zip(beauty.iter_mut()) {
+            if !self.renders(x, y) {
+                continue;
+            }
             let at = (i64::from(x * k), i64::from(y * k));
-            let pixel = self.shading.pixel(self, at, k);
+            let moment = self.moment(x, y);
+            let pixel = moment.shading.pixel(self, at, k);
             let data = self.pixel_data(x, y);
-            if let Some(level) = self.refinement.as_ref().and_then(|r| r.level(self, at, k)) {
-                refine.push((x, level));
+            if let Some(level) = moment
+                .refinement
+                .as_ref()
+                .and_then(|r| r.level(self, at, k))
+            {
+                refine.push((x, self.stratum_level(level)));
                 refined_data.push(data);
                 continue;
             }
             let pass = passes.as_deref_mut().map(|p| &mut p[x as usize]);
             self.blend.put(&pixel, data, b, pass);
+            if let Some(spread) = spread.as_deref_mut() {
+                spread[x as usize].add(&pixel.beauty);
+            }
         }
         if refine.is_empty() {
             return Stats::default();
         }
-        let (values, stats) = refine_pixels(&self.tracing, &self.shading, &refine, y);
+        let (values, stats) = self.refine(&refine, y);
         for ((&(x, _), pixel), data) in refine.iter().zip(values).zip(refined_data) {
             let pass = passes.as_deref_mut().map(|p| &mut p[x as usize]);
             self.blend.put(&pixel, data, &mut beauty[x as usize], pass);
+            if let Some(spread) = spread.as_deref_mut() {
+                spread[x as usize].add(&pixel.beauty);
+            }
         }
         stats
+    }
+
+    /// k of the k×k sub-samples a pixel refined to `level` gets in this render
+    /// ([`level_in_stratum`]).
+    fn stratum_level(&self, level: u32) -> u32 {
+        level_in_stratum(level, self.strata)
+    }
+
+    /// Where the sub-sample grid of refined pixel (`x`, `y`) starts, as a fraction of a
+    /// sub-sample: its middle at one instant, a place of the pixel's and the stratum's own
+    /// in a stratum of motion blur.
+    fn refine_offset(&self, x: u32, y: u32) -> DVec2 {
+        if self.strata == 1 {
+            DVec2::splat(0.5)
+        } else {
+            self.instants.offset(x, y)
+        }
+    }
+
+    /// The refined values of the pixels (column, k) of pixel row `y` in `pixels`, in their
+    /// order: those seen at one instant traced together.
+    fn refine(&self, pixels: &[(u32, u32)], y: u32) -> (Vec<PixelValue>, Stats) {
+        let offsets: Vec<DVec2> = pixels
+            .iter()
+            .map(|&(x, _)| self.refine_offset(x, y))
+            .collect();
+        if let [moment] = self.moments.as_slice() {
+            return refine_pixels(&moment.tracing, &moment.shading, pixels, &offsets, y);
+        }
+        let mut values = vec![PixelValue::default(); pixels.len()];
+        let mut stats = Stats::default();
+        let instant: Vec<usize> = pixels
+            .iter()
+            .map(|&(x, _)| self.instants.of_pixel(x, y))
+            .collect();
+        let mut order: Vec<usize> = (0..pixels.len()).collect();
+        order.sort_by_key(|&i| instant[i]);
+        for same in order.chunk_by(|&a, &b| instant[a] == instant[b]) {
+            let moment = &self.moments[instant[same[0]]];
+            let group: Vec<(u32, u32)> = same.iter().map(|&i| pixels[i]).collect();
+            let group_offsets: Vec<DVec2> = same.iter().map(|&i| offsets[i]).collect();
+            let (refined, counts) =
+                refine_pixels(&moment.tracing, &moment.shading, &group, &group_offsets, y);
+            stats.add(&counts);
+            for (&i, value) in same.iter().zip(refined) {
+                values[i] = value;
+            }
+        }
+        (values, stats)
     }
 
     /// The data passes of pixel (`x`, `y`): those of its representative sample (the one
@@ -578,7 +854,7 @@ impl<'a> SampleWindow<'a> {
         let centre = self
             .at(i64::from(x * k + k / 2), i64::from(y * k + k / 2))
             .expect("the window holds the chunk's rows");
-        pixel_data(&centre.front, &self.view.scene)
+        pixel_data(&centre.front, &self.moment(x, y).view.scene)
     }
 }
 

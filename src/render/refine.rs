@@ -159,20 +159,23 @@ impl Refinement {
 
 /// The pixels of pixel row `y` listed with their levels in `pixels` (column, k), each from
 /// its k² sub-samples, all traced together; their values (data passes empty) and the
-/// tracing counts.
+/// tracing counts. Each pixel's k×k grid starts at its `offsets` (in [0, 1)² of a
+/// sub-sample: ½ puts the samples in the middles of k×k equal cells).
 pub(super) fn refine(
     tracing: &Tracing,
     shading: &Shading,
     pixels: &[(u32, u32)],
+    offsets: &[DVec2],
     y: u32,
 ) -> (Vec<PixelValue>, Stats) {
     let points: Vec<DVec2> = pixels
         .iter()
-        .flat_map(|&(x, m)| {
+        .zip(offsets)
+        .flat_map(|(&(x, m), &offset)| {
+            let corner = DVec2::new(f64::from(x), f64::from(y));
             (0..m * m).map(move |n| {
-                let (i, j) = (n % m, n / m);
-                let offset = |k: u32| (f64::from(k) + 0.5) / f64::from(m);
-                DVec2::new(f64::from(x) + offset(i), f64::from(y) + offset(j))
+                let cell = DVec2::new(f64::from(n % m), f64::from(n / m));
+                corner + (cell + offset) / f64::from(m)
             })
         })
         .collect();
@@ -183,14 +186,17 @@ pub(super) fn refine(
     let mut rest = samples.as_slice();
     let values = pixels
         .iter()
-        .map(|&(x, m)| {
+        .zip(offsets)
+        .map(|(&(x, m), &offset)| {
             let side = m as usize;
             let (block, later) = rest.split_at(side * side);
             rest = later;
+            // Block::point puts sample i at corner + (i + ½)/m.
+            let shift = (offset - 0.5) / f64::from(m);
             let block = Block {
                 samples: block,
                 side,
-                corner: DVec2::new(f64::from(x), f64::from(y)),
+                corner: DVec2::new(f64::from(x), f64::from(y)) + shift,
             };
             let shading = Shading {
                 per_pixel: m,

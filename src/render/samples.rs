@@ -36,6 +36,21 @@ pub(super) struct Sample {
     pub kind: u8,
 }
 
+impl Sample {
+    /// The kind of a sample a render leaves out ([`Sample::LEFT_OUT`]).
+    pub(super) const LEFT_OUT_KIND: u8 = u8::MAX;
+
+    /// What a render that traces only some pixels holds at the others: no grid gives it out.
+    pub(super) const LEFT_OUT: Sample = Sample {
+        front: FrontShading::NOTHING,
+        end_stretch: f32::NAN,
+        radial_cosine: 0.0,
+        doppler: 1.0,
+        smooth: 0.0,
+        kind: Sample::LEFT_OUT_KIND,
+    };
+}
+
 /// A grid of samples, addressed by sample column and row.
 pub(super) trait SampleGrid {
     /// The sample at (`column`, `row`), if the grid holds it.

@@ -22,7 +22,7 @@ use crate::tracer::{TableBuild, TracerCache};
 pub(super) struct Rendered {
     /// The frame (numbered from 0).
     pub(super) index: u32,
-    /// `None` if the run was stopped, or the frame breaks a rule of its sub-frames
+    /// `None` if the run was stopped, or the frame breaks a rule of its instants
     /// ([`render_frame_reporting`]).
     pub(super) frame: Option<RenderedFrame>,
     /// When its render began.

@@ -183,6 +183,17 @@ const NO_TEXTURED_HIT: TexturedHit = TexturedHit {
 };
 
 impl FrontShading {
+    /// Nothing seen: no light, a path that ends in a fault (a sample a render leaves out).
+    pub const NOTHING: FrontShading = FrontShading {
+        disk: Vec3::ZERO,
+        textured: [NO_TEXTURED_HIT; MAX_CROSSINGS],
+        textured_count: 0,
+        dust: Vec3::ZERO,
+        transmittance: 1.0,
+        end: End::Fault,
+        first_disk_hit: None,
+    };
+
     /// The textured disk hits.
     pub fn textured_hits(&self) -> &[TexturedHit] {
         &self.textured[..usize::from(self.textured_count)]

@@ -29,7 +29,7 @@ pub enum PositionTrack {
     Cartesian(Track<3>),
     /// (r, polar°, azimuth°).
     Spherical(Track<3>),
-    /// An orbit's circle, exact at every time: between frames (motion blur's sub-frames)
+    /// An orbit's circle, exact at every time: between frames (motion blur's instants)
     /// and before the first and after the last.
     Orbit {
         /// The circle.
@@ -97,7 +97,7 @@ impl CameraPath {
     /// at `last_frame`: a central difference over a thousandth of a frame. Where the path
     /// stops for an instant (a smooth path turning back at a key) it is the motion over the
     /// half frame after, else the half frame before; where the path holds still (before its
-    /// first key or after its last, as motion blur's sub-frames may see it), the motion at
+    /// first key or after its last, as motion blur's instants may see it), the motion at
     /// the nearest frame of the sequence. Zero for a path that never moves there.
     pub fn motion_at(&self, frame: f64, last_frame: f64) -> DVec3 {
         const HALF_STEP: f64 = 5e-4;
@@ -200,7 +200,7 @@ impl Orbit {
 /// The position track of a turntable: radius `radius`, `elevation` degrees above the disk
 /// plane, the azimuth going `turns` times round from `start_azimuth` over `frames` frames
 /// (linearly, so frame `frames` would repeat frame 0: a seamless loop), and on at the same
-/// rate for a frame before the first and after the last (motion blur's sub-frames there).
+/// rate for a frame before the first and after the last (motion blur's instants there).
 pub fn turntable(
     radius: f64,
     elevation: f64,

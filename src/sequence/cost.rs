@@ -5,8 +5,8 @@
 use std::ops::Range;
 use std::time::Instant;
 
-use super::Sequence;
-use crate::render::{Sampling, Settings, render};
+use super::{MotionBlur, Sequence};
+use crate::render::{Sampling, Settings, extra_rays_per_pixel, level_in_stratum, render};
 use crate::tracer::Tracer;
 
 /// Pixels across the calibration render (its height keeps the frame's aspect).
@@ -24,38 +24,44 @@ pub struct RayCount {
 impl Sequence {
     /// The rays a run of `frames` traces: per frame, each view's pixels times the rays per
     /// pixel (k² on a k×k grid; min² and, for a refined pixel, max² more with adaptive
-    /// sampling), at each of motion blur's sub-frames, plus one ray per pixel for the data
-    /// passes of a blurred frame that writes them.
+    /// sampling, fewer in each stratum of motion blur: [`level_in_stratum`]), at each of motion blur's time samples (and at most, every pixel moving,
+    /// its extra time samples), plus one ray per pixel for the data passes of a blurred
+    /// frame that writes them.
     pub fn rays(&self, frames: &Range<u32>) -> RayCount {
         let settings = self.settings();
         let pixels = u64::from(settings.width()) * u64::from(settings.height());
+        let strata = self.motion_blur().map_or(1, MotionBlur::samples);
         let (least, most) = match settings.sampling() {
             Sampling::Grid(k) => (u64::from(k * k), u64::from(k * k)),
-            Sampling::Adaptive(a) => (
-                u64::from(a.min * a.min),
-                u64::from(a.min * a.min + a.max * a.max),
-            ),
+            Sampling::Adaptive(a) => {
+                let refined = level_in_stratum(a.max, strata);
+                (
+                    u64::from(a.min * a.min),
+                    u64::from(a.min * a.min + refined * refined),
+                )
+            }
         };
         let views = self.view_set().count() as u64;
-        let mut count = RayCount { least: 0, most: 0 };
-        for index in frames.clone() {
-            let (renders, data) = match self.motion_blur() {
-                None => (1, 0),
-                Some(_) => (
-                    self.exposure_times(index).len() as u64,
-                    u64::from(settings.passes()),
-                ),
-            };
-            count.least += views * pixels * (renders * least + data);
-            count.most += views * pixels * (renders * most + data);
+        let (renders, data, moving) = match self.motion_blur() {
+            None => (1, 0, 0),
+            Some(blur) => (
+                u64::from(blur.samples()),
+                u64::from(settings.passes()),
+                extra_rays_per_pixel(blur.samples()),
+            ),
+        };
+        let frames = u64::from(frames.end - frames.start);
+        RayCount {
+            least: frames * views * pixels * (renders * least + data),
+            most: frames * views * pixels * (renders * most + data + moving),
         }
-        count
     }
 
     /// Rays per second this machine traces for frame 0 of this sequence: its first view
     /// rendered at [`CALIBRATION_WIDTH`] pixels across, one ray per pixel, with the
     /// back-end the sequence's own views get (a ray table it needs is built first, or the
-    /// orbit legs are all integrated first, not timed).
+    /// orbit legs are all integrated first, not timed); with motion blur, the back-end of
+    /// frame 0's instants.
     pub fn calibrate(&self) -> f64 {
         let settings = self.settings();
         let height = (u64::from(settings.height()) * u64::from(CALIBRATION_WIDTH)
@@ -64,12 +70,32 @@ impl Sequence {
         let small = Settings::new(CALIBRATION_WIDTH, height, Sampling::Grid(1), false)
             .expect("a small grid-sampled image keeps every rule of the settings");
         let view = &self.frame(0).views[0];
-        let tracer = view.tracer(&self.tracer_cache(), settings);
+        let tracer = self.calibration_tracer(view);
         if let Tracer::Legs(legs) = &tracer {
             legs.fill();
         }
         let started = Instant::now();
         let (_, stats) = render(view, &tracer, &small);
         stats.rays as f64 / started.elapsed().as_secs_f64().max(1e-9)
+    }
+
+    /// The back-end frame 0's first view, `view`, is rendered with: chosen for all the
+    /// instants of its open shutter together with motion blur.
+    fn calibration_tracer(&self, view: &crate::render::View) -> Tracer {
+        let cache = self.tracer_cache();
+        let rays = self.settings().first_pass_rays();
+        if self.motion_blur().is_none() {
+            return view.tracer(&cache, self.settings());
+        }
+        let observers: Vec<(glam::DVec3, f64)> = self
+            .exposure_times(0)
+            .into_iter()
+            .map(|time| {
+                let view = &self.frame_at(time).views[0];
+                (view.camera().position(), view.gravity())
+            })
+            .collect();
+        let mut tracers = cache.for_observers(&observers, rays);
+        tracers.swap_remove(observers.len() / 2)
     }
 }

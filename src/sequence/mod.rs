@@ -55,7 +55,7 @@ pub struct Overrides {
     /// Small and fast: a quarter of the resolution, one sample per pixel, and outputs
     /// renamed `name.preview.ext` so they never overwrite a full render.
     pub preview: bool,
-    /// The frames a run renders (`--frames`): with motion blur, only their sub-frames are
+    /// The frames a run renders (`--frames`): with motion blur, only their instants are
     /// checked when the file is loaded (every frame is checked at its own time), so that
     /// setting up a run of a few frames of a long sequence takes time for those frames.
     pub frames: Option<FrameRange>,
@@ -99,20 +99,28 @@ pub struct Comparison {
     pub own_scene: bool,
 }
 
-/// Motion blur: each frame is the mean of `samples` sub-frames at stratified times across
-/// the `shutter` fraction of the frame interval, centred on the frame's own time.
+/// Motion blur: each frame is the mean of `samples` time samples per pixel across the
+/// `shutter` fraction of the frame interval, centred on the frame's own time. The open
+/// shutter is cut into `samples` equal strata and each stratum into instants
+/// ([`MotionBlur::instants_per_stratum`]); every pixel is seen once in each stratum, at an
+/// instant of it chosen by a hash of the pixel, the frame and the stratum.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct MotionBlur {
     shutter: f64,
     samples: u32,
 }
 
-/// Most sub-frames of motion blur.
+/// Most time samples per pixel of motion blur.
 pub const MAX_BLUR_SAMPLES: u32 = 64;
+
+/// Instants an open shutter is cut into (at least; a whole number per stratum): the times
+/// a blurred frame's pixels are seen at. A blur across 256 pixels moves a pixel from one
+/// instant to the next.
+pub const SHUTTER_INSTANTS: u32 = 256;
 
 impl MotionBlur {
     /// Motion blur with the shutter open for the fraction `shutter` of the frame interval
-    /// (more than 0, at most 1), and `samples` sub-frames per frame (1 to
+    /// (more than 0, at most 1), and `samples` time samples per pixel (1 to
     /// [`MAX_BLUR_SAMPLES`]).
     pub fn new(shutter: f64, samples: u32) -> Checked<MotionBlur> {
         crate::rules::require(
@@ -136,17 +144,26 @@ impl MotionBlur {
         self.shutter
     }
 
-    /// Sub-frames per frame.
+    /// Time samples per pixel: the strata of the open shutter.
     pub fn samples(&self) -> u32 {
         self.samples
     }
 
-    /// The sub-frame times of frame `index`, in frames: the middles of `samples` equal
-    /// strata of the open shutter, index + shutter·((i + ½)/samples − ½).
+    /// Instants per stratum: [`SHUTTER_INSTANTS`] shared among the strata, rounded up.
+    pub fn instants_per_stratum(&self) -> u32 {
+        SHUTTER_INSTANTS.div_ceil(self.samples)
+    }
+
+    /// The instants of frame `index`, in frames, stratum by stratum: the middles of the
+    /// `n` equal parts of the open shutter, index + shutter·((j + ½)/n − ½), with n the
+    /// strata times [`MotionBlur::instants_per_stratum`].
     pub fn times(&self, index: u32) -> Vec<f64> {
-        let n = f64::from(self.samples);
-        (0..self.samples)
-            .map(|i| f64::from(index) + self.shutter * ((f64::from(i) + 0.5) / n - 0.5))
+        let n = self.samples * self.instants_per_stratum();
+        (0..n)
+            .map(|j| {
+                let middle = (f64::from(j) + 0.5) / f64::from(n);
+                f64::from(index) + self.shutter * (middle - 0.5)
+            })
             .collect()
     }
 }
@@ -172,8 +189,8 @@ pub struct Sequence {
     outputs: Vec<Output>,
     /// The files the render reads: the RON file, then every texture it names.
     inputs: Vec<PathBuf>,
-    /// The frames whose motion blur sub-frames were checked when the file was loaded.
-    sub_frames_checked: Range<u32>,
+    /// The frames whose motion blur instants were checked when the file was loaded.
+    instants_checked: Range<u32>,
     /// What every frame depends on beyond its camera and animated parameters.
     fingerprint: Fingerprint,
 }
@@ -203,7 +220,7 @@ impl Sequence {
 
     /// Parses and validates RON `text` as if read from `file` (relative texture paths are
     /// resolved against `file`'s folder). Every frame is evaluated and checked (with motion
-    /// blur, the sub-frames of the frames of [`Overrides::frames`], or of all).
+    /// blur, the instants of the frames of [`Overrides::frames`], or of all).
     pub fn from_ron(text: &str, file: &Path, overrides: &Overrides) -> Result<Sequence, Error> {
         let mut config = parse::parse(text, file)?;
         apply(&mut config, overrides, file)?;
@@ -243,7 +260,7 @@ impl Sequence {
             look,
             outputs: build::outputs(&ctx, &config.outputs, frames, fps, &view_set)?,
             view_set,
-            sub_frames_checked: overrides.frames.map_or(0..frames, |asked| {
+            instants_checked: overrides.frames.map_or(0..frames, |asked| {
                 asked.start().min(frames)..asked.end().min(frames)
             }),
             inputs: std::iter::once(file.to_path_buf())
@@ -261,8 +278,7 @@ impl Sequence {
         if tracer == TracerMode::Table {
             let ctx = self.context();
             for index in 0..self.frames {
-                for (time, place) in self.checked_times(index, self.sub_frames_were_checked(index))
-                {
+                for (time, place) in self.checked_times(index, self.instants_were_checked(index)) {
                     for (i, view) in self.frame_at(time).views.iter().enumerate() {
                         build::check_table_serves(&ctx, view, &self.place_of_view(&place, i))?;
                     }
@@ -311,8 +327,8 @@ impl Sequence {
         self.motion_blur.as_ref()
     }
 
-    /// The times (in frames) whose pictures make up frame `index`: its sub-frames with motion
-    /// blur, else its own time.
+    /// The times (in frames) whose pictures make up frame `index`: the instants of its open
+    /// shutter with motion blur ([`MotionBlur::times`]), else its own time.
     pub fn exposure_times(&self, index: u32) -> Vec<f64> {
         match &self.motion_blur {
             Some(blur) => blur.times(index),
@@ -375,7 +391,7 @@ impl Sequence {
     }
 
     /// Checks that `frames` is a part of this sequence (at least one frame, and none past
-    /// its end) and, with motion blur, that their sub-frames keep the file's rules where
+    /// its end) and, with motion blur, that their instants keep the file's rules where
     /// loading did not check them ([`Overrides::frames`]).
     pub fn check_frames(&self, frames: &Range<u32>) -> Result<(), Error> {
         match FrameRange::new(frames.clone()) {
@@ -387,7 +403,7 @@ impl Sequence {
                 ));
             }
         }
-        let checked = &self.sub_frames_checked;
+        let checked = &self.instants_checked;
         if self.motion_blur.is_some()
             && !(checked.start <= frames.start && frames.end <= checked.end)
         {
@@ -396,9 +412,9 @@ impl Sequence {
         Ok(())
     }
 
-    /// Whether the sub-frames of frame `index` were checked when the file was loaded.
-    pub(crate) fn sub_frames_were_checked(&self, index: u32) -> bool {
-        self.sub_frames_checked.contains(&index)
+    /// Whether the instants of frame `index` were checked when the file was loaded.
+    pub(crate) fn instants_were_checked(&self, index: u32) -> bool {
+        self.instants_checked.contains(&index)
     }
 
     /// The outputs of a run of `frames`: a GIF or a video of part of the sequence is named
@@ -445,7 +461,7 @@ impl Sequence {
     }
 
     /// The frame at `time` (in frames), which must be a frame's own time or one of the
-    /// [`Sequence::exposure_times`] of a frame whose sub-frames were checked: when the
+    /// [`Sequence::exposure_times`] of a frame whose instants were checked: when the
     /// sequence was built (all frames, or those of [`Overrides::frames`]) or by
     /// [`Sequence::check_frames`].
     pub fn frame_at(&self, time: f64) -> FrameSpec {
@@ -456,9 +472,34 @@ impl Sequence {
             .expect("every frame's camera motion was checked when the sequence was built")
     }
 
+    /// Whether anything changes while frame `index`'s shutter is open: with motion blur,
+    /// whether some instant's cameras (their places, turns, fields of view and motions) or
+    /// animated parameters differ from the frame's own. A frame where nothing does is its
+    /// own motion blur.
+    pub fn moves_while_open(&self, index: u32) -> bool {
+        let Some(blur) = &self.motion_blur else {
+            return false;
+        };
+        let seen = |time: f64| {
+            let cameras: Vec<Camera> = self
+                .frame_at(time)
+                .views
+                .iter()
+                .map(|v| *v.camera())
+                .collect();
+            let compared = match &self.view_set {
+                ViewSet::Comparison(comparison) => Some(comparison.animation.at(time)),
+                _ => None,
+            };
+            (cameras, self.animation.at(time), compared)
+        };
+        let own = seen(f64::from(index));
+        blur.times(index).into_iter().any(|time| seen(time) != own)
+    }
+
     /// The fingerprint of everything frame `index` depends on in the file: its settings but
     /// its camera path and animation, the contents of the texture files read, and the
-    /// frame's own cameras and animated parameters at each time it is seen (every sub-frame
+    /// frame's own cameras and animated parameters at each time it is seen (every instant
     /// with motion blur). With the same program, two frames with the same fingerprint render
     /// to the same films.
     pub fn frame_fingerprint(&self, index: u32) -> u64 {
@@ -497,9 +538,9 @@ impl Sequence {
     fn checked(self) -> Result<Sequence, Error> {
         self.check_memory(&self.context(), 1)?;
         let (before, checked, after) = (
-            0..self.sub_frames_checked.start,
-            self.sub_frames_checked.clone(),
-            self.sub_frames_checked.end..self.frames,
+            0..self.instants_checked.start,
+            self.instants_checked.clone(),
+            self.instants_checked.end..self.frames,
         );
         self.check_each(before, false)?;
         self.check_each(checked, true)?;
@@ -507,13 +548,13 @@ impl Sequence {
         Ok(self)
     }
 
-    /// Checks each frame of `frames` at its own time and, with `sub_frames`, at its sub-frames
+    /// Checks each frame of `frames` at its own time and, with `instants`, at its instants
     /// (in parallel, the error being that of the first frame that breaks a rule).
-    fn check_each(&self, frames: Range<u32>, sub_frames: bool) -> Result<(), Error> {
+    fn check_each(&self, frames: Range<u32>, instants: bool) -> Result<(), Error> {
         use rayon::prelude::*;
         let check = |index: u32| {
             let ctx = self.context();
-            self.checked_times(index, sub_frames)
+            self.checked_times(index, instants)
                 .into_iter()
                 .try_for_each(|(time, place)| self.check_frame(&ctx, time, &place))
         };
@@ -532,7 +573,7 @@ impl Sequence {
             ctx,
             &self.settings,
             frames,
-            self.view_set.count() as u32,
+            (self.view_set.count() as u32, self.motion_blur.is_some()),
             &self.outputs,
             &self.look,
         )
@@ -543,21 +584,21 @@ impl Sequence {
         build::memory_needed(
             &self.settings,
             frames,
-            self.view_set.count() as u32,
+            (self.view_set.count() as u32, self.motion_blur.is_some()),
             &self.outputs,
             &self.look,
         )
     }
 
     /// The times frame `index` is seen at, each with its name in messages: its own time, and
-    /// with motion blur and `sub_frames` every sub-frame's.
-    fn checked_times(&self, index: u32, sub_frames: bool) -> Vec<(f64, Place)> {
+    /// with motion blur and `instants` every instant's.
+    fn checked_times(&self, index: u32, instants: bool) -> Vec<(f64, Place)> {
         let mut times = vec![(f64::from(index), Place::Frame(index))];
-        if sub_frames && self.motion_blur.is_some() {
+        if instants && self.motion_blur.is_some() {
             times.extend(
                 self.exposure_times(index)
                     .into_iter()
-                    .map(|time| (time, Place::SubFrame(index, time))),
+                    .map(|time| (time, Place::Instant(index, time))),
             );
         }
         times
@@ -771,21 +812,21 @@ fn scene_at(base: &Scene, params: &SceneParams) -> Checked<Scene> {
     Ok(base.clone().with_sky(sky).with_disk(disk).with_dust(dust))
 }
 
-/// A frame, or one of motion blur's sub-frames, as messages name it.
+/// A frame, or one of motion blur's instants, as messages name it.
 #[derive(Clone, Copy, Debug)]
 enum Place {
     /// A frame at its own time.
     Frame(u32),
-    /// A frame's sub-frame at a time.
-    SubFrame(u32, f64),
+    /// A frame's instant at a time.
+    Instant(u32, f64),
 }
 
 impl fmt::Display for Place {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             Place::Frame(index) => write!(f, "at frame {index}"),
-            Place::SubFrame(index, time) => {
-                write!(f, "at frame {index} (its sub-frame at {time:.4})")
+            Place::Instant(index, time) => {
+                write!(f, "at frame {index} (its instant at {time:.4})")
             }
         }
     }

@@ -67,7 +67,7 @@ pub(crate) struct SequenceFile {
     pub outputs: Vec<OutputConfig>,
 }
 
-/// Motion blur: each frame the mean of sub-frames at stratified times while the shutter is
+/// Motion blur: each pixel the mean of time samples of its own while the shutter is
 /// open.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]

@@ -182,6 +182,25 @@ impl TracerCache {
         Tracer::Table(table)
     }
 
+    /// The back-ends of the observers (position, gravity strength) of one render whose
+    /// first pass traces `rays` rays, such as the instants of a motion-blurred frame: each
+    /// as [`TracerCache::for_observer`] chooses when they all share one radius and
+    /// strength (one table serves them all), else the orbit legs, which serve every radius,
+    /// for each one a table could serve (a table per instant would cost more than the
+    /// render).
+    pub fn for_observers(&self, observers: &[(DVec3, f64)], rays: u64) -> Vec<Tracer> {
+        let key =
+            |&(position, strength): &(DVec3, f64)| (table_radius(position.length()), strength);
+        let one_table = observers
+            .windows(2)
+            .all(|pair| key(&pair[0]) == key(&pair[1]));
+        let rays = if one_table { rays } else { 0 };
+        observers
+            .iter()
+            .map(|&(position, strength)| self.for_observer(position, strength, rays))
+            .collect()
+    }
+
     /// A new table for an observer at `radius` in `strength`, its build noted.
     fn build(&self, radius: f64, strength: f64) -> Arc<RayTable> {
         let started = Instant::now();

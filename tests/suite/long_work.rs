@@ -1,7 +1,7 @@
 //! Long work is visible before it is done, and set-up costs what it examines: a run
 //! reports its progress within a frame, `check` says how many rays a run traces and how
 //! long that takes here, and a run of a few frames of a long sequence with motion blur
-//! checks only those frames' sub-frames.
+//! checks only those frames' motion-blur instants.
 
 use lensing::{Event, Overrides, RunOptions, Sequence, render_frame, run};
 
@@ -21,8 +21,9 @@ fn events_of(dir: &Scratch, text: &str) -> Vec<Event> {
 fn progress_is_reported_within_a_frame_for_every_band_of_rows() {
     let dir = Scratch::new("row-progress");
     let out = dir.join("out");
-    // (extra fields, rows the frame traces): one view of 200 rows; a stereo pair; and
-    // motion blur's 3 sub-frames plus the centre render of the data passes, EXR written.
+    // (extra fields, rows the frame traces): one view of 200 rows; a stereo pair; motion
+    // blur's 3 strata of a camera that moves, plus the centre render of the data passes,
+    // EXR written; and a blurred frame in which nothing moves, rendered once.
     let cases = [
         ("", "Png", 200),
         (
@@ -30,7 +31,12 @@ fn progress_is_reported_within_a_frame_for_every_band_of_rows() {
             "Png",
             400,
         ),
-        ("motion_blur: (shutter: 0.5, samples: 3),", "Exr", 800),
+        (
+            "motion_blur: (shutter: 0.5, samples: 3), camera: (orbit: (radius: 12.0)),",
+            "Exr",
+            800,
+        ),
+        ("motion_blur: (shutter: 0.5, samples: 3),", "Exr", 200),
     ];
     for (extra, kind, rows) in cases {
         let ext = kind.to_lowercase();
@@ -103,15 +109,29 @@ fn rays_of(dir: &Scratch, text: &str) -> (u64, lensing::report::RayCount) {
 #[test]
 fn the_rays_a_run_traces_are_those_the_sequence_counts() {
     let dir = Scratch::new("ray-count");
-    // A 3×3 grid of a stereo pair with motion blur's 4 sub-frames and the centre render
-    // of the data passes: exactly 2 × 30×20 × (4 × 9 + 1) rays.
+    // A 3×3 grid of a stereo pair with motion blur's 4 strata and the centre render of
+    // the data passes: at least 2 × 30×20 × (4 × 9 + 1) rays, and for each pixel that
+    // moves 3 × 4 extra time samples of a ray each, at most every pixel's.
     let grid = "(frames: 2, resolution: (30, 20), samples: 3,
                  motion_blur: (shutter: 0.5, samples: 4),
                  camera: (orbit: (radius: 12.0), stereo: (baseline: 0.5, convergence: 12.0)),
+                 scene: (disk: (inner: 3.0, outer: 9.0)),
                  outputs: [Exr(path: \"out/f.####.exr\")])";
     let (traced, counted) = rays_of(&dir, grid);
     assert_eq!(counted.least, 2 * 30 * 20 * (4 * 9 + 1));
-    assert_eq!((traced, counted.most), (counted.least, counted.least));
+    assert_eq!(counted.most, counted.least + 2 * 30 * 20 * 12);
+    let extra = traced - counted.least;
+    assert!(
+        extra > 0 && traced < counted.most,
+        "{traced} of {counted:?}"
+    );
+    assert_eq!(extra % 12, 0, "12 time samples a moving pixel: {extra}");
+    // Nothing moves in a still camera's frame: it is rendered once, as a still.
+    let still = "(frames: 2, resolution: (30, 20), samples: 3,
+                  motion_blur: (shutter: 0.5, samples: 4),
+                  outputs: [Exr(path: \"out/s.####.exr\")])";
+    let (traced, _) = rays_of(&dir, still);
+    assert_eq!(traced, 30 * 20 * 9);
     // Adaptive sampling traces between its first pass and every pixel refined.
     let adaptive = "(frames: 1, resolution: (60, 40), samples: Adaptive(min: 1, max: 4),
                      outputs: [Png(path: \"out/a.png\")])";
@@ -150,7 +170,7 @@ fn check_says_how_many_rays_a_run_traces_and_how_long_it_takes_here() {
 }
 
 /// A 12-frame sequence with motion blur whose camera dives through the hole between frames
-/// 8 and 9: every frame is outside the horizon at its own time, but sub-frames of frame 8
+/// 8 and 9: every frame is outside the horizon at its own time, but instants of frame 8
 /// are not.
 fn diving_shot(dir: &Scratch) -> std::path::PathBuf {
     dir.write(
@@ -166,8 +186,8 @@ fn diving_shot(dir: &Scratch) -> std::path::PathBuf {
 }
 
 #[test]
-fn a_run_of_some_frames_checks_the_sub_frames_of_those_frames_only() {
-    let dir = Scratch::new("sub-frames-checked");
+fn a_run_of_some_frames_checks_the_instants_of_those_frames_only() {
+    let dir = Scratch::new("instants-checked");
     let file = diving_shot(&dir);
     for command in [
         &["check", "dive.ron"][..],
@@ -175,7 +195,7 @@ fn a_run_of_some_frames_checks_the_sub_frames_of_those_frames_only() {
     ] {
         lensing(command)
             .dir(dir.path())
-            .refused(2, "camera: at frame 8 (its sub-frame at");
+            .refused(2, "camera: at frame 8 (its instant at");
     }
     assert!(!dir.join("out").exists(), "a refused run wrote something");
     lensing(["check", "dive.ron", "--frames", "0..3"])
@@ -185,7 +205,7 @@ fn a_run_of_some_frames_checks_the_sub_frames_of_those_frames_only() {
         .dir(dir.path())
         .ok();
     assert!(dir.join("out/f.0003.png").is_file());
-    // Loaded for frames 0..3, frame 8's sub-frames are checked when it is asked for: it
+    // Loaded for frames 0..3, frame 8's instants are checked when it is asked for: it
     // is refused, not rendered and never a panic.
     let overrides = Overrides {
         frames: lensing::FrameRange::new(0..3),
@@ -201,9 +221,9 @@ fn a_run_of_some_frames_checks_the_sub_frames_of_those_frames_only() {
 
 #[cfg(target_os = "linux")]
 #[test]
-fn motion_blur_adds_its_sub_frames_into_one_film_whatever_their_number() {
+fn motion_blur_adds_its_strata_into_one_film_whatever_their_number() {
     // All passes written, so the film is at its largest (108 bytes a pixel). Holding a film
-    // per sub-frame, 8 sub-frames would need 7 more films than one does.
+    // per stratum, 8 strata would need 7 more films than one does.
     let dir = Scratch::new("blur-memory");
     let (width, height) = (480_u64, 270_u64);
     let film =
@@ -225,13 +245,13 @@ fn motion_blur_adds_its_sub_frames_into_one_film_whatever_their_number() {
             .peak_memory()
     };
     let (one, eight) = (peak(1), peak(8));
-    // The premise: the kernel gave a peak, and the one-sub-frame run holds a whole film.
+    // The premise: the kernel gave a peak, and the one-stratum run holds a whole film.
     assert!(
         one > film,
-        "1 sub-frame peaked at {one} bytes, less than its film of {film}"
+        "1 stratum peaked at {one} bytes, less than its film of {film}"
     );
     assert!(
         eight < one + film + film / 2,
-        "8 sub-frames peaked at {eight} bytes against {one} for 1 (a film is {film})"
+        "8 strata peaked at {eight} bytes against {one} for 1 (a film is {film})"
     );
 }

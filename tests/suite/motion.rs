@@ -388,8 +388,8 @@ fn the_report_gives_the_free_falls_speed_and_the_static_shift_along_the_path() {
 }
 
 #[test]
-fn an_orbiting_camera_moves_along_the_orbit_at_every_frame_and_sub_frame() {
-    // Three turns in four frames with motion blur: every sub-frame's velocity is the
+fn an_orbiting_camera_moves_along_the_orbit_at_every_frame_and_instant() {
+    // Three turns in four frames with motion blur: every instant's velocity is the
     // circle's tangent the way it turns (not the chord between frames, nor nothing before
     // the first frame and after the last).
     let sequence = load(
@@ -427,7 +427,8 @@ fn an_orbiting_camera_moves_along_the_orbit_at_every_frame_and_sub_frame() {
             checked += 1;
         }
     }
-    assert_eq!(checked, 12);
+    let per = sequence.motion_blur().unwrap().instants_per_stratum();
+    assert_eq!(checked, 4 * 3 * per);
 }
 
 #[test]

@@ -201,18 +201,24 @@ pub struct MemoryNeed {
 /// bloom's working images, the window of traced samples (which grows with the samples per
 /// pixel), every frame of every GIF (8-bit RGB per pixel), and the manifest's record of
 /// every file ([`MANIFEST_RECORD_BYTES`] each). With more than one frame, the next frame's
-/// film per view too: it is rendered while the one before is written. Motion blur adds its
-/// sub-frames into the one film as they are rendered, so they need nothing more. The frames
+/// film per view too: it is rendered while the one before is written. Motion blur (`views`
+/// is the number of views and whether they are blurred) adds its strata into the one film
+/// as they are rendered, keeping 5 bytes a pixel for each pixel's range over them and
+/// whether it moves. The frames
 /// kept while a GIF or a video is made are on disk and read back one frame at a time, so
 /// they need no more than the frames themselves.
 pub(crate) fn memory_needed(
     settings: &Settings,
     frames: u32,
-    views: u32,
+    (views, blurred): (u32, bool),
     outputs: &[Output],
     look: &Look,
 ) -> MemoryNeed {
-    let pixels = u64::from(settings.width()) * u64::from(settings.height()) * u64::from(views);
+    let view_pixels = u64::from(settings.width()) * u64::from(settings.height());
+    let pixels = view_pixels * u64::from(views);
+    // A blurred view keeps the range of each pixel over its strata while it is rendered,
+    // and then whether it moves.
+    let spread = if blurred { view_pixels * 5 } else { 0 };
     let bloom_images = if look.bloom().is_some() { 6 } else { 0 };
     let in_flight = u64::from(frames > 1);
     let films = pixels * (2 + in_flight) * std::mem::size_of::<PixelValue>() as u64
@@ -228,6 +234,7 @@ pub(crate) fn memory_needed(
     let samples = sample_window_bytes(settings);
     MemoryNeed {
         bytes: films
+            + spread
             + samples
             + gifs * pixels * 3 * u64::from(frames)
             + files * MANIFEST_RECORD_BYTES,
@@ -242,7 +249,7 @@ pub(crate) fn check_memory(
     ctx: &Context,
     settings: &Settings,
     frames: u32,
-    views: u32,
+    views: (u32, bool),
     outputs: &[Output],
     look: &Look,
 ) -> Result<()> {

@@ -9,7 +9,7 @@
 //!
 //! A table's rows are not integrated: they are read off the legs of the orbits of its
 //! gravity strength ([`legs::OrbitLegs`]), which serve observers at every radius, so a
-//! camera that moves (a dolly, a fly-by, a fall, motion blur's sub-frames, both eyes of a
+//! camera that moves (a dolly, a fly-by, a fall, motion blur's instants, both eyes of a
 //! rig) makes a table per radius in a few milliseconds of look-ups.
 
 mod interpolate;

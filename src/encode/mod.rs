@@ -23,7 +23,7 @@ pub use png::PngCompression;
 
 use exr::ExrSettings;
 use gif::GifSettings;
-use layout::Layout;
+use layout::{Gutter, Layout};
 use naming::FileNames;
 use video::VideoSettings;
 
@@ -59,21 +59,22 @@ pub struct Output {
     names: FileNames,
     start_number: u32,
     layout: Layout,
+    gutter: Option<Gutter>,
     two_views: bool,
     images: &'static [Option<&'static str>],
 }
 
 impl Output {
     /// The output of `kind` at `path` (a run of `#` marks the frame number) for a sequence
-    /// of `frames` frames with `views` images each (1, or 2 arranged by `layout`), numbering
-    /// frame 0 as `start_number`.
+    /// of `frames` frames with `views` images each (1, or 2 arranged by `layout`, `gutter`
+    /// between them if any), numbering frame 0 as `start_number`.
     pub(crate) fn new(
         kind: OutputKind,
         path: &str,
         frames: u32,
         views: usize,
         start_number: u32,
-        layout: Layout,
+        (layout, gutter): (Layout, Option<Gutter>),
     ) -> Output {
         let one_file = kind.is_sequence_wide();
         let images: &'static [Option<&'static str>] = if views == 2 && layout == Layout::Separate {
@@ -86,6 +87,7 @@ impl Output {
             kind,
             start_number,
             layout,
+            gutter: gutter.filter(|_| views == 2),
             two_views: views == 2,
             images,
         }
@@ -100,6 +102,11 @@ impl Output {
     /// comparison) are arranged.
     pub fn layout(&self) -> Layout {
         self.layout
+    }
+
+    /// The band between its two images, if its layout has one.
+    pub fn gutter(&self) -> Option<Gutter> {
+        self.gutter
     }
 
     /// The files this output writes for frame `index`, one per image of its layout (every
@@ -163,11 +170,13 @@ impl Output {
     }
 
     /// The size of each image it writes, for views of `width`×`height`: two views side by
-    /// side are twice as wide, over and under twice as tall.
+    /// side are twice as wide, over and under twice as tall, and a gutter between them
+    /// adds its width.
     pub fn image_size(&self, width: u32, height: u32) -> (u32, u32) {
+        let band = self.gutter.map_or(0, |g| g.width_for(height));
         match self.layout {
-            Layout::SideBySide | Layout::CrossEye if self.two_views => (2 * width, height),
-            Layout::OverUnder if self.two_views => (width, 2 * height),
+            Layout::SideBySide | Layout::CrossEye if self.two_views => (2 * width + band, height),
+            Layout::OverUnder if self.two_views => (width, 2 * height + band),
             _ => (width, height),
         }
     }

@@ -4,9 +4,10 @@
 use std::sync::atomic::AtomicBool;
 
 use super::samples::Sample;
+use super::time_samples::Rounds;
 use super::{
     Blend, Film, Instants, Moments, Sampling, Settings, Spread, Stats, Target, View,
-    add_time_samples, render_moments_into,
+    extra_rays_per_pixel, render_moments_into,
 };
 use crate::camera::Camera;
 use crate::sequence::{FrameSpec, MotionBlur, Sequence};
@@ -49,13 +50,18 @@ impl RenderedFrame {
 }
 
 /// The pixel rows a render of a frame blurred by `blur` (if it moves) traces: the image's
-/// height for each view, once per stratum of motion blur and once more for the data
-/// passes. (The extra time samples of the pixels that move are not counted.)
+/// height for each view, once per stratum of motion blur and per round of its extra time
+/// samples (rows whose pixels do not move are passed over), and once more for the data
+/// passes.
 fn rows_of_frame(sequence: &Sequence, blur: Option<&MotionBlur>) -> u64 {
     let views = sequence.view_set().count() as u64;
     let renders = match blur {
         None => 1,
-        Some(blur) => u64::from(blur.samples()) + u64::from(sequence.settings().passes()),
+        Some(blur) => {
+            u64::from(blur.samples())
+                + extra_rays_per_pixel(blur.samples())
+                + u64::from(sequence.settings().passes())
+        }
     };
     views * renders * u64::from(sequence.settings().height())
 }
@@ -188,6 +194,47 @@ struct Renders<'a, 'p> {
 }
 
 impl Renders<'_, '_> {
+    /// Gives the pixels of a blurred view's `film` that moved over its strata (`spread`)
+    /// their extra time samples ([`Rounds`]), traced by `tracers` (one per instant); when
+    /// none moved, reports the rounds' rows as done.
+    fn add_time_samples(
+        &mut self,
+        view: &Blurred,
+        tracers: &[Tracer],
+        spread: &[Spread],
+        film: &mut Film,
+    ) -> Option<()> {
+        let rounds = Rounds::new(view.index, view.blur.samples(), view.views.len());
+        let Some(moving) = Rounds::moving(spread) else {
+            self.rows.done += u64::from(rounds.count()) * u64::from(self.settings.height());
+            (self.progress)(self.rows);
+            return Some(());
+        };
+        rounds.weigh_strata(film, &moving);
+        let one = self
+            .settings
+            .with_sampling(Sampling::Grid(1))
+            .expect("one sample per pixel keeps every rule of the settings");
+        for r in 0..rounds.count() {
+            let round = rounds.round(r);
+            let moments = Moments {
+                views: &view.views[round.range.clone()],
+                tracers: &tracers[round.range],
+                instants: round.instants,
+                strata: 1,
+                pixels: Some(&moving),
+                offset: round.offset,
+            };
+            self.render(
+                &moments,
+                &one,
+                (&mut *film, Blend::Add(rounds.weight())),
+                None,
+            )?;
+        }
+        Some(())
+    }
+
     /// Renders `moments` with `settings` into the film, put there by the blend, each
     /// pixel's luminance added to `spread` when given; `None` once stopped.
     fn render(
@@ -233,15 +280,7 @@ impl Renders<'_, '_> {
             let into = (&mut *film, Blend::Add(weight));
             self.render(&moments, settings, into, Some(&mut spread))?;
         }
-        let more = add_time_samples(
-            (view.views, &tracers),
-            settings,
-            (view.index, blur.samples()),
-            &spread,
-            (&mut *film, &mut self.spare_rows),
-            self.stop,
-        )?;
-        self.stats.add(&more);
+        self.add_time_samples(view, &tracers, &spread, film)?;
         if settings.passes() {
             let centre = settings
                 .with_sampling(Sampling::Grid(1))

@@ -25,7 +25,6 @@ pub(crate) use film::Blend;
 pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
 pub use frame::{RenderedFrame, RowProgress, render_frame};
 pub use instants::Instants;
-use time_samples::add_time_samples;
 pub(crate) use time_samples::{Spread, extra_rays_per_pixel};
 
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -485,7 +484,10 @@ fn render_moments_into(
         window.fill(start, &mut film.beauty[pixels], chunk_passes, chunk_spread);
         rows_done(end);
     }
-    window.stats.pixels += u64::from(settings.width) * u64::from(settings.height);
+    window.stats.pixels += moments.pixels.map_or(
+        u64::from(settings.width) * u64::from(settings.height),
+        |pixels| pixels.iter().filter(|&&p| p).count() as u64,
+    );
     let stats = window.stats;
     *spare_rows = window.into_rows();
     Some(stats)
@@ -520,6 +522,7 @@ impl<'a> Moment<'a> {
                     .sky()
                     .is_shifted()
                     .then(|| crate::spacetime::static_blueshift(radius, view.gravity) as f32),
+                exact_footprints: false,
             },
             refinement: settings.sampling.refinement().map(|adaptive| {
                 // A moving camera's pixels span up to D times their angle in the static
@@ -585,13 +588,20 @@ impl SampleGrid for SampleWindow<'_> {
 
 impl<'a> SampleWindow<'a> {
     fn new(moments: &Moments<'a>, settings: &'a Settings, blend: Blend) -> SampleWindow<'a> {
+        // Where neighbouring pixels are seen at other instants, their ends tell of the
+        // motion between them as much as of a footprint.
+        let exact_footprints = moments.views.len() > 1;
         SampleWindow {
             settings,
             moments: moments
                 .views
                 .iter()
                 .zip(moments.tracers)
-                .map(|(view, tracer)| Moment::new(view, tracer, settings))
+                .map(|(view, tracer)| {
+                    let mut moment = Moment::new(view, tracer, settings);
+                    moment.shading.exact_footprints = exact_footprints;
+                    moment
+                })
                 .collect(),
             instants: moments.instants,
             strata: moments.strata,
@@ -653,11 +663,17 @@ impl<'a> SampleWindow<'a> {
     /// Traces sample row `row` into `samples` (emptied first).
     fn trace_row(&self, row: u32, mut samples: Vec<Sample>) -> (Vec<Sample>, Stats) {
         let k = self.k();
-        let columns = (0..self.sample_width()).filter(|&column| self.renders(column / k, row / k));
-        let points: Vec<DVec2> = columns
-            .clone()
-            .map(|column| self.point(i64::from(column), i64::from(row)))
-            .collect();
+        let point = |column: u32| self.point(i64::from(column), i64::from(row));
+        // Only the columns of the pixels rendered, if not all are.
+        let columns: Option<Vec<u32>> = self.pixels.map(|_| {
+            (0..self.sample_width())
+                .filter(|&column| self.renders(column / k, row / k))
+                .collect()
+        });
+        let points: Vec<DVec2> = match &columns {
+            None => (0..self.sample_width()).map(point).collect(),
+            Some(columns) => columns.iter().map(|&column| point(column)).collect(),
+        };
         let mut stats = Stats::default();
         samples.clear();
         if let [moment] = self.moments.as_slice() {
@@ -665,11 +681,11 @@ impl<'a> SampleWindow<'a> {
         } else {
             self.trace_by_instant(&points, &mut samples, &mut stats);
         }
-        if self.pixels.is_some() {
+        if let Some(columns) = columns {
             // The pixels left out hold a sample no grid gives out.
             let traced = std::mem::take(&mut samples);
             samples.resize(self.sample_width() as usize, Sample::LEFT_OUT);
-            for (column, sample) in columns.zip(traced) {
+            for (column, sample) in columns.into_iter().zip(traced) {
                 samples[column as usize] = sample;
             }
         }

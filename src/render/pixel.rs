@@ -30,11 +30,16 @@ pub(super) struct Shading<'a> {
     /// The shift 1/sqrt(1 − s/r) of light from infinity reaching the static observer at the
     /// camera, when the sky is seen shifted; each sample's is this times its Doppler factor.
     pub static_sky_shift: Option<f32>,
+    /// Whether the exact lens map gives every end's footprint it can, not only in the
+    /// fold zone: where neighbouring pixels are seen at other instants (motion blur), their
+    /// ends would add the motion between them to the footprint.
+    pub exact_footprints: bool,
 }
 
 impl Shading<'_> {
     /// The mean of the `side`×`side` samples of `grid` from (`column`, `row`) on: the
     /// beauty and the emission passes (the data passes are left empty).
+    #[inline]
     pub(super) fn pixel(
         &self,
         grid: &impl SampleGrid,
@@ -122,7 +127,7 @@ impl Shading<'_> {
     /// where the sample carries it, else estimated from its neighbours.
     fn footprint(&self, grid: &impl SampleGrid, sample: &Sample, at: (i64, i64)) -> Footprint {
         self.lens
-            .footprint(grid.point(at.0, at.1), sample)
+            .footprint(grid.point(at.0, at.1), sample, self.exact_footprints)
             .unwrap_or_else(|| self.estimated_footprint(grid, sample, at))
     }
 

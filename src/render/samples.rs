@@ -226,9 +226,14 @@ impl LensMap {
 
     /// The footprint of a pixel at the end of the ray of `sample`, traced through the
     /// image-plane `point`, with its [`LensFrame`]: within the fold zone only, where the
-    /// neighbours' estimate fails; `None` elsewhere and where the sample does not carry the
-    /// map.
-    pub(super) fn footprint(&self, point: DVec2, sample: &Sample) -> Option<Footprint> {
+    /// neighbours' estimate fails, unless `everywhere`; `None` elsewhere and where the
+    /// sample does not carry the map.
+    pub(super) fn footprint(
+        &self,
+        point: DVec2,
+        sample: &Sample,
+        everywhere: bool,
+    ) -> Option<Footprint> {
         if sample.end_stretch.is_nan() {
             return None;
         }
@@ -239,7 +244,7 @@ impl LensMap {
         // Away from the folds the neighbours' estimate is as good and much cheaper:
         // |sin Θ| = |ê × r̂| from one dot product.
         let axial = end.dot(self.radial);
-        if 1.0 - axial * axial > FOLD_ZONE * FOLD_ZONE {
+        if !everywhere && 1.0 - axial * axial > FOLD_ZONE * FOLD_ZONE {
             return None;
         }
         let point = point.as_vec2();

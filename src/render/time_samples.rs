@@ -2,23 +2,18 @@
 //! pixel once, so a pixel a sharp edge sweeps across takes one of only strata + 1 values,
 //! and a wide blur shows them as steps. While the strata are rendered each pixel's range of
 //! luminance over them is kept ([`Spread`]); a pixel whose range exceeds [`MOVING`] of its
-//! middle then gets [`EXTRA_PER_STRATUM`] times as many time samples again. They are traced
-//! in rounds, one per equal part of the open shutter: in each, every moving pixel is seen
-//! once, at an instant of that part chosen by a hash (as in a stratum), with one ray at a
-//! place in its cell that the round's pixels share (so that neighbouring moving pixels give
-//! each other's footprints, as in any render). The pixel's value is the mean of all its
-//! time samples. A still scene has no spread and gets none.
-
-use std::sync::atomic::AtomicBool;
+//! middle then gets [`EXTRA_PER_STRATUM`] times as many time samples again ([`Rounds`]).
+//! They are traced in rounds, one per equal part of the open shutter: in each, every
+//! moving pixel is seen once, at an instant of that part chosen by a hash (as in a
+//! stratum), with one ray at a place in its cell that the round's pixels share (so that
+//! neighbouring moving pixels give each other's footprints, as in any render). The pixel's
+//! value is the mean of all its time samples. A still scene has no spread and gets none.
 
 use glam::DVec2;
 
+use super::Instants;
 use super::film::{Beauty, Blend, Film, PixelData, PixelValue};
-use super::samples::Sample;
-use super::{Instants, Moments, Sampling, Settings, Stats, Target, View, render_moments_into};
 use crate::color::srgb::luminance;
-use crate::tracer::Tracer;
-
 /// The spread of a pixel's luminance over the strata, as a fraction of its middle, above
 /// which it gets more time samples.
 const MOVING: f32 = 0.5;
@@ -75,78 +70,87 @@ pub(crate) fn extra_rays_per_pixel(strata: u32) -> u64 {
     u64::from(strata * EXTRA_PER_STRATUM)
 }
 
-/// Gives every pixel of `film` whose `spread` over the frame's `strata` moves
-/// [`EXTRA_PER_STRATUM`]·`strata` more time samples at the instants of `views` (the
-/// frame's, across its open shutter, traced by `tracers`), and makes it the mean of all its
-/// samples, reusing the sample rows `spare_rows`; the tracing counts, or `None` once
-/// `stop` is set.
-pub(super) fn add_time_samples(
-    (views, tracers): (&[View], &[Tracer]),
-    settings: &Settings,
-    (frame, strata): (u32, u32),
-    spread: &[Spread],
-    (film, spare_rows): (&mut Film, &mut Vec<Vec<Sample>>),
-    stop: &AtomicBool,
-) -> Option<Stats> {
-    let moving: Vec<bool> = spread.iter().map(Spread::moves).collect();
-    if !moving.contains(&true) {
-        return Some(Stats::default());
-    }
-    let rounds = strata * EXTRA_PER_STRATUM;
-    let all = (strata + rounds) as f32;
-    // The film holds the mean of the strata: weigh it as their share.
-    let keep = Blend::Scale(strata as f32 / all);
-    for index in (0..moving.len()).filter(|&i| moving[i]) {
-        let passes = film.passes.get_mut(index);
-        keep.put(
-            &PixelValue::default(),
-            PixelData::default(),
-            &mut film.beauty[index],
-            passes,
-        );
-    }
-    let one = settings
-        .with_sampling(Sampling::Grid(1))
-        .expect("one sample per pixel keeps every rule of the settings");
-    let mut stats = Stats::default();
-    let count = views.len();
-    for round in 0..rounds {
-        let range = count * round as usize / rounds as usize
-            ..count * (round as usize + 1) / rounds as usize;
-        let moments = Moments {
-            views: &views[range.clone()],
-            tracers: &tracers[range.clone()],
-            // Strata are numbered from 0; the rounds after them.
-            instants: Instants::of_stratum(frame, strata + round, range.len() as u32),
-            strata: 1,
-            pixels: Some(&moving),
-            offset: round_offset(round, rounds),
-        };
-        let target = Target {
-            film: &mut *film,
-            blend: Blend::Add(1.0 / all),
-            spread: None,
-            spare_rows: &mut *spare_rows,
-        };
-        stats.add(&render_moments_into(
-            &moments,
-            &one,
-            target,
-            stop,
-            &mut |_| {},
-        )?);
-    }
-    Some(stats)
+/// The rounds of extra time samples of a blurred frame.
+pub(super) struct Rounds {
+    frame: u32,
+    strata: u32,
+    /// The instants of the open shutter, a whole number per round.
+    instants: usize,
 }
 
-/// Where in its pixel round `round` of `rounds` traces each moving pixel's ray: the rounds'
-/// places spread evenly over the pixel (a Kronecker sequence: x stratified, y stepped by the
-/// golden ratio's fraction).
-fn round_offset(round: u32, rounds: u32) -> DVec2 {
-    let golden = 0.618_033_988_749_894_9;
-    let x = (f64::from(round) + 0.5) / f64::from(rounds);
-    let y = (0.5 + f64::from(round) * golden).fract();
-    DVec2::new(x, y)
+/// One round: which of the shutter's instants it sees, how its pixels pick among them,
+/// and where in its cell each pixel's ray lies.
+pub(super) struct Round {
+    pub range: std::ops::Range<usize>,
+    pub instants: Instants,
+    pub offset: DVec2,
+}
+
+impl Rounds {
+    /// The rounds of frame `frame`, blurred with `strata` time samples per pixel over
+    /// `instants` instants (a multiple of the rounds: [`crate::sequence::MotionBlur`]).
+    pub(super) fn new(frame: u32, strata: u32, instants: usize) -> Rounds {
+        Rounds {
+            frame,
+            strata,
+            instants,
+        }
+    }
+
+    /// How many there are: [`EXTRA_PER_STRATUM`] per stratum.
+    pub(super) fn count(&self) -> u32 {
+        self.strata * EXTRA_PER_STRATUM
+    }
+
+    /// The pixels of `spread` (one per pixel of a view, over the strata) that move, if any.
+    pub(super) fn moving(spread: &[Spread]) -> Option<Vec<bool>> {
+        let moving: Vec<bool> = spread.iter().map(Spread::moves).collect();
+        moving.contains(&true).then_some(moving)
+    }
+
+    /// Weighs the `moving` pixels of `film` (the mean of the strata) as the strata's share
+    /// of all their time samples, before the rounds are added with [`Rounds::weight`].
+    pub(super) fn weigh_strata(&self, film: &mut Film, moving: &[bool]) {
+        let keep = Blend::Scale(self.strata as f32 / self.all());
+        for index in (0..moving.len()).filter(|&i| moving[i]) {
+            let passes = film.passes.get_mut(index);
+            let beauty = &mut film.beauty[index];
+            keep.put(&PixelValue::default(), PixelData::default(), beauty, passes);
+        }
+    }
+
+    /// The weight each round's sample of a moving pixel is added with.
+    pub(super) fn weight(&self) -> f32 {
+        1.0 / self.all()
+    }
+
+    /// Every time sample of a moving pixel: the strata's and the rounds'.
+    fn all(&self) -> f32 {
+        (self.strata + self.count()) as f32
+    }
+
+    /// Round `round`: the `round`-th equal part of the instants, its pixels' picks hashed
+    /// as a stratum's (numbered after the strata), its place in the cell from a
+    /// low-discrepancy sequence ([`round_offset`]).
+    pub(super) fn round(&self, round: u32) -> Round {
+        let per = self.instants / self.count() as usize;
+        let start = per * round as usize;
+        Round {
+            range: start..start + per,
+            instants: Instants::of_stratum(self.frame, self.strata + round, per as u32),
+            offset: round_offset(round),
+        }
+    }
+}
+
+/// Where in its pixel round `round` traces each moving pixel's ray: the R₂ sequence (steps
+/// of the fractions of 1/g and 1/g², g the plastic number's root of g³ = g + 1), which
+/// spreads the rounds' places evenly over the pixel and, unlike a stratified x, does not
+/// move them across the pixel as the rounds move through the shutter.
+fn round_offset(round: u32) -> DVec2 {
+    let (a, b) = (0.754_877_666_246_692_7, 0.569_840_290_998_053_2);
+    let r = f64::from(round);
+    DVec2::new((0.5 + r * a).fract(), (0.5 + r * b).fract())
 }
 
 #[cfg(test)]
@@ -185,7 +189,7 @@ mod tests {
     #[test]
     fn the_rounds_places_spread_over_the_pixel() {
         let rounds = 24;
-        let places: Vec<DVec2> = (0..rounds).map(|r| round_offset(r, rounds)).collect();
+        let places: Vec<DVec2> = (0..rounds).map(round_offset).collect();
         for p in &places {
             assert!(
                 (0.0..1.0).contains(&p.x) && (0.0..1.0).contains(&p.y),
@@ -200,5 +204,30 @@ mod tests {
                 .count();
             assert!((4..=8).contains(&inside), "{qx} {qy}: {inside}");
         }
+        // Neither coordinate follows the round (and so the time) across the pixel: the
+        // first and second halves of the rounds each cover both halves of the pixel.
+        for half in [&places[..12], &places[12..]] {
+            for coordinate in [|p: &DVec2| p.x, |p: &DVec2| p.y] {
+                let left = half.iter().filter(|p| coordinate(p) < 0.5).count();
+                assert!((4..=8).contains(&left), "{left} of 12");
+            }
+        }
+    }
+
+    #[test]
+    fn the_rounds_split_the_shutters_instants_evenly() {
+        let rounds = Rounds::new(3, 8, 288);
+        assert_eq!(rounds.count(), 24);
+        let mut next = 0;
+        for r in 0..24 {
+            let round = rounds.round(r);
+            assert_eq!(round.range, next..next + 12, "{r}");
+            assert_eq!(round.instants.count(), 12);
+            next = round.range.end;
+        }
+        assert_eq!(next, 288);
+        // The strata's share and the rounds' add up to one.
+        let total = rounds.weight() * 24.0 + 8.0 / rounds.all();
+        assert!((total - 1.0).abs() < 1e-6, "{total}");
     }
 }

@@ -166,7 +166,7 @@ mod tests {
             3,
             2,
             0,
-            Layout::Separate,
+            (Layout::Separate, None),
         );
         let image = |seed: u8| Srgb8Image {
             width: 5,

@@ -540,7 +540,7 @@ fn interrupted(summary: &Summary, targets: &[Target]) -> Error {
 /// output's layout.
 pub(super) fn images_for<'a>(output: &Output, films: &'a [Cow<'a, Film>]) -> Vec<Cow<'a, Film>> {
     match films {
-        [left, right] => arrange(left, right, output.layout()),
+        [left, right] => arrange(left, right, output.layout(), output.gutter()),
         _ => vec![Cow::Borrowed(films[0].as_ref())],
     }
 }

@@ -24,9 +24,10 @@ pub struct RayCount {
 impl Sequence {
     /// The rays a run of `frames` traces: per frame, each view's pixels times the rays per
     /// pixel (k² on a k×k grid; min² and, for a refined pixel, max² more with adaptive
-    /// sampling, fewer in each stratum of motion blur: [`level_in_stratum`]), at each of motion blur's time samples (and at most, every pixel moving,
-    /// its extra time samples), plus one ray per pixel for the data passes of a blurred
-    /// frame that writes them.
+    /// sampling). A frame that moves while a motion blur's shutter is open traces them in
+    /// each stratum (a refined pixel fewer: [`level_in_stratum`]), plus at most, were every
+    /// pixel to move, every pixel's extra time samples, plus one ray per pixel for the data
+    /// passes of an output that writes them; a frame that does not move is traced once.
     pub fn rays(&self, frames: &Range<u32>) -> RayCount {
         let settings = self.settings();
         let pixels = u64::from(settings.width()) * u64::from(settings.height());
@@ -50,10 +51,24 @@ impl Sequence {
                 extra_rays_per_pixel(blur.samples()),
             ),
         };
-        let frames = u64::from(frames.end - frames.start);
+        // Frames in which nothing moves while the shutter is open render once, as stills.
+        let blurred = if self.motion_blur().is_some() {
+            frames.clone().filter(|&i| self.moves_while_open(i)).count() as u64
+        } else {
+            0
+        };
+        let stills = u64::from(frames.end - frames.start) - blurred;
+        let (still_least, still_most) = match settings.sampling() {
+            Sampling::Grid(k) => (u64::from(k * k), u64::from(k * k)),
+            Sampling::Adaptive(a) => (
+                u64::from(a.min * a.min),
+                u64::from(a.min * a.min + a.max * a.max),
+            ),
+        };
+        let per_view = views * pixels;
         RayCount {
-            least: frames * views * pixels * (renders * least + data),
-            most: frames * views * pixels * (renders * most + data + moving),
+            least: per_view * (blurred * (renders * least + data) + stills * still_least),
+            most: per_view * (blurred * (renders * most + data + moving) + stills * still_most),
         }
     }
 
@@ -79,12 +94,16 @@ impl Sequence {
         stats.rays as f64 / started.elapsed().as_secs_f64().max(1e-9)
     }
 
-    /// The back-end frame 0's first view, `view`, is rendered with: chosen for all the
-    /// instants of its open shutter together with motion blur.
+    /// The back-end frame 0's first view, `view`, is rendered with: with motion blur, if
+    /// it moves while the shutter is open and its instants were checked (a run of other
+    /// frames leaves them unchecked), chosen for all its instants and its own time together,
+    /// as its render chooses it.
     fn calibration_tracer(&self, view: &crate::render::View) -> Tracer {
         let cache = self.tracer_cache();
-        let rays = self.settings().first_pass_rays();
-        if self.motion_blur().is_none() {
+        let blurred = self.motion_blur().is_some()
+            && self.instants_were_checked(0)
+            && self.moves_while_open(0);
+        if !blurred {
             return view.tracer(&cache, self.settings());
         }
         let observers: Vec<(glam::DVec3, f64)> = self
@@ -94,8 +113,10 @@ impl Sequence {
                 let view = &self.frame_at(time).views[0];
                 (view.camera().position(), view.gravity())
             })
+            .chain(std::iter::once((view.camera().position(), view.gravity())))
             .collect();
+        let rays = self.settings().first_pass_rays();
         let mut tracers = cache.for_observers(&observers, rays);
-        tracers.swap_remove(observers.len() / 2)
+        tracers.pop().expect("one back-end per observer")
     }
 }

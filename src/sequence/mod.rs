@@ -113,10 +113,13 @@ pub struct MotionBlur {
 /// Most time samples per pixel of motion blur.
 pub const MAX_BLUR_SAMPLES: u32 = 64;
 
-/// Instants an open shutter is cut into (at least; a whole number per stratum): the times
-/// a blurred frame's pixels are seen at. A blur across 256 pixels moves a pixel from one
-/// instant to the next.
+/// Instants an open shutter is cut into (at least): the times a blurred frame's pixels are
+/// seen at. A blur across 256 pixels moves a pixel from one instant to the next.
 pub const SHUTTER_INSTANTS: u32 = 256;
+
+/// What the instants of a stratum are a multiple of, so that the rounds of extra time
+/// samples (three per stratum) split the shutter's instants evenly too.
+const INSTANTS_STEP: u32 = 12;
 
 impl MotionBlur {
     /// Motion blur with the shutter open for the fraction `shutter` of the frame interval
@@ -149,9 +152,10 @@ impl MotionBlur {
         self.samples
     }
 
-    /// Instants per stratum: [`SHUTTER_INSTANTS`] shared among the strata, rounded up.
+    /// Instants per stratum: [`SHUTTER_INSTANTS`] shared among the strata, rounded up to a
+    /// multiple of 12 (36 for 8 samples).
     pub fn instants_per_stratum(&self) -> u32 {
-        SHUTTER_INSTANTS.div_ceil(self.samples)
+        SHUTTER_INSTANTS.div_ceil(self.samples * INSTANTS_STEP) * INSTANTS_STEP
     }
 
     /// The instants of frame `index`, in frames, stratum by stratum: the middles of the
@@ -474,27 +478,30 @@ impl Sequence {
 
     /// Whether anything changes while frame `index`'s shutter is open: with motion blur,
     /// whether some instant's cameras (their places, turns, fields of view and motions) or
-    /// animated parameters differ from the frame's own. A frame where nothing does is its
-    /// own motion blur.
+    /// animated parameters (but the exposure, which only 8-bit outputs show) differ from
+    /// the frame's own. A frame where nothing does is its own motion blur.
     pub fn moves_while_open(&self, index: u32) -> bool {
         let Some(blur) = &self.motion_blur else {
             return false;
         };
+        // The exposure changes only how 8-bit outputs show the film.
+        let params = |animation: &SceneTracks, time: f64| SceneParams {
+            exposure: 0.0,
+            ..animation.at(time)
+        };
+        // An instant that breaks a rule (of a frame not checked yet) counts as a change.
         let seen = |time: f64| {
-            let cameras: Vec<Camera> = self
-                .frame_at(time)
-                .views
-                .iter()
-                .map(|v| *v.camera())
-                .collect();
+            let cameras = self.cameras(time).ok()?;
+            let frame = self.frame_with(cameras, time).ok()?;
+            let cameras: Vec<Camera> = frame.views.iter().map(|v| *v.camera()).collect();
             let compared = match &self.view_set {
-                ViewSet::Comparison(comparison) => Some(comparison.animation.at(time)),
+                ViewSet::Comparison(comparison) => Some(params(&comparison.animation, time)),
                 _ => None,
             };
-            (cameras, self.animation.at(time), compared)
+            Some((cameras, params(&self.animation, time), compared))
         };
         let own = seen(f64::from(index));
-        blur.times(index).into_iter().any(|time| seen(time) != own)
+        own.is_none() || blur.times(index).into_iter().any(|time| seen(time) != own)
     }
 
     /// The fingerprint of everything frame `index` depends on in the file: its settings but

@@ -911,6 +911,9 @@ pub(crate) enum OutputConfig {
         /// How the two images of a frame are arranged (a stereo camera or a comparison
         /// only; default side by side).
         layout: Option<Layout>,
+        /// The band between the two images side by side or over and under (default: a
+        /// comparison's, none for a stereo pair).
+        gutter: Option<GutterConfig>,
     },
     /// An animated GIF of the whole sequence.
     Gif {
@@ -928,6 +931,9 @@ pub(crate) enum OutputConfig {
         /// How the two images of a frame are arranged (a stereo camera or a comparison
         /// only; default side by side).
         layout: Option<Layout>,
+        /// The band between the two images side by side or over and under (default: a
+        /// comparison's, none for a stereo pair).
+        gutter: Option<GutterConfig>,
     },
     /// An H.264 video in MP4 of the whole sequence, encoded by the ffmpeg program.
     Mp4 {
@@ -938,6 +944,9 @@ pub(crate) enum OutputConfig {
         /// How the two images of a frame are arranged (a stereo camera or a comparison
         /// only; default side by side).
         layout: Option<Layout>,
+        /// The band between the two images side by side or over and under (default: a
+        /// comparison's, none for a stereo pair).
+        gutter: Option<GutterConfig>,
     },
     /// A VP9 video in WebM of the whole sequence, encoded by the ffmpeg program.
     Webm {
@@ -948,6 +957,9 @@ pub(crate) enum OutputConfig {
         /// How the two images of a frame are arranged (a stereo camera or a comparison
         /// only; default side by side).
         layout: Option<Layout>,
+        /// The band between the two images side by side or over and under (default: a
+        /// comparison's, none for a stereo pair).
+        gutter: Option<GutterConfig>,
     },
     /// OpenEXR: linear scene-referred values with render passes.
     Exr {
@@ -968,7 +980,25 @@ pub(crate) enum OutputConfig {
         /// How the two images of a frame are arranged (a stereo camera or a comparison
         /// only; default side by side).
         layout: Option<Layout>,
+        /// The band between the two images side by side or over and under (default: a
+        /// comparison's, none for a stereo pair).
+        gutter: Option<GutterConfig>,
     },
+}
+
+/// A band between the two images of a layout.
+#[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub(crate) struct GutterConfig {
+    /// Width in pixels (0: none); left out, a 40th of the image height, at least 2.
+    pub width: Option<u32>,
+    /// Linear RGB colour; default mid grey (0.18).
+    #[serde(default = "gutter_grey")]
+    pub colour: Colour,
+}
+
+fn gutter_grey() -> Colour {
+    [0.18; 3]
 }
 
 fn default_bit_depth() -> u8 {

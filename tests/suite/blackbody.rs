@@ -232,17 +232,19 @@ fn a_comparison_shows_both_scenes_side_by_side_through_one_camera() {
     let left = beauty_srgb8(&render_view(&sequence, 0), &transform);
     let right = beauty_srgb8(&render_view(&sequence, 1), &transform);
     assert_ne!(left, right);
+    // Side by side with a comparison's gutter between them: 2 pixels (a 40th of 20, at
+    // least 2).
     let png = image::open(dir.join("out/pair.png")).unwrap().to_rgb8();
-    assert_eq!(png.dimensions(), (64, 20));
+    assert_eq!(png.dimensions(), (66, 20));
     for y in 0..20 {
-        let row = &png.as_raw()[y * 64 * 3..(y + 1) * 64 * 3];
+        let row = &png.as_raw()[y * 66 * 3..(y + 1) * 66 * 3];
         assert_eq!(
             &row[..32 * 3],
             &left[y * 32 * 3..(y + 1) * 32 * 3],
             "row {y}"
         );
         assert_eq!(
-            &row[32 * 3..],
+            &row[34 * 3..],
             &right[y * 32 * 3..(y + 1) * 32 * 3],
             "row {y}"
         );

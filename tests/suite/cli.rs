@@ -134,8 +134,9 @@ fn every_example_renders_small_into_readable_files() {
         assert_eq!(written, expected, "{stem}: the files written");
         for path in written {
             let (w, h) = decoded_size(&path);
+            // One view, two side by side, or a comparison's two with its 2-pixel gutter.
             assert!(
-                (w, h) == (32, 24) || (w, h) == (64, 24),
+                (w, h) == (32, 24) || (w, h) == (64, 24) || (w, h) == (66, 24),
                 "{}: {w}x{h}",
                 path.display()
             );

@@ -22,8 +22,9 @@ fn progress_is_reported_within_a_frame_for_every_band_of_rows() {
     let dir = Scratch::new("row-progress");
     let out = dir.join("out");
     // (extra fields, rows the frame traces): one view of 200 rows; a stereo pair; motion
-    // blur's 3 strata of a camera that moves, plus the centre render of the data passes,
-    // EXR written; and a blurred frame in which nothing moves, rendered once.
+    // blur's 3 strata of a camera that moves and its 9 rounds of extra time samples, plus
+    // the centre render of the data passes, EXR written; and a blurred frame in which
+    // nothing moves, rendered once.
     let cases = [
         ("", "Png", 200),
         (
@@ -34,7 +35,7 @@ fn progress_is_reported_within_a_frame_for_every_band_of_rows() {
         (
             "motion_blur: (shutter: 0.5, samples: 3), camera: (orbit: (radius: 12.0)),",
             "Exr",
-            800,
+            (3 + 9 + 1) * 200,
         ),
         ("motion_blur: (shutter: 0.5, samples: 3),", "Exr", 200),
     ];

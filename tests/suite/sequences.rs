@@ -564,3 +564,59 @@ fn the_report_gives_the_real_extent_of_an_inclined_orbit() {
         camera.azimuth_swept
     );
 }
+
+/// The width, height and RGB rows of the PNG at `path`, read with the png crate.
+fn png_rgb(path: &Path) -> (u32, u32, Vec<u8>) {
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut reader = decoder.read_info().unwrap();
+    let mut pixels = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut pixels).unwrap();
+    assert_eq!(info.color_type, png::ColorType::Rgb, "{}", path.display());
+    pixels.truncate(info.buffer_size());
+    (info.width, info.height, pixels)
+}
+
+#[test]
+fn a_comparison_has_a_grey_gutter_between_its_images_and_a_stereo_pair_none() {
+    let dir = Scratch::new("gutter");
+    let render = |name: &str, extra: &str, output: &str| {
+        let file = dir.write(
+            &format!("{name}.ron"),
+            format!(
+                "(resolution: (16, 12), samples: 1, {extra}
+                  outputs: [Png(path: \"{}/{name}.png\"{output})])",
+                dir.path().display()
+            ),
+        );
+        lensing(["--quiet", "render"]).arg(&file).ok();
+        png_rgb(&dir.join(format!("{name}.png")))
+    };
+    let compare = "compare: (sky: Black), camera: (position: (0.0, 1.0, -15.0)),";
+    // A comparison: two 16-pixel images and the automatic gutter, a 40th of the height but
+    // at least 2, in linear 0.18 grey: sRGB 118 (0.18 is 0.4614 on the sRGB curve).
+    let (width, height, rgb) = render("compare", compare, "");
+    assert_eq!((width, height), (34, 12));
+    let at = |x: u32, y: u32| &rgb[((y * width + x) * 3) as usize..][..3];
+    for y in 0..height {
+        for x in [16, 17] {
+            assert_eq!(at(x, y), [118, 118, 118], "({x}, {y})");
+        }
+    }
+    assert_ne!(at(15, 6), [118, 118, 118]);
+    // Its own width and colour, over and under.
+    let own = ", layout: OverUnder, gutter: (width: 3, colour: (1.0, 0.0, 0.0))";
+    let (width, height, rgb) = render("own", compare, own);
+    assert_eq!((width, height), (16, 27));
+    for x in 0..width {
+        for y in 12..15 {
+            assert_eq!(&rgb[((y * width + x) * 3) as usize..][..3], [255, 0, 0]);
+        }
+    }
+    // None at width 0, and none by default for a stereo pair, whose viewers need the images
+    // to abut.
+    let (width, _, _) = render("none", compare, ", gutter: (width: 0)");
+    assert_eq!(width, 32);
+    let stereo = "camera: (position: (0.0, 1.0, -15.0), stereo: (baseline: 0.5)),";
+    let (width, _, _) = render("stereo", stereo, "");
+    assert_eq!(width, 32);
+}

@@ -21,6 +21,7 @@ use std::sync::Arc;
 use glam::DVec3;
 
 use super::schema::{AdaptiveConfig, SamplesConfig, SequenceFile, Vector};
+use crate::encode::layout::Layout;
 use crate::encode::{FrameRate, Output, OutputKind};
 use crate::error::{Error, with_causes};
 use crate::render::look::Look;
@@ -223,10 +224,20 @@ pub(crate) fn memory_needed(
     let in_flight = u64::from(frames > 1);
     let films = pixels * (2 + in_flight) * std::mem::size_of::<PixelValue>() as u64
         + pixels * bloom_images * std::mem::size_of::<glam::Vec3>() as u64;
-    let gifs = outputs
+    // Every frame of a GIF, its images arranged (a gutter too), at a byte a channel.
+    let gif_frame_bytes: u64 = outputs
         .iter()
         .filter(|o| matches!(o.kind(), OutputKind::Gif(_)))
-        .count() as u64;
+        .map(|o| {
+            let (width, height) = o.image_size(settings.width(), settings.height());
+            let images = if views == 2 && o.layout() == Layout::Separate {
+                2
+            } else {
+                1
+            };
+            u64::from(width) * u64::from(height) * 3 * images
+        })
+        .sum();
     let files: u64 = outputs
         .iter()
         .map(|o| o.files(0).len() as u64 * u64::from(frames))
@@ -236,7 +247,7 @@ pub(crate) fn memory_needed(
         bytes: films
             + spread
             + samples
-            + gifs * pixels * 3 * u64::from(frames)
+            + gif_frame_bytes * u64::from(frames)
             + files * MANIFEST_RECORD_BYTES,
         samples,
         limit: MAX_FILM_BYTES,

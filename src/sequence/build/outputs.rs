@@ -9,14 +9,15 @@ use super::{Context, Result};
 use crate::encode::atomic::{MAX_NAME_BYTES, MAX_PATH_BYTES, TEMPORARY_EXTRA_BYTES};
 use crate::encode::exr::ExrSettings;
 use crate::encode::gif::GifSettings;
-use crate::encode::layout::Layout;
+use crate::encode::layout::{Gutter, Layout};
 use crate::encode::naming::{FileNames, numbering_rule};
 use crate::encode::own_files::unexpected_at;
 use crate::encode::video::{VideoCodec, VideoSettings, find_ffmpeg};
 use crate::encode::{FrameRate, Output, OutputKind};
+use crate::render::MAX_SIDE;
 use crate::run::file_limit::{files_needed, most_files};
 use crate::sequence::ViewSet;
-use crate::sequence::schema::OutputConfig;
+use crate::sequence::schema::{GutterConfig, OutputConfig};
 
 /// The outputs: at least one, each with a path of the right extension (that no two write
 /// the same files is checked with the names of a run, in [`check_writable`]).
@@ -272,6 +273,63 @@ fn own_name_taken(path: &Path, what: &str) -> String {
     )
 }
 
+/// The gutter of an output whose file gives `config` with `layout`: a comparison's by
+/// default, none for a stereo pair; a width of 0 is none. Refused for one view, and for the
+/// layouts that lay no images side by side or over and under; its width and colour checked.
+fn gutter_of(
+    ctx: &Context,
+    (config, layout): (Option<GutterConfig>, Layout),
+    views: &ViewSet,
+    field: &str,
+) -> Result<Option<Gutter>> {
+    let field = format!("{field}.gutter");
+    let Some(config) = config else {
+        let default = matches!(views, ViewSet::Comparison(_)) && lays_side_by_side(layout);
+        return Ok(default.then_some(Gutter::COMPARISON));
+    };
+    ctx.require(
+        views.count() == 2,
+        &field,
+        "a gutter lies between two images: it needs a stereo camera (camera.stereo) or a \
+         comparison (compare or camera.compare_motion)",
+    )?;
+    ctx.require(
+        lays_side_by_side(layout),
+        &field,
+        format!(
+            "a gutter lies between images side by side or over and under \
+             (SideBySide, CrossEye, OverUnder); {layout:?} has none"
+        ),
+    )?;
+    if let Some(width) = config.width {
+        ctx.require(
+            width <= MAX_SIDE,
+            &format!("{field}.width"),
+            format!("must be at most {MAX_SIDE} pixels, got {width}"),
+        )?;
+    }
+    ctx.require(
+        config.colour.iter().all(|c| c.is_finite() && *c >= 0.0),
+        &format!("{field}.colour"),
+        format!(
+            "must be three finite numbers of at least 0 (linear RGB), got {:?}",
+            config.colour
+        ),
+    )?;
+    Ok((config.width != Some(0)).then_some(Gutter {
+        width: config.width,
+        colour: glam::Vec3::from_array(config.colour),
+    }))
+}
+
+/// Whether `layout` puts the two images side by side or over and under.
+fn lays_side_by_side(layout: Layout) -> bool {
+    matches!(
+        layout,
+        Layout::SideBySide | Layout::CrossEye | Layout::OverUnder
+    )
+}
+
 fn output(
     ctx: &Context,
     config: &OutputConfig,
@@ -279,22 +337,39 @@ fn output(
     (frames, fps): (u32, FrameRate),
     views: &ViewSet,
 ) -> Result<Output> {
-    let (path, extension, layout, start_number) = match config {
+    let (path, extension, (layout, gutter), start_number) = match config {
         OutputConfig::Png {
             path,
             layout,
+            gutter,
             start_number,
             ..
-        } => (path, "png", layout, *start_number),
-        OutputConfig::Gif { path, layout, .. } => (path, "gif", layout, 0),
-        OutputConfig::Mp4 { path, layout, .. } => (path, "mp4", layout, 0),
-        OutputConfig::Webm { path, layout, .. } => (path, "webm", layout, 0),
+        } => (path, "png", (layout, gutter), *start_number),
+        OutputConfig::Gif {
+            path,
+            layout,
+            gutter,
+            ..
+        } => (path, "gif", (layout, gutter), 0),
+        OutputConfig::Mp4 {
+            path,
+            layout,
+            gutter,
+            ..
+        } => (path, "mp4", (layout, gutter), 0),
+        OutputConfig::Webm {
+            path,
+            layout,
+            gutter,
+            ..
+        } => (path, "webm", (layout, gutter), 0),
         OutputConfig::Exr {
             path,
             layout,
+            gutter,
             start_number,
             ..
-        } => (path, "exr", layout, *start_number),
+        } => (path, "exr", (layout, gutter), *start_number),
     };
     let extension_ok = Path::new(path)
         .extension()
@@ -316,6 +391,7 @@ fn output(
         "an anaglyph needs a stereo camera; a comparison is shown SideBySide, OverUnder, \
          CrossEye (swapped) or Separate",
     )?;
+    let gutter = gutter_of(ctx, (*gutter, layout.unwrap_or_default()), views, field)?;
     let kind = kind(ctx, config, field, fps)?;
     ctx.require(
         *layout != Some(Layout::MultiView)
@@ -356,7 +432,7 @@ fn output(
         frames,
         views.count(),
         start_number,
-        layout.unwrap_or_default(),
+        (layout.unwrap_or_default(), gutter),
     ))
 }
 

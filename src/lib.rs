@@ -75,7 +75,9 @@ pub use scene::horizon::Horizon;
 pub use scene::sky::{Sky, SkyKind, Starfield};
 pub use scene::texture::{Texture, TextureError};
 pub use sequence::frame_range::{FrameRange, FrameRangeError};
-pub use sequence::{CameraMotion, FrameSpec, MotionBlur, Overrides, Sequence, ViewSet};
+pub use sequence::{
+    CameraMotion, FrameFingerprint, FrameSpec, MotionBlur, Overrides, Sequence, ViewSet,
+};
 pub use spacetime::disk_orbit::Shifts;
 pub use tracer::{
     Integrator, Scheme, TABLE_FROM_RAYS, TableBuild, Tracer, TracerCache, TracerMode,

@@ -8,7 +8,7 @@ use lensing::report::{
     CameraExtent, Extent, Files, LookReport, MemoryNeed, MotionReport, OneFile, OutputReport,
     RangeFiles, RayCount, SequenceReport, SkyShift, Timing, VideoReport, Views,
 };
-use lensing::{CameraMotion, FrameRange, Overrides, Sequence};
+use lensing::{CameraMotion, FrameRange, Output, Overrides, Sequence};
 
 use super::render::describe_tracer;
 use crate::Verbosity;
@@ -40,9 +40,10 @@ pub fn run_check(
     );
     if let Some(blur) = report.motion_blur {
         say!(
-            "  motion blur: {} time samples per pixel over {} of each frame interval (a {}° \
-             shutter), each pixel's own, among {} instants",
+            "  motion blur: {} time samples per pixel ({} where the picture moves) over {} of \
+             each frame interval (a {}° shutter), each pixel's own, among {} instants",
             blur.samples(),
+            blur.samples() + blur.extra_samples(),
             blur.shutter(),
             blur.shutter() * 360.0,
             blur.samples() * blur.instants_per_stratum()
@@ -51,7 +52,11 @@ pub fn run_check(
     print_work(&report.rays, sequence.calibrate());
     print_memory(&report.memory);
     print_camera(&report);
-    print_look(&report.look);
+    if sequence.outputs().iter().any(Output::is_display_referred) {
+        print_look(&report.look);
+    } else {
+        say!("  display: none (EXR outputs are the linear film; `display` changes none of them)");
+    }
     for output in &report.outputs {
         print_output(output);
     }

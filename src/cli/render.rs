@@ -15,6 +15,7 @@ use lensing::{Event, Progress, RunOptions, Summary, run};
 use lensing::{Integrator, Scheme, TABLE_FROM_RAYS, TableBuild, TracerMode};
 use lensing::{Overrides, Sequence};
 
+use super::log_lines::LogLines;
 use crate::{RenderArgs, Verbosity, set_threads};
 
 /// Renders what `args` ask, printing as much as `verbosity` says.
@@ -55,6 +56,15 @@ pub fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
     let (total, start) = (frames.len() as u64, frames.start);
     let mut finished = 0;
     let mut rate = String::new();
+    // Where the bar is hidden for want of a terminal, lines for a log instead.
+    let mut log = (verbosity > Verbosity::Quiet && !std::io::stderr().is_terminal())
+        .then(LogLines::from_environment);
+    let mut log_line = |finished: u64, steps: u64| {
+        let line = log
+            .as_mut()?
+            .due(finished, total, steps as f64 / (total * BAR_STEPS) as f64);
+        line.map(|line| tell!("{line}"))
+    };
     let summary = run(&sequence, frames, &options, |event| match event {
         Event::Rows(rows) => {
             // Every frame before this one is done, rendered or skipped by --resume.
@@ -66,6 +76,7 @@ pub fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
                 finished + 1,
                 100 * rows.done / rows.rows.max(1)
             ));
+            log_line(finished, finished * BAR_STEPS + part);
         }
         Event::Frame(p) => {
             finished = u64::from(p.done);
@@ -76,6 +87,7 @@ pub fn run_render(args: RenderArgs, verbosity: Verbosity) -> Result<(), Error> {
                 // Above the bar, which redraws below.
                 bar.suspend(|| report_frame(&sequence, &p));
             }
+            log_line(finished, finished * BAR_STEPS);
         }
     });
     bar.finish_and_clear();

@@ -7,7 +7,7 @@ use super::samples::Sample;
 use super::time_samples::Rounds;
 use super::{
     Blend, Film, Instants, Moments, Sampling, Settings, Spread, Stats, Target, View,
-    extra_rays_per_pixel, render_moments_into,
+    extra_time_samples, render_moments_into,
 };
 use crate::camera::Camera;
 use crate::sequence::{FrameSpec, MotionBlur, Sequence};
@@ -59,7 +59,7 @@ fn rows_of_frame(sequence: &Sequence, blur: Option<&MotionBlur>) -> u64 {
         None => 1,
         Some(blur) => {
             u64::from(blur.samples())
-                + extra_rays_per_pixel(blur.samples())
+                + u64::from(extra_time_samples(blur.samples()))
                 + u64::from(sequence.settings().passes())
         }
     };

@@ -25,7 +25,7 @@ pub(crate) use film::Blend;
 pub use film::{Beauty, Film, Passes, PixelData, PixelValue};
 pub use frame::{RenderedFrame, RowProgress, render_frame};
 pub use instants::Instants;
-pub(crate) use time_samples::{Spread, extra_rays_per_pixel};
+pub(crate) use time_samples::{Spread, extra_time_samples};
 
 use std::sync::atomic::{AtomicBool, Ordering};
 

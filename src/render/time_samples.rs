@@ -64,10 +64,10 @@ impl Spread {
     }
 }
 
-/// The most rays the extra time samples of a frame with `strata` time samples per pixel
-/// add to each pixel of a view (where every pixel moves).
-pub(crate) fn extra_rays_per_pixel(strata: u32) -> u64 {
-    u64::from(strata * EXTRA_PER_STRATUM)
+/// The extra time samples (one ray each) a moving pixel of a frame with `strata` time
+/// samples per pixel gets.
+pub(crate) fn extra_time_samples(strata: u32) -> u32 {
+    strata * EXTRA_PER_STRATUM
 }
 
 /// The rounds of extra time samples of a blurred frame.
@@ -99,7 +99,7 @@ impl Rounds {
 
     /// How many there are: [`EXTRA_PER_STRATUM`] per stratum.
     pub(super) fn count(&self) -> u32 {
-        self.strata * EXTRA_PER_STRATUM
+        extra_time_samples(self.strata)
     }
 
     /// The pixels of `spread` (one per pixel of a view, over the strata) that move, if any.

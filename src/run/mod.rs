@@ -28,7 +28,7 @@ use crate::encode::{Output, OutputKind};
 use crate::error::{Error, write_error};
 use crate::fingerprint::Fingerprint;
 use crate::render::{Film, RenderedFrame, RowProgress, Stats};
-use crate::sequence::Sequence;
+use crate::sequence::{FrameFingerprint, Sequence};
 use crate::tracer::TableBuild;
 use in_flight::{Rendered, Renderer};
 use kept::KeptFrames;
@@ -128,13 +128,20 @@ fn output_fingerprint(output: &Output) -> Fingerprint {
     program_fingerprint()
         .debug(output.kind())
         .debug(&output.layout())
+        .debug(&output.gutter())
         .debug(&output.start_number())
         .debug(&threads)
 }
 
 /// The settings fingerprint of `output`'s files of a frame whose
-/// [`Sequence::frame_fingerprint`] is `frame`.
-fn frame_settings(output: &Output, frame: u64) -> u64 {
+/// [`Sequence::frame_fingerprint`] is `frame`: the one that covers the look and exposure
+/// for an output that shows them, the film's alone for one that does not (EXR).
+fn frame_settings(output: &Output, frame: FrameFingerprint) -> u64 {
+    let frame = if output.is_display_referred() {
+        frame.shown
+    } else {
+        frame.linear
+    };
     output_fingerprint(output).debug(&frame).value()
 }
 
@@ -143,7 +150,7 @@ fn whole_settings(sequence: &Sequence, output: &Output, frames: &Range<u32>) -> 
     frames
         .clone()
         .fold(output_fingerprint(output).debug(frames), |hash, index| {
-            hash.debug(&sequence.frame_fingerprint(index))
+            hash.debug(&sequence.frame_fingerprint(index).shown)
         })
         .value()
 }
@@ -222,7 +229,7 @@ fn targets<'a>(
 /// but not current go into `again`.
 fn frame_is_done(
     targets: &[Target],
-    (index, frame): (u32, u64),
+    (index, frame): (u32, FrameFingerprint),
     again: &mut Vec<(PathBuf, &'static str)>,
 ) -> bool {
     let mut done = true;
@@ -398,7 +405,10 @@ impl Run<'_> {
     /// The first frame of `frames` to render, with its [`Sequence::frame_fingerprint`]:
     /// the first one unless the run resumes, else the first whose files are not all
     /// complete and current. Looks at the output folders before each frame.
-    fn next_to_render(&mut self, frames: Range<u32>) -> Result<Option<(u32, u64)>, Error> {
+    fn next_to_render(
+        &mut self,
+        frames: Range<u32>,
+    ) -> Result<Option<(u32, FrameFingerprint)>, Error> {
         for index in frames {
             self.folders.check()?;
             let fingerprint = self.sequence.frame_fingerprint(index);
@@ -424,7 +434,7 @@ impl Run<'_> {
     fn write(
         &mut self,
         frame: &RenderedFrame,
-        (index, fingerprint): (u32, u64),
+        (index, fingerprint): (u32, FrameFingerprint),
     ) -> Result<(), Error> {
         self.summary.stats.add(frame.stats());
         let films = frame.films();

@@ -6,7 +6,7 @@ use std::ops::Range;
 use std::time::Instant;
 
 use super::{MotionBlur, Sequence};
-use crate::render::{Sampling, Settings, extra_rays_per_pixel, level_in_stratum, render};
+use crate::render::{Sampling, Settings, extra_time_samples, level_in_stratum, render};
 use crate::tracer::Tracer;
 
 /// Pixels across the calibration render (its height keeps the frame's aspect).
@@ -48,7 +48,7 @@ impl Sequence {
             Some(blur) => (
                 u64::from(blur.samples()),
                 u64::from(settings.passes()),
-                extra_rays_per_pixel(blur.samples()),
+                u64::from(extra_time_samples(blur.samples())),
             ),
         };
         // Frames in which nothing moves while the shutter is open render once, as stills.

@@ -41,7 +41,7 @@ use camera_path::{CameraPath, CameraPose};
 pub use frame_range::FrameRange;
 pub use motion::CameraMotion;
 use motion::MotionError;
-use schema::{OutputConfig, SamplesConfig, SequenceFile};
+use schema::{OutputConfig, SamplesConfig, SceneConfig, SequenceFile};
 
 /// Command-line changes applied to a file before it is validated.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -152,6 +152,11 @@ impl MotionBlur {
         self.samples
     }
 
+    /// The extra time samples a pixel that moves gets (three per stratum).
+    pub fn extra_samples(&self) -> u32 {
+        crate::render::extra_time_samples(self.samples)
+    }
+
     /// Instants per stratum: [`SHUTTER_INSTANTS`] shared among the strata, rounded up to a
     /// multiple of 12 (36 for 8 samples).
     pub fn instants_per_stratum(&self) -> u32 {
@@ -170,6 +175,16 @@ impl MotionBlur {
             })
             .collect()
     }
+}
+
+/// What a frame's files depend on ([`Sequence::frame_fingerprint`]): `shown` for outputs
+/// that show the film through `display`, `linear` for those that write it as it is (EXR).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct FrameFingerprint {
+    /// With the look and the exposure.
+    pub shown: u64,
+    /// Of the film alone.
+    pub linear: u64,
 }
 
 /// A validated sequence, ready to render. Built only by [`Sequence::load`] and
@@ -504,19 +519,26 @@ impl Sequence {
         own.is_none() || blur.times(index).into_iter().any(|time| seen(time) != own)
     }
 
-    /// The fingerprint of everything frame `index` depends on in the file: its settings but
+    /// The fingerprints of everything frame `index` depends on in the file: its settings but
     /// its camera path and animation, the contents of the texture files read, and the
     /// frame's own cameras and animated parameters at each time it is seen (every instant
-    /// with motion blur). With the same program, two frames with the same fingerprint render
-    /// to the same films.
-    pub fn frame_fingerprint(&self, index: u32) -> u64 {
-        let mut hash = self
+    /// with motion blur); for outputs that show the film through `display` (8-bit and 16-bit
+    /// ones) its look and exposure too. With the same program, two frames with the same
+    /// fingerprint render to the same films and show them alike.
+    pub fn frame_fingerprint(&self, index: u32) -> FrameFingerprint {
+        let mut linear = self
             .fingerprint
             .debug(&self.settings)
             .debug(&self.tracer)
             .debug(&self.integrator)
-            .debug(&self.look)
             .debug(&self.motion_blur);
+        // The scenes' fixed exposures are in the animated parameters below.
+        let mut shown = linear.debug(&self.look);
+        // The film itself does not depend on the exposure, which only shows it.
+        let unexposed = |params: SceneParams| SceneParams {
+            exposure: 0.0,
+            ..params
+        };
         let mut times = vec![f64::from(index)];
         times.extend(self.exposure_times(index));
         for time in times {
@@ -527,12 +549,18 @@ impl Sequence {
                 .iter()
                 .map(|v| *v.camera())
                 .collect();
-            hash = hash.debug(&cameras).debug(&self.animation.at(time));
+            let mut params = vec![self.animation.at(time)];
             if let ViewSet::Comparison(comparison) = &self.view_set {
-                hash = hash.debug(&comparison.animation.at(time));
+                params.push(comparison.animation.at(time));
             }
+            shown = shown.debug(&cameras).debug(&params);
+            let params: Vec<SceneParams> = params.into_iter().map(unexposed).collect();
+            linear = linear.debug(&cameras).debug(&params);
         }
-        hash.value()
+        FrameFingerprint {
+            shown: shown.value(),
+            linear: linear.value(),
+        }
     }
 
     fn context(&self) -> Context<'_> {
@@ -734,9 +762,15 @@ impl Sequence {
 /// file's scenes as written (texture paths as the file gives them) and the contents of each
 /// texture file.
 fn static_fingerprint(config: &SequenceFile, textures: &[PathBuf]) -> Fingerprint {
+    // The exposure only shows the film: [`Sequence::frame_fingerprint`] adds it for the
+    // outputs that show it.
+    let unexposed = |scene: &SceneConfig| SceneConfig {
+        exposure: 0.0,
+        ..scene.clone()
+    };
     let hash = Fingerprint::default()
-        .debug(&config.scene)
-        .debug(&config.compare);
+        .debug(&unexposed(&config.scene))
+        .debug(&config.compare.as_ref().map(unexposed));
     textures.iter().fold(hash, |hash, texture| {
         hash.debug(&Fingerprint::of_file(texture).ok())
     })

@@ -520,3 +520,45 @@ fn bench_times_the_speed_targets_as_whole_processes() {
         assert!(seconds > 0.0, "{line}");
     }
 }
+
+#[test]
+fn a_render_logging_to_a_file_writes_a_progress_line_every_few_seconds() {
+    let dir = Scratch::new("log-lines");
+    let file = dir.write(
+        "shot.ron",
+        "(frames: 6, resolution: (96, 72), samples: 4,
+          camera: (orbit: (radius: 12.0)),
+          outputs: [Png(path: \"out/f.####.png\")])",
+    );
+    // Standard error is a pipe here, as in a batch job's log: no bar, lines instead.
+    let log = |extra: &[&str]| {
+        let output = lensing(["render"])
+            .args(extra.iter().copied())
+            .arg(&file)
+            .dir(dir.path())
+            .env("LENSING_LOG_EVERY", "0.02")
+            .ok();
+        String::from_utf8_lossy(&output.stderr).into_owned()
+    };
+    let stderr = log(&[]);
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| l.starts_with("progress: "))
+        .collect();
+    assert!(lines.len() >= 2, "{stderr}");
+    for line in &lines {
+        assert!(line.contains(" of 6 frames ("), "{line}");
+        assert!(line.contains(" frames/s, "), "{line}");
+        assert!(
+            line.ends_with(" left") || line.ends_with("not known yet"),
+            "{line}"
+        );
+    }
+    assert!(
+        !stderr.contains('\r'),
+        "no bar drawn into the log: {stderr:?}"
+    );
+    // --quiet writes none.
+    std::fs::remove_dir_all(dir.join("out")).unwrap();
+    assert!(!log(&["--quiet"]).contains("progress: "));
+}

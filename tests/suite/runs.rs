@@ -586,3 +586,46 @@ fn a_frame_that_cannot_be_written_while_the_next_renders_stops_the_run_naming_it
     assert!(!partial(&kept), "a temporary kept frame was left");
     assert_eq!(pngs_in(&kept), 1, "frame 0 kept for the GIF, and only it");
 }
+
+#[test]
+fn resume_keeps_exr_frames_whose_film_is_the_same_when_only_the_display_changed() {
+    let dir = Scratch::new("resume-display");
+    let shot = |display: &str, outputs: &str| {
+        dir.write(
+            "shot.ron",
+            format!(
+                "(frames: 3, resolution: (24, 18), samples: 1,
+                  camera: (orbit: (radius: 12.0)),
+                  scene: ({display}),
+                  display: (tone_map: Filmic),
+                  outputs: [{outputs}])"
+            ),
+        );
+    };
+    let exr = "Exr(path: \"out/f.####.exr\")";
+    shot("exposure: 0.0", exr);
+    lensing(["render", "shot.ron"]).dir(dir.path()).ok();
+    let resume = || {
+        let out = lensing(["render", "shot.ron", "--resume"])
+            .dir(dir.path())
+            .ok();
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    // EXR frames hold the linear film, which the exposure does not change: all three are
+    // kept.
+    shot("exposure: 1.5", exr);
+    let said = resume();
+    assert!(said.contains("skipped 3 frames"), "{said}");
+    assert!(said.contains("nothing left to render"), "{said}");
+    // A PNG shows the film through the display: changing it renders the PNG again.
+    let both = format!("{exr}, Png(path: \"out/f.####.png\")");
+    shot("exposure: 1.5", &both);
+    lensing(["render", "shot.ron", "--resume"])
+        .dir(dir.path())
+        .ok();
+    shot("exposure: 0.5", &both);
+    let said = resume();
+    assert!(said.contains("rendered again: out/f.0001.png"), "{said}");
+    assert!(!said.contains("rendered again: out/f.0001.exr"), "{said}");
+    assert!(said.contains("3 frames of 24x18"), "{said}");
+}

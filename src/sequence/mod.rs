@@ -41,7 +41,7 @@ use camera_path::{CameraPath, CameraPose};
 pub use frame_range::FrameRange;
 pub use motion::CameraMotion;
 use motion::MotionError;
-use schema::{OutputConfig, SamplesConfig, SceneConfig, SequenceFile};
+use schema::{SamplesConfig, SceneConfig, SequenceFile};
 
 /// Command-line changes applied to a file before it is validated.
 #[derive(Clone, Debug, Default, PartialEq)]
@@ -914,7 +914,7 @@ fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Resul
                 ),
             ));
         };
-        *output_path(&mut config.outputs[0]) = output.to_string();
+        config.outputs[0] = config.outputs[0].written_to(output);
     }
     if overrides.preview {
         let (width, height) = config.resolution;
@@ -922,21 +922,11 @@ fn apply(config: &mut SequenceFile, overrides: &Overrides, file: &Path) -> Resul
         config.resolution = (smaller(width), smaller(height));
         config.samples = SamplesConfig::Grid(1);
         for output in &mut config.outputs {
-            let path = output_path(output);
+            let path = output.path_mut();
             *path = preview_name(path);
         }
     }
     Ok(())
-}
-
-fn output_path(output: &mut OutputConfig) -> &mut String {
-    match output {
-        OutputConfig::Png { path, .. }
-        | OutputConfig::Gif { path, .. }
-        | OutputConfig::Mp4 { path, .. }
-        | OutputConfig::Webm { path, .. }
-        | OutputConfig::Exr { path, .. } => path,
-    }
 }
 
 /// `dir/name.ext` → `dir/name.preview.ext`.

@@ -986,6 +986,100 @@ pub(crate) enum OutputConfig {
     },
 }
 
+impl OutputConfig {
+    /// This output written to `path`: where the path's extension (`png`, `gif`, `mp4`,
+    /// `webm`, `exr`, in any case) names another kind, an output of that kind with its
+    /// defaults, keeping the layout, the gutter and the number of frame 0; else this kind
+    /// at `path` (a path of no kind's extension is refused later, as in the file).
+    pub(crate) fn written_to(&self, path: &str) -> OutputConfig {
+        let (layout, gutter, start_number) = match self {
+            OutputConfig::Png {
+                layout,
+                gutter,
+                start_number,
+                ..
+            }
+            | OutputConfig::Exr {
+                layout,
+                gutter,
+                start_number,
+                ..
+            } => (*layout, *gutter, *start_number),
+            OutputConfig::Gif { layout, gutter, .. }
+            | OutputConfig::Mp4 { layout, gutter, .. }
+            | OutputConfig::Webm { layout, gutter, .. } => {
+                (*layout, *gutter, default_start_number())
+            }
+        };
+        let extension = std::path::Path::new(path)
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        let path = path.to_string();
+        let switched = match (extension.as_deref(), self) {
+            (Some("png"), OutputConfig::Png { .. })
+            | (Some("gif"), OutputConfig::Gif { .. })
+            | (Some("mp4"), OutputConfig::Mp4 { .. })
+            | (Some("webm"), OutputConfig::Webm { .. })
+            | (Some("exr"), OutputConfig::Exr { .. }) => None,
+            (Some("png"), _) => Some(OutputConfig::Png {
+                path: path.clone(),
+                compression: PngCompression::default(),
+                bit_depth: default_bit_depth(),
+                start_number,
+                layout,
+                gutter,
+            }),
+            (Some("gif"), _) => Some(OutputConfig::Gif {
+                path: path.clone(),
+                loop_count: None,
+                dither: GifDither::default(),
+                palette: GifPalette::default(),
+                layout,
+                gutter,
+            }),
+            (Some("mp4"), _) => Some(OutputConfig::Mp4 {
+                path: path.clone(),
+                quality: None,
+                layout,
+                gutter,
+            }),
+            (Some("webm"), _) => Some(OutputConfig::Webm {
+                path: path.clone(),
+                quality: None,
+                layout,
+                gutter,
+            }),
+            (Some("exr"), _) => Some(OutputConfig::Exr {
+                path: path.clone(),
+                precision: ExrPrecision::default(),
+                compression: ExrCompression::default(),
+                passes: all_passes(),
+                start_number,
+                layout,
+                gutter,
+            }),
+            _ => None,
+        };
+        switched.unwrap_or_else(|| {
+            let mut same = self.clone();
+            *same.path_mut() = path;
+            same
+        })
+    }
+
+    /// Where it writes.
+    pub(crate) fn path_mut(&mut self) -> &mut String {
+        match self {
+            OutputConfig::Png { path, .. }
+            | OutputConfig::Gif { path, .. }
+            | OutputConfig::Mp4 { path, .. }
+            | OutputConfig::Webm { path, .. }
+            | OutputConfig::Exr { path, .. } => path,
+        }
+    }
+}
+
 /// A band between the two images of a layout.
 #[derive(Clone, Copy, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]

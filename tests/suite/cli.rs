@@ -562,3 +562,39 @@ fn a_render_logging_to_a_file_writes_a_progress_line_every_few_seconds() {
     std::fs::remove_dir_all(dir.join("out")).unwrap();
     assert!(!log(&["--quiet"]).contains("progress: "));
 }
+
+#[test]
+fn output_switches_to_the_kind_its_extension_names() {
+    let dir = Scratch::new("output-kind");
+    let file = dir.write(
+        "shot.ron",
+        "(frames: 2, resolution: (20, 16), samples: 1, camera: (orbit: (radius: 12.0)),
+          outputs: [Png(path: \"out/f.####.png\", start_number: 7)])",
+    );
+    // A PNG sequence written as EXR frames, numbered from the file's start_number.
+    lensing(["--quiet", "render", "--output", "out/e.####.exr"])
+        .arg(&file)
+        .dir(dir.path())
+        .ok();
+    for n in [7, 8] {
+        let exr = std::fs::read(dir.join(format!("out/e.{n:04}.exr"))).unwrap();
+        assert_eq!(&exr[..4], [0x76, 0x2f, 0x31, 0x01], "OpenEXR's magic number");
+    }
+    // And back to PNG under another name, with the same case rules as the file's.
+    lensing(["--quiet", "render", "--output", "out/p.####.PNG"])
+        .arg(&file)
+        .dir(dir.path())
+        .ok();
+    let png = std::fs::read(dir.join("out/p.0007.PNG")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // A path of no kind's extension keeps the kind, which refuses it.
+    lensing(["render", "--output", "out/x.jpg"])
+        .arg(&file)
+        .dir(dir.path())
+        .refused(2, "this output's path must end in .png");
+    // A numbered path for a GIF, which is one file, is refused as in the file.
+    lensing(["render", "--output", "out/g.####.gif"])
+        .arg(&file)
+        .dir(dir.path())
+        .refused(2, "takes no # frame number");
+}

@@ -83,6 +83,42 @@ pub fn srgb8(v: Vec3) -> [u8; 3] {
     [fast_srgb8(v.x), fast_srgb8(v.y), fast_srgb8(v.z)]
 }
 
+/// A linear display value `v` as 8-bit sRGB with `noise` (in codes, each in (−1, 1)) added
+/// to each channel's sRGB value before it is rounded: dithered, so that a smooth gradient
+/// darker or shallower than a code a few pixels wide shows as fine grain, not bands.
+pub fn srgb8_dithered(v: Vec3, noise: [f32; 3]) -> [u8; 3] {
+    let code = |c: f32, n: f32| {
+        // Black and white stay as they are: no grain in the shadow or a clipped highlight.
+        if c.is_nan() || c <= 0.0 {
+            return 0;
+        }
+        if c >= 1.0 {
+            return 255;
+        }
+        (linear_to_srgb(c) * 255.0 + n).round().clamp(0.0, 255.0) as u8
+    };
+    [
+        code(v.x, noise[0]),
+        code(v.y, noise[1]),
+        code(v.z, noise[2]),
+    ]
+}
+
+/// The dither noise of pixel (`x`, `y`) of frame `frame`, per channel: a triangular
+/// distribution over (−1, 1) codes (the sum of two uniform values in (−½, ½)), which makes
+/// the rounding's error independent of the signal. Chosen by a hash of the pixel and the
+/// frame, so that every run of the frame gives the same bytes.
+pub fn dither_noise(frame: u32, x: u32, y: u32) -> [f32; 3] {
+    let mut z = (u64::from(frame) << 42) ^ (u64::from(y) << 21) ^ u64::from(x) ^ 0xd1b5_4a32;
+    // SplitMix64's finaliser: every input bit changes about half the output bits.
+    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+    z ^= z >> 31;
+    // Six 10-bit uniform values, two per channel.
+    let uniform = |k: u32| (((z >> (10 * k)) & 0x3ff) as f32 + 0.5) / 1024.0;
+    std::array::from_fn(|c| uniform(2 * c as u32) + uniform(2 * c as u32 + 1) - 1.0)
+}
+
 /// A linear display value (clamped to [0, 1]) as 16-bit sRGB.
 pub fn srgb16(v: Vec3) -> [u16; 3] {
     [v.x, v.y, v.z].map(|c| (linear_to_srgb(c) * 65535.0).round() as u16)
@@ -91,6 +127,38 @@ pub fn srgb16(v: Vec3) -> [u16; 3] {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn dithered_codes_average_to_the_exact_level_where_rounding_bands() {
+        // A display value whose sRGB level is 10.3 codes: rounded, always 10.
+        let v = crate::color::srgb::srgb_to_linear(10.3 / 255.0);
+        assert_eq!(srgb8(Vec3::splat(v)), [10; 3]);
+        let (mut sum, mut elevens, n) = (0.0, 0, 200 * 100);
+        for y in 0..100 {
+            for x in 0..200 {
+                let [r, g, b] = srgb8_dithered(Vec3::splat(v), dither_noise(3, x, y));
+                for code in [r, g, b] {
+                    assert!((9..=12).contains(&code), "{code}");
+                    sum += f64::from(code);
+                    elevens += u32::from(code == 11);
+                }
+            }
+        }
+        let mean = sum / f64::from(3 * n);
+        assert!((mean - 10.3).abs() < 0.02, "{mean}");
+        assert!(
+            elevens > 3 * n / 5,
+            "most of the grain is 10 and 11: {elevens}"
+        );
+        // Other frames, other grain; the same frame, the same.
+        assert_eq!(dither_noise(3, 5, 7), dither_noise(3, 5, 7));
+        assert_ne!(dither_noise(3, 5, 7), dither_noise(4, 5, 7));
+        // Black and white stay black and white.
+        for noise in [[-0.99; 3], [0.99; 3]] {
+            assert_eq!(srgb8_dithered(Vec3::ZERO, noise), [0; 3]);
+            assert_eq!(srgb8_dithered(Vec3::splat(2.0), noise), [255; 3]);
+        }
+    }
 
     #[test]
     fn half_is_188_and_the_ends_clamp() {

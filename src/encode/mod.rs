@@ -36,6 +36,8 @@ pub enum OutputKind {
         compression: PngCompression,
         /// 16 bits per channel instead of 8.
         sixteen_bit: bool,
+        /// Whether 8-bit samples are dithered.
+        dither: bool,
     },
     /// One animated GIF of all frames.
     Gif(GifSettings),
@@ -194,6 +196,15 @@ impl Output {
             .iter()
             .filter_map(|image| self.names.printf_pattern(*image))
             .collect()
+    }
+
+    /// Whether its 8-bit images are dithered before they are rounded (PNG, video).
+    pub fn dithers(&self) -> bool {
+        match &self.kind {
+            OutputKind::Png { dither, .. } => *dither,
+            OutputKind::Video(settings) => settings.dither,
+            _ => false,
+        }
     }
 
     /// Whether the output shows display values (8-bit or 16-bit sRGB) rather than the

@@ -8,7 +8,7 @@ use rayon::prelude::*;
 use serde::Deserialize;
 
 use super::atomic::write_atomically;
-use crate::color::quantize::{srgb8, srgb16};
+use crate::color::quantize::{dither_noise, srgb8, srgb8_dithered, srgb16};
 use crate::color::tone::ToneTransform;
 use crate::render::Film;
 pub(crate) use file::{Deflate, RgbImage};
@@ -30,6 +30,31 @@ pub enum PngCompression {
 /// The film's beauty pass through `transform` as 8-bit sRGB, row by row.
 pub fn beauty_srgb8(film: &Film, transform: &ToneTransform) -> Vec<u8> {
     beauty_bytes::<3>(film, |rgb| srgb8(transform.apply(rgb)))
+}
+
+/// [`beauty_srgb8`], dithered with the noise of frame `frame` when given
+/// ([`dither_noise`]).
+pub fn beauty_srgb8_dithered(
+    film: &Film,
+    transform: &ToneTransform,
+    frame: Option<u32>,
+) -> Vec<u8> {
+    let Some(frame) = frame else {
+        return beauty_srgb8(film, transform);
+    };
+    let width = (film.width as usize).max(1);
+    let mut bytes = vec![0; film.beauty.len() * 3];
+    bytes
+        .par_chunks_mut(width * 3)
+        .zip(film.beauty.par_chunks(width))
+        .enumerate()
+        .for_each(|(y, (row, pixels))| {
+            for (x, (out, pixel)) in (0..).zip(row.chunks_exact_mut(3).zip(pixels)) {
+                let noise = dither_noise(frame, x, y as u32);
+                out.copy_from_slice(&srgb8_dithered(transform.apply(pixel.rgb), noise));
+            }
+        });
+    bytes
 }
 
 /// The film's beauty pass through `transform` as 16-bit sRGB samples, big-endian as PNG
@@ -58,18 +83,17 @@ fn beauty_bytes<const N: usize>(film: &Film, encode: impl Fn(Vec3) -> [u8; N] + 
 }
 
 /// Writes the film's beauty pass through `transform` to `path` as an 8-bit (or 16-bit)
-/// sRGB PNG, atomically.
+/// sRGB PNG, atomically; an 8-bit one dithered with the noise of frame `dither` if given.
 pub fn write_png(
     film: &Film,
     transform: &ToneTransform,
-    compression: PngCompression,
-    sixteen_bit: bool,
+    (compression, sixteen_bit, dither): (PngCompression, bool, Option<u32>),
     path: &Path,
 ) -> io::Result<()> {
     let samples = if sixteen_bit {
         beauty_srgb16_be(film, transform)
     } else {
-        beauty_srgb8(film, transform)
+        beauty_srgb8_dithered(film, transform, dither)
     };
     let deflate = match compression {
         PngCompression::Fast => Deflate::Fast,

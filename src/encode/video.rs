@@ -111,6 +111,8 @@ pub struct VideoSettings {
     pub quality: u8,
     /// The exact frame rate.
     pub fps: FrameRate,
+    /// Whether the 8-bit frames are dithered before they are rounded.
+    pub dither: bool,
 }
 
 /// The ffmpeg program on PATH, if it has `codec`'s encoder; otherwise a sentence saying

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 
 use super::exr::FrameAttributes;
 use super::layout::Layout;
-use super::png::beauty_srgb8;
+use super::png::beauty_srgb8_dithered;
 use super::video::{VideoEncoder, VideoSettings, find_ffmpeg};
 use super::{Output, OutputKind, PngCompression, exr, gif, png};
 use crate::camera::Camera;
@@ -48,11 +48,11 @@ pub struct Srgb8Image {
 
 impl Srgb8Image {
     /// The beauty pass of `film` shown through `transform`.
-    pub fn of(film: &Film, transform: &ToneTransform) -> Srgb8Image {
+    pub fn of(film: &Film, transform: &ToneTransform, dither: Option<u32>) -> Srgb8Image {
         Srgb8Image {
             width: film.width,
             height: film.height,
-            rgb: beauty_srgb8(film, transform),
+            rgb: beauty_srgb8_dithered(film, transform, dither),
         }
     }
 }
@@ -78,12 +78,13 @@ pub trait Srgb8Writer {
     fn add_images(&mut self, images: Vec<Srgb8Image>) -> Result<(), Error>;
 }
 
-/// The images of `frame` as 8-bit images.
-pub fn srgb8_images(frame: &FrameImages) -> Vec<Srgb8Image> {
+/// The images of `frame` as 8-bit images, dithered when `dither`.
+pub fn srgb8_images(frame: &FrameImages, dither: bool) -> Vec<Srgb8Image> {
+    let noise = dither.then_some(frame.index);
     frame
         .images
         .iter()
-        .map(|film| Srgb8Image::of(film, frame.transform))
+        .map(|film| Srgb8Image::of(film, frame.transform, noise))
         .collect()
 }
 
@@ -95,10 +96,12 @@ impl Output {
             OutputKind::Png {
                 compression,
                 sixteen_bit,
+                dither,
             } => Box::new(PngWriter {
                 output: self,
                 compression: *compression,
                 sixteen_bit: *sixteen_bit,
+                dither: *dither,
             }),
             OutputKind::Exr(settings) => Box::new(ExrWriter {
                 output: self,
@@ -138,16 +141,17 @@ struct PngWriter<'a> {
     output: &'a Output,
     compression: PngCompression,
     sixteen_bit: bool,
+    dither: bool,
 }
 
 impl Writer for PngWriter<'_> {
     fn add_frame(&mut self, frame: &FrameImages) -> Result<Vec<PathBuf>, Error> {
         write_each(self.output, frame, |film, path| {
+            let dither = self.dither.then_some(frame.index);
             png::write_png(
                 film,
                 frame.transform,
-                self.compression,
-                self.sixteen_bit,
+                (self.compression, self.sixteen_bit, dither),
                 path,
             )
         })
@@ -219,7 +223,8 @@ struct GifFrames {
 
 impl Writer for GifWriter<'_> {
     fn add_frame(&mut self, frame: &FrameImages) -> Result<Vec<PathBuf>, Error> {
-        self.add_images(srgb8_images(frame))?;
+        // A GIF dithers to its palette itself.
+        self.add_images(srgb8_images(frame, false))?;
         Ok(Vec::new())
     }
 
@@ -268,7 +273,7 @@ struct VideoWriter<'a> {
 
 impl Writer for VideoWriter<'_> {
     fn add_frame(&mut self, frame: &FrameImages) -> Result<Vec<PathBuf>, Error> {
-        self.add_images(srgb8_images(frame))?;
+        self.add_images(srgb8_images(frame, self.settings.dither))?;
         Ok(Vec::new())
     }
 

@@ -283,7 +283,7 @@ fn add_rendered_frame(
         return Ok(Vec::new());
     };
     if let (Some(kept), Some(display)) = (&mut target.kept, writer.as_srgb8()) {
-        let images = srgb8_images(frame);
+        let images = srgb8_images(frame, target.output.dithers());
         kept.keep(frame.index, &images, settings)
             .map_err(write_error(kept.folder()))?;
         display.add_images(images)?;

@@ -905,6 +905,9 @@ pub(crate) enum OutputConfig {
         /// 8 or 16 bits per channel.
         #[serde(default = "default_bit_depth")]
         bit_depth: u8,
+        /// Dither 8-bit samples before they are rounded (against banding in dark skies).
+        #[serde(default)]
+        dither: bool,
         /// Number written for frame 0.
         #[serde(default = "default_start_number")]
         start_number: u32,
@@ -941,6 +944,9 @@ pub(crate) enum OutputConfig {
         path: String,
         /// Constant quality on libx264's CRF scale, 0 (best) to 51; default 18.
         quality: Option<u8>,
+        /// Dither the 8-bit frames before they are rounded (against banding).
+        #[serde(default)]
+        dither: bool,
         /// How the two images of a frame are arranged (a stereo camera or a comparison
         /// only; default side by side).
         layout: Option<Layout>,
@@ -954,6 +960,9 @@ pub(crate) enum OutputConfig {
         path: String,
         /// Constant quality on libvpx-vp9's CRF scale, 0 (best) to 63; default 31.
         quality: Option<u8>,
+        /// Dither the 8-bit frames before they are rounded (against banding).
+        #[serde(default)]
+        dither: bool,
         /// How the two images of a frame are arranged (a stereo camera or a comparison
         /// only; default side by side).
         layout: Option<Layout>,
@@ -1026,6 +1035,7 @@ impl OutputConfig {
                 path: path.clone(),
                 compression: PngCompression::default(),
                 bit_depth: default_bit_depth(),
+                dither: false,
                 start_number,
                 layout,
                 gutter,
@@ -1041,12 +1051,14 @@ impl OutputConfig {
             (Some("mp4"), _) => Some(OutputConfig::Mp4 {
                 path: path.clone(),
                 quality: None,
+                dither: false,
                 layout,
                 gutter,
             }),
             (Some("webm"), _) => Some(OutputConfig::Webm {
                 path: path.clone(),
                 quality: None,
+                dither: false,
                 layout,
                 gutter,
             }),

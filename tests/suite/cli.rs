@@ -578,7 +578,11 @@ fn output_switches_to_the_kind_its_extension_names() {
         .ok();
     for n in [7, 8] {
         let exr = std::fs::read(dir.join(format!("out/e.{n:04}.exr"))).unwrap();
-        assert_eq!(&exr[..4], [0x76, 0x2f, 0x31, 0x01], "OpenEXR's magic number");
+        assert_eq!(
+            &exr[..4],
+            [0x76, 0x2f, 0x31, 0x01],
+            "OpenEXR's magic number"
+        );
     }
     // And back to PNG under another name, with the same case rules as the file's.
     lensing(["--quiet", "render", "--output", "out/p.####.PNG"])

@@ -620,3 +620,44 @@ fn a_comparison_has_a_grey_gutter_between_its_images_and_a_stereo_pair_none() {
     let (width, _, _) = render("stereo", stereo, "");
     assert_eq!(width, 32);
 }
+
+#[test]
+fn a_dithered_png_differs_from_the_rounded_one_by_a_code_at_most_and_keeps_its_mean() {
+    let dir = Scratch::new("dither");
+    let render = |name: &str, dither: bool| {
+        let file = dir.write(
+            &format!("{name}.ron"),
+            format!(
+                "(resolution: (96, 72), samples: 1, camera: (position: (0.0, 1.0, -15.0)),
+                  scene: (sky: Black, dust: (strength: 0.03)),
+                  outputs: [Png(path: \"{}/{name}.png\", dither: {dither})])",
+                dir.path().display()
+            ),
+        );
+        lensing(["--quiet", "render"]).arg(&file).ok();
+        png_rgb(&dir.join(format!("{name}.png")))
+    };
+    let (width, height, plain) = render("plain", false);
+    let (_, _, grain) = render("grain", true);
+    assert_eq!(plain.len(), (width * height * 3) as usize);
+    let mut changed = 0;
+    for (&p, &g) in plain.iter().zip(&grain) {
+        assert!(p.abs_diff(g) <= 1, "{p} against {g}");
+        if p == 0 {
+            assert_eq!(g, 0, "black stays black");
+        }
+        changed += usize::from(p != g);
+    }
+    // The dim dust glow bands when rounded; dithered, a good share of its codes move.
+    assert!(changed > plain.len() / 10, "{changed} of {}", plain.len());
+    let mean = |bytes: &[u8]| bytes.iter().map(|&b| f64::from(b)).sum::<f64>() / bytes.len() as f64;
+    assert!(
+        (mean(&plain) - mean(&grain)).abs() < 0.05,
+        "{} {}",
+        mean(&plain),
+        mean(&grain)
+    );
+    // The same bytes again: the grain is a hash of the pixel and the frame.
+    let (_, _, again) = render("again", true);
+    assert_eq!(grain, again);
+}

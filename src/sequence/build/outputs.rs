@@ -442,6 +442,7 @@ fn kind(ctx: &Context, config: &OutputConfig, field: &str, fps: FrameRate) -> Re
         OutputConfig::Png {
             compression,
             bit_depth,
+            dither,
             ..
         } => {
             ctx.require(
@@ -449,9 +450,15 @@ fn kind(ctx: &Context, config: &OutputConfig, field: &str, fps: FrameRate) -> Re
                 &format!("{field}.bit_depth"),
                 format!("must be 8 or 16, got {bit_depth}"),
             )?;
+            ctx.require(
+                !(*dither && *bit_depth == 16),
+                &format!("{field}.dither"),
+                "dithers 8-bit samples; 16-bit ones have no banding to hide",
+            )?;
             OutputKind::Png {
                 compression: *compression,
                 sixteen_bit: *bit_depth == 16,
+                dither: *dither,
             }
         }
         OutputConfig::Gif {
@@ -465,8 +472,12 @@ fn kind(ctx: &Context, config: &OutputConfig, field: &str, fps: FrameRate) -> Re
             dither: *dither,
             palette: *palette,
         }),
-        OutputConfig::Mp4 { quality, .. } => video(ctx, VideoCodec::H264, *quality, field, fps)?,
-        OutputConfig::Webm { quality, .. } => video(ctx, VideoCodec::Vp9, *quality, field, fps)?,
+        OutputConfig::Mp4 {
+            quality, dither, ..
+        } => video(ctx, (VideoCodec::H264, *quality, *dither), field, fps)?,
+        OutputConfig::Webm {
+            quality, dither, ..
+        } => video(ctx, (VideoCodec::Vp9, *quality, *dither), field, fps)?,
         OutputConfig::Exr {
             precision,
             compression,
@@ -488,11 +499,11 @@ fn kind(ctx: &Context, config: &OutputConfig, field: &str, fps: FrameRate) -> Re
     })
 }
 
-/// A video output's settings, its quality checked against the codec's scale.
+/// A video output's settings (codec, quality, dither), its quality checked against the
+/// codec's scale.
 fn video(
     ctx: &Context,
-    codec: VideoCodec,
-    quality: Option<u8>,
+    (codec, quality, dither): (VideoCodec, Option<u8>, bool),
     field: &str,
     fps: FrameRate,
 ) -> Result<OutputKind> {
@@ -510,5 +521,6 @@ fn video(
         codec,
         quality,
         fps,
+        dither,
     }))
 }

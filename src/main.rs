@@ -104,7 +104,8 @@ struct RenderArgs {
     /// adaptive sampling with its default settings.
     #[arg(long, value_name = "K|adaptive", value_parser = parse_samples)]
     samples: Option<Sampling>,
-    /// Write to PATH instead of the file's output (which must be the only one).
+    /// Write to PATH instead of the file's output (which must be the only one); another
+    /// kind's extension (.png, .gif, .mp4, .webm, .exr) switches the output to that kind.
     #[arg(long, value_name = "PATH")]
     output: Option<PathBuf>,
     /// Worker threads (default: one per core).

@@ -45,9 +45,11 @@ impl Gutter {
         colour: Vec3::splat(0.18),
     };
 
-    /// The automatic width for images `height` pixels tall: a 40th of it, at least 2.
+    /// The automatic width for images `height` pixels tall: a 40th of it rounded up to an
+    /// even number, at least 2 (so that two views of even sides make an even side, which
+    /// 4:2:0 video needs).
     pub fn auto_width(height: u32) -> u32 {
-        (height / 40).max(2)
+        (height / 40).max(2).next_multiple_of(2)
     }
 
     /// Its width in pixels between images `height` pixels tall.
@@ -256,8 +258,9 @@ mod tests {
         assert_eq!(cross.pixel(0, 0).beauty.rgb, Vec3::Y);
         assert_eq!(cross.pixel(5, 0).beauty.rgb, gutter.colour);
         // The automatic width: a 40th of the height, at least 2.
-        assert_eq!(Gutter::auto_width(1080), 27);
+        assert_eq!(Gutter::auto_width(1080), 28);
         assert_eq!(Gutter::auto_width(30), 2);
+        assert_eq!(Gutter::auto_width(720), 18);
     }
 
     #[test]

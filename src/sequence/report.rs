@@ -267,8 +267,8 @@ impl fmt::Display for FfmpegCommand {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(
             f,
-            "ffmpeg -framerate {} -start_number {} -i {} -c:v libx264 -pix_fmt yuv420p \
-             -crf {FFMPEG_CRF} {}",
+            "ffmpeg -framerate {} -start_number {} -i {} -vf pad=ceil(iw/2)*2:ceil(ih/2)*2 \
+             -c:v libx264 -pix_fmt yuv420p -crf {FFMPEG_CRF} {}",
             self.fps, self.start_number, self.input, self.output
         )
     }

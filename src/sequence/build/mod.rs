@@ -242,9 +242,20 @@ pub(crate) fn memory_needed(
         .iter()
         .map(|o| o.files(0).len() as u64 * u64::from(frames))
         .sum();
+    // A gutter widens an output's arranged copy of the films.
+    let gutters = outputs
+        .iter()
+        .map(|o| {
+            let (width, height) = o.image_size(settings.width(), settings.height());
+            (u64::from(width) * u64::from(height)).saturating_sub(pixels)
+        })
+        .max()
+        .unwrap_or(0)
+        * std::mem::size_of::<PixelValue>() as u64;
     let samples = sample_window_bytes(settings);
     MemoryNeed {
         bytes: films
+            + gutters
             + spread
             + samples
             + gif_frame_bytes * u64::from(frames)

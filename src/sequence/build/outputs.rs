@@ -273,18 +273,20 @@ fn own_name_taken(path: &Path, what: &str) -> String {
     )
 }
 
-/// The gutter of an output whose file gives `config` with `layout`: a comparison's by
-/// default, none for a stereo pair; a width of 0 is none. Refused for one view, and for the
-/// layouts that lay no images side by side or over and under; its width and colour checked.
+/// The gutter of an output whose file gives `config` with `layout`: by default a
+/// comparison's in outputs `shown` through `display` (not EXR, whose beauty is the sum of
+/// its passes), none for a stereo pair; a width of 0 is none. Refused for one view, and for
+/// the layouts that lay no images side by side or over and under; its width and colour
+/// checked.
 fn gutter_of(
     ctx: &Context,
-    (config, layout): (Option<GutterConfig>, Layout),
+    (config, layout, shown): (Option<GutterConfig>, Layout, bool),
     views: &ViewSet,
     field: &str,
 ) -> Result<Option<Gutter>> {
     let field = format!("{field}.gutter");
     let Some(config) = config else {
-        let default = matches!(views, ViewSet::Comparison(_)) && lays_side_by_side(layout);
+        let default = shown && matches!(views, ViewSet::Comparison(_)) && lays_side_by_side(layout);
         return Ok(default.then_some(Gutter::COMPARISON));
     };
     ctx.require(
@@ -330,14 +332,17 @@ fn lays_side_by_side(layout: Layout) -> bool {
     )
 }
 
-fn output(
-    ctx: &Context,
+/// The fields every kind of output has: its path, the extension its kind takes, its layout
+/// and gutter, and the number of frame 0 (0 for a GIF or a video, which take none).
+fn common_fields(
     config: &OutputConfig,
-    field: &str,
-    (frames, fps): (u32, FrameRate),
-    views: &ViewSet,
-) -> Result<Output> {
-    let (path, extension, (layout, gutter), start_number) = match config {
+) -> (
+    &String,
+    &'static str,
+    (&Option<Layout>, &Option<GutterConfig>),
+    u32,
+) {
+    match config {
         OutputConfig::Png {
             path,
             layout,
@@ -370,7 +375,17 @@ fn output(
             start_number,
             ..
         } => (path, "exr", (layout, gutter), *start_number),
-    };
+    }
+}
+
+fn output(
+    ctx: &Context,
+    config: &OutputConfig,
+    field: &str,
+    (frames, fps): (u32, FrameRate),
+    views: &ViewSet,
+) -> Result<Output> {
+    let (path, extension, (layout, gutter), start_number) = common_fields(config);
     let extension_ok = Path::new(path)
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case(extension));
@@ -391,8 +406,14 @@ fn output(
         "an anaglyph needs a stereo camera; a comparison is shown SideBySide, OverUnder, \
          CrossEye (swapped) or Separate",
     )?;
-    let gutter = gutter_of(ctx, (*gutter, layout.unwrap_or_default()), views, field)?;
     let kind = kind(ctx, config, field, fps)?;
+    let shown = !matches!(kind, OutputKind::Exr(_));
+    let gutter = gutter_of(
+        ctx,
+        (*gutter, layout.unwrap_or_default(), shown),
+        views,
+        field,
+    )?;
     ctx.require(
         *layout != Some(Layout::MultiView)
             || (matches!(kind, OutputKind::Exr(_)) && matches!(views, ViewSet::Stereo(_))),

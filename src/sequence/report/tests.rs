@@ -246,8 +246,8 @@ fn a_png_sequence_gets_an_ffmpeg_command_per_image_and_a_still_none() {
     assert_eq!(command.output, "out/s.left.mp4");
     assert_eq!(
         command.to_string(),
-        "ffmpeg -framerate 24 -start_number 7 -i out/s.left.%04d.png -c:v libx264 \
-         -pix_fmt yuv420p -crf 18 out/s.left.mp4"
+        "ffmpeg -framerate 24 -start_number 7 -i out/s.left.%04d.png \
+         -vf pad=ceil(iw/2)*2:ceil(ih/2)*2 -c:v libx264 -pix_fmt yuv420p -crf 18 out/s.left.mp4"
     );
     let files = paths(&r.outputs[0].files);
     assert_eq!(

@@ -171,3 +171,99 @@ fn a_multi_view_exr_holds_both_eyes_with_the_right_one_prefixed() {
         }
     }
 }
+
+#[test]
+fn the_sky_stmap_relenses_a_plate_with_the_oiiotool_command_of_the_format_docs() {
+    // The sky is a smooth panorama; the same plate warped through sky.u/sky.v by the
+    // documented command, times the sky's transmittance 1 − A and its blueshift's fourth
+    // power, must give the sky pass: oiiotool is the oracle here.
+    let dir = Scratch::new("stmap");
+    let at = |name: &str| dir.join(name).to_string_lossy().into_owned();
+    let pattern = "fill:topleft=0.9,0.2,0.1:topright=0.1,0.8,0.3:bottomleft=0.2,0.3,0.9:bottomright=0.9,0.9,0.8";
+    let Some(_) = run_tool(
+        "oiiotool",
+        &[
+            "--pattern",
+            pattern,
+            "256x128",
+            "3",
+            "-d",
+            "uint8",
+            "-o",
+            &at("plate.png"),
+        ],
+    ) else {
+        return;
+    };
+    let file = dir.write(
+        "shot.ron",
+        "(resolution: (64, 48), samples: 1, camera: (position: (0.0, 1.0, -15.0)),
+          scene: (sky: Image(path: \"plate.png\"), disk: (inner: 3.0, outer: 9.0),
+                  dust: (strength: 0.05)),
+          outputs: [Exr(path: \"shot.exr\", precision: Float)])",
+    );
+    lensing(["--quiet", "render"])
+        .arg(&file)
+        .dir(dir.path())
+        .ok();
+    // The blueshift of light from infinity at the static observer: 1/sqrt(1 − 1/r), and
+    // radiance goes as its fourth power.
+    let r = (1.0_f64 + 15.0 * 15.0).sqrt();
+    let shift4 = format!("{:.6}", 1.0 / (1.0 - 1.0 / r).powi(2));
+    let (plate, shot) = (at("plate.png"), at("shot.exr"));
+    let relensed = at("relensed.exr");
+    let command: Vec<&str> = vec![
+        &plate,
+        "--colorconvert",
+        "sRGB",
+        "linear",
+        &shot,
+        "--ch",
+        "sky.u,sky.v",
+        "--st_warp:flip_t=1:filter=lanczos3",
+        "--cut",
+        "64x48+0+0",
+        "--mulc",
+        &shift4,
+        &shot,
+        "--ch",
+        "A",
+        "--mulc",
+        "-1",
+        "--addc",
+        "1",
+        "--ch",
+        "0,0,0",
+        "--mul",
+        "-o",
+        &relensed,
+    ];
+    run_tool("oiiotool", &command).expect("oiiotool ran above");
+    let sky = at("sky.exr");
+    run_tool(
+        "oiiotool",
+        &[&shot, "--ch", "R=sky.R,G=sky.G,B=sky.B", "-o", &sky],
+    );
+    // Within 0.02 everywhere but the photon ring, where a pixel spans much of the plate and
+    // the renderer's filtering and the warp's differ.
+    let diff = run_tool(
+        "oiiotool",
+        &[
+            &relensed,
+            &sky,
+            "--fail",
+            "0.02",
+            "--failpercent",
+            "3",
+            "--diff",
+        ],
+    )
+    .expect("oiiotool ran above");
+    let mean: f64 = diff
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("Mean error = "))
+        .unwrap_or_else(|| panic!("no mean error in {diff}"))
+        .parse()
+        .unwrap();
+    assert!(mean < 0.005, "{diff}");
+}

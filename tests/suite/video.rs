@@ -256,3 +256,41 @@ fn the_same_frames_make_the_same_video_bytes() {
         );
     }
 }
+
+#[test]
+fn a_dithered_video_carries_the_grain_of_the_dithered_png_of_each_frame() {
+    if !ffmpeg_installed() {
+        return;
+    }
+    // The shot, once with its MP4 and PNG dithered and once not.
+    let render = |name: &str, dither: bool| {
+        let dir = Scratch::new(name);
+        let shot = SHOT
+            .replace(
+                "Mp4(path: \"out/shot.mp4\", quality: 0)",
+                &format!("Mp4(path: \"out/shot.mp4\", quality: 0, dither: {dither})"),
+            )
+            .replace(
+                "Png(path: \"out/shot.png\")",
+                &format!("Png(path: \"out/shot.png\", dither: {dither})"),
+            );
+        assert!(shot.contains("dither"), "the shot has the outputs replaced");
+        let file = dir.write("shot.ron", shot);
+        lensing(["render"]).arg(&file).dir(dir.path()).ok();
+        dir
+    };
+    let (grain, plain) = (render("video-dither", true), render("video-plain", false));
+    let bytes = |dir: &Scratch, name: &str| std::fs::read(dir.join("out").join(name)).unwrap();
+    assert_ne!(bytes(&grain, "shot.mp4"), bytes(&plain, "shot.mp4"));
+    assert_ne!(
+        bytes(&grain, "shot.0004.png"),
+        bytes(&plain, "shot.0004.png")
+    );
+    // Frame 3 of the dithered video is the dithered PNG of frame 3, within a code on average,
+    // as the undithered video is its PNG (above): the same grain went into both.
+    let video = grain.join("out/shot.mp4");
+    let Some(same) = mean_difference(&grain, &video, 3, &grain.join("out/shot.0004.png")) else {
+        return;
+    };
+    assert!(same < 1.0, "CRF 0 differs from the dithered PNG by {same}");
+}

@@ -41,6 +41,7 @@ mod color;
 mod encode;
 mod error;
 mod fingerprint;
+mod hash;
 mod input;
 mod render;
 mod rules;

@@ -6,6 +6,7 @@ use std::sync::OnceLock;
 use glam::Vec3;
 
 use super::srgb::{encode_srgb8, linear_to_srgb};
+use crate::hash::mix;
 
 /// For each 8-bit code k > 0, the smallest linear value [`encode_srgb8`] maps to k or more,
 /// found once by bisection over the f32 values in [0, 1] (the encoding is monotonic), so
@@ -109,11 +110,7 @@ pub fn srgb8_dithered(v: Vec3, noise: [f32; 3]) -> [u8; 3] {
 /// the rounding's error independent of the signal. Chosen by a hash of the pixel and the
 /// frame, so that every run of the frame gives the same bytes.
 pub fn dither_noise(frame: u32, x: u32, y: u32) -> [f32; 3] {
-    let mut z = (u64::from(frame) << 42) ^ (u64::from(y) << 21) ^ u64::from(x) ^ 0xd1b5_4a32;
-    // SplitMix64's finaliser: every input bit changes about half the output bits.
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^= z >> 31;
+    let z = mix((u64::from(frame) << 42) ^ (u64::from(y) << 21) ^ u64::from(x) ^ 0xd1b5_4a32);
     // Six 10-bit uniform values, two per channel.
     let uniform = |k: u32| (((z >> (10 * k)) & 0x3ff) as f32 + 0.5) / 1024.0;
     std::array::from_fn(|c| uniform(2 * c as u32) + uniform(2 * c as u32 + 1) - 1.0)

@@ -91,12 +91,14 @@ pub fn arrange<'a>(
     gutter: Option<Gutter>,
 ) -> Vec<Cow<'a, Film>> {
     let made = |film| vec![Cow::Owned(film)];
-    let band = gutter.map_or(0, |g| g.width_for(left.height));
-    let gutter = gutter.unwrap_or(Gutter::COMPARISON);
+    // The band's width and its pixel (none wide without a gutter).
+    let band = gutter.map_or((0, Beauty::default()), |g| {
+        (g.width_for(left.height), g.pixel())
+    });
     match layout {
-        Layout::SideBySide => made(side_by_side(left, right, (band, gutter))),
-        Layout::CrossEye => made(side_by_side(right, left, (band, gutter))),
-        Layout::OverUnder => made(over_under(left, right, (band, gutter))),
+        Layout::SideBySide => made(side_by_side(left, right, band)),
+        Layout::CrossEye => made(side_by_side(right, left, band)),
+        Layout::OverUnder => made(over_under(left, right, band)),
         Layout::Anaglyph => made(anaglyph(left, right)),
         Layout::Separate | Layout::MultiView => vec![Cow::Borrowed(left), Cow::Borrowed(right)],
     }
@@ -133,23 +135,23 @@ fn stacked<T: Copy>(a: &[T], b: &[T], (gap, between): (usize, T)) -> Vec<T> {
 }
 
 /// `a` and `b` next to each other, `band` pixels of `gutter` between them.
-fn side_by_side(a: &Film, b: &Film, (band, gutter): (u32, Gutter)) -> Film {
+fn side_by_side(a: &Film, b: &Film, (band, gutter): (u32, Beauty)) -> Film {
     let widths = (a.width, b.width);
     Film {
         width: a.width + band + b.width,
         height: a.height,
-        beauty: rows_side_by_side((&a.beauty, &b.beauty), widths, (band, gutter.pixel())),
+        beauty: rows_side_by_side((&a.beauty, &b.beauty), widths, (band, gutter)),
         passes: rows_side_by_side((&a.passes, &b.passes), widths, (band, Passes::default())),
     }
 }
 
 /// `a` above `b`, `band` rows of `gutter` between them.
-fn over_under(a: &Film, b: &Film, (band, gutter): (u32, Gutter)) -> Film {
+fn over_under(a: &Film, b: &Film, (band, gutter): (u32, Beauty)) -> Film {
     let gap = (band * a.width) as usize;
     Film {
         width: a.width,
         height: a.height + band + b.height,
-        beauty: stacked(&a.beauty, &b.beauty, (gap, gutter.pixel())),
+        beauty: stacked(&a.beauty, &b.beauty, (gap, gutter)),
         passes: stacked(&a.passes, &b.passes, (gap, Passes::default())),
     }
 }
@@ -211,7 +213,7 @@ mod tests {
     #[test]
     fn side_by_side_puts_the_left_eye_left_and_cross_eye_swaps() {
         let (l, r) = (film(2, 2, Vec3::X), film(2, 2, Vec3::Y));
-        let parallel = side_by_side(&l, &r, (0, Gutter::COMPARISON));
+        let parallel = side_by_side(&l, &r, (0, Beauty::default()));
         assert_eq!(parallel.pixel(0, 1).beauty.rgb, Vec3::X);
         assert_eq!(parallel.pixel(3, 1).beauty.rgb, Vec3::Y);
         let cross = arrange(&l, &r, Layout::CrossEye, None).remove(0);

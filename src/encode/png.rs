@@ -29,7 +29,7 @@ pub enum PngCompression {
 
 /// The film's beauty pass through `transform` as 8-bit sRGB, row by row.
 pub fn beauty_srgb8(film: &Film, transform: &ToneTransform) -> Vec<u8> {
-    beauty_bytes::<3>(film, |rgb| srgb8(transform.apply(rgb)))
+    beauty_bytes::<3>(film, |_, rgb| srgb8(transform.apply(rgb)))
 }
 
 /// [`beauty_srgb8`], dithered with the noise of frame `frame` when given
@@ -42,41 +42,35 @@ pub fn beauty_srgb8_dithered(
     let Some(frame) = frame else {
         return beauty_srgb8(film, transform);
     };
-    let width = (film.width as usize).max(1);
-    let mut bytes = vec![0; film.beauty.len() * 3];
-    bytes
-        .par_chunks_mut(width * 3)
-        .zip(film.beauty.par_chunks(width))
-        .enumerate()
-        .for_each(|(y, (row, pixels))| {
-            for (x, (out, pixel)) in (0..).zip(row.chunks_exact_mut(3).zip(pixels)) {
-                let noise = dither_noise(frame, x, y as u32);
-                out.copy_from_slice(&srgb8_dithered(transform.apply(pixel.rgb), noise));
-            }
-        });
-    bytes
+    beauty_bytes::<3>(film, |(x, y), rgb| {
+        srgb8_dithered(transform.apply(rgb), dither_noise(frame, x, y))
+    })
 }
 
 /// The film's beauty pass through `transform` as 16-bit sRGB samples, big-endian as PNG
 /// stores them.
 fn beauty_srgb16_be(film: &Film, transform: &ToneTransform) -> Vec<u8> {
-    beauty_bytes::<6>(film, |rgb| {
+    beauty_bytes::<6>(film, |_, rgb| {
         let [r, g, b] = srgb16(transform.apply(rgb)).map(u16::to_be_bytes);
         [r[0], r[1], g[0], g[1], b[0], b[1]]
     })
 }
 
-/// The film's beauty pass as `N` bytes a pixel from `encode`, row by row, each row converted
-/// in parallel straight into its place.
-fn beauty_bytes<const N: usize>(film: &Film, encode: impl Fn(Vec3) -> [u8; N] + Sync) -> Vec<u8> {
+/// The film's beauty pass as `N` bytes a pixel from `encode` (of the pixel's column and row
+/// and its colour), row by row, each row converted in parallel straight into its place.
+fn beauty_bytes<const N: usize>(
+    film: &Film,
+    encode: impl Fn((u32, u32), Vec3) -> [u8; N] + Sync,
+) -> Vec<u8> {
     let width = (film.width as usize).max(1);
     let mut bytes = vec![0; film.beauty.len() * N];
     bytes
         .par_chunks_mut(width * N)
         .zip(film.beauty.par_chunks(width))
-        .for_each(|(row, pixels)| {
-            for (out, pixel) in row.chunks_exact_mut(N).zip(pixels) {
-                out.copy_from_slice(&encode(pixel.rgb));
+        .enumerate()
+        .for_each(|(y, (row, pixels))| {
+            for (x, (out, pixel)) in (0..).zip(row.chunks_exact_mut(N).zip(pixels)) {
+                out.copy_from_slice(&encode((x, y as u32), pixel.rgb));
             }
         });
     bytes

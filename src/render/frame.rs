@@ -306,7 +306,7 @@ fn strata(blur: &MotionBlur) -> impl Iterator<Item = (u32, std::ops::Range<usize
 /// at the frame's own time (`own`, for the data passes), chosen with the sequence's
 /// `settings` for all of them together, so that one frame's renders all trace alike
 /// ([`TracerCache::for_observers`]).
-fn blur_tracers(
+pub(crate) fn blur_tracers(
     views: &[View],
     own: &View,
     cache: &TracerCache,

@@ -6,6 +6,8 @@
 
 use glam::DVec2;
 
+use crate::hash::mix;
+
 /// The instants of one render and how its pixels pick among them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Instants {
@@ -60,14 +62,6 @@ impl Instants {
 /// The 32 low bits of `bits` as a fraction in [0, 1).
 fn unit(bits: u64) -> f64 {
     (bits & 0xffff_ffff) as f64 / 4_294_967_296.0
-}
-
-/// A 64-bit finalising mix (the one of SplitMix64): every input bit changes about half the
-/// output bits.
-fn mix(mut z: u64) -> u64 {
-    z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-    z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-    z ^ (z >> 31)
 }
 
 #[cfg(test)]

@@ -503,8 +503,14 @@ struct Moment<'a> {
 }
 
 impl<'a> Moment<'a> {
-    /// `view` at one instant, traced by `tracer`, rendered with `settings`.
-    fn new(view: &'a View, tracer: &'a Tracer, settings: &'a Settings) -> Moment<'a> {
+    /// `view` at one instant, traced by `tracer`, rendered with `settings`, its ends'
+    /// footprints from the exact lens map wherever it is known when `exact_footprints`.
+    fn new(
+        view: &'a View,
+        tracer: &'a Tracer,
+        settings: &'a Settings,
+        exact_footprints: bool,
+    ) -> Moment<'a> {
         let (width, height) = (settings.width, settings.height);
         let pixel_angle = view.camera.pixel_angle(height);
         let radius = view.camera.position().length();
@@ -522,7 +528,7 @@ impl<'a> Moment<'a> {
                     .sky()
                     .is_shifted()
                     .then(|| crate::spacetime::static_blueshift(radius, view.gravity) as f32),
-                exact_footprints: false,
+                exact_footprints,
             },
             refinement: settings.sampling.refinement().map(|adaptive| {
                 // A moving camera's pixels span up to D times their angle in the static
@@ -544,6 +550,14 @@ pub(crate) fn level_in_stratum(level: u32, strata: u32) -> u32 {
     }
     let per = f64::from(level) / f64::from(strata).sqrt();
     (per.ceil() as u32).clamp(1, level)
+}
+
+/// The indices of `instant` (each item's instant) ordered by instant, in their own order
+/// within one: the items of one instant together, for tracing them together.
+fn by_instant(instant: &[usize]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..instant.len()).collect();
+    order.sort_by_key(|&i| instant[i]);
+    order
 }
 
 /// The traced sample rows a chunk of pixel rows needs.
@@ -597,11 +611,7 @@ impl<'a> SampleWindow<'a> {
                 .views
                 .iter()
                 .zip(moments.tracers)
-                .map(|(view, tracer)| {
-                    let mut moment = Moment::new(view, tracer, settings);
-                    moment.shading.exact_footprints = exact_footprints;
-                    moment
-                })
+                .map(|(view, tracer)| Moment::new(view, tracer, settings, exact_footprints))
                 .collect(),
             instants: moments.instants,
             strata: moments.strata,
@@ -703,8 +713,7 @@ impl<'a> SampleWindow<'a> {
     /// `points`.
     fn trace_by_instant(&self, points: &[DVec2], out: &mut Vec<Sample>, stats: &mut Stats) {
         let instant: Vec<usize> = points.iter().map(|&p| self.instants.of_point(p)).collect();
-        let mut order: Vec<usize> = (0..points.len()).collect();
-        order.sort_by_key(|&i| instant[i]);
+        let order = by_instant(&instant);
         let mut traced = Vec::with_capacity(points.len());
         let mut group = Vec::new();
         for same in order.chunk_by(|&a, &b| instant[a] == instant[b]) {
@@ -844,8 +853,7 @@ impl<'a> SampleWindow<'a> {
             .iter()
             .map(|&(x, _)| self.instants.of_pixel(x, y))
             .collect();
-        let mut order: Vec<usize> = (0..pixels.len()).collect();
-        order.sort_by_key(|&i| instant[i]);
+        let order = by_instant(&instant);
         for same in order.chunk_by(|&a, &b| instant[a] == instant[b]) {
             let moment = &self.moments[instant[same[0]]];
             let group: Vec<(u32, u32)> = same.iter().map(|&i| pixels[i]).collect();

@@ -21,6 +21,17 @@ pub struct SceneParams {
     pub sky_rotation: [f64; 3],
 }
 
+impl SceneParams {
+    /// The same with the exposure 0: what the film depends on (the exposure only shows it).
+    #[must_use]
+    pub fn unexposed(self) -> SceneParams {
+        SceneParams {
+            exposure: 0.0,
+            ..self
+        }
+    }
+}
+
 /// One track per parameter.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SceneTracks {

@@ -6,7 +6,8 @@ use std::ops::Range;
 use std::time::Instant;
 
 use super::{MotionBlur, Sequence};
-use crate::render::{Sampling, Settings, extra_time_samples, level_in_stratum, render};
+use crate::render::frame::blur_tracers;
+use crate::render::{Sampling, Settings, View, extra_time_samples, level_in_stratum, render};
 use crate::tracer::Tracer;
 
 /// Pixels across the calibration render (its height keeps the frame's aspect).
@@ -32,16 +33,17 @@ impl Sequence {
         let settings = self.settings();
         let pixels = u64::from(settings.width()) * u64::from(settings.height());
         let strata = self.motion_blur().map_or(1, MotionBlur::samples);
-        let (least, most) = match settings.sampling() {
+        // (least, most) rays per pixel of one of `strata` renders.
+        let per_pixel = |strata: u32| match settings.sampling() {
             Sampling::Grid(k) => (u64::from(k * k), u64::from(k * k)),
             Sampling::Adaptive(a) => {
-                let refined = level_in_stratum(a.max, strata);
-                (
-                    u64::from(a.min * a.min),
-                    u64::from(a.min * a.min + refined * refined),
-                )
+                let side = level_in_stratum(a.max, strata);
+                let first = u64::from(a.min * a.min);
+                (first, first + u64::from(side * side))
             }
         };
+        let (least, most) = per_pixel(strata);
+        let (still_least, still_most) = per_pixel(1);
         let views = self.view_set().count() as u64;
         let (renders, data, moving) = match self.motion_blur() {
             None => (1, 0, 0),
@@ -58,13 +60,6 @@ impl Sequence {
             0
         };
         let stills = u64::from(frames.end - frames.start) - blurred;
-        let (still_least, still_most) = match settings.sampling() {
-            Sampling::Grid(k) => (u64::from(k * k), u64::from(k * k)),
-            Sampling::Adaptive(a) => (
-                u64::from(a.min * a.min),
-                u64::from(a.min * a.min + a.max * a.max),
-            ),
-        };
         let per_view = views * pixels;
         RayCount {
             least: per_view * (blurred * (renders * least + data) + stills * still_least),
@@ -98,7 +93,7 @@ impl Sequence {
     /// it moves while the shutter is open and its instants were checked (a run of other
     /// frames leaves them unchecked), chosen for all its instants and its own time together,
     /// as its render chooses it.
-    fn calibration_tracer(&self, view: &crate::render::View) -> Tracer {
+    fn calibration_tracer(&self, view: &View) -> Tracer {
         let cache = self.tracer_cache();
         let blurred = self.motion_blur().is_some()
             && self.instants_were_checked(0)
@@ -106,17 +101,11 @@ impl Sequence {
         if !blurred {
             return view.tracer(&cache, self.settings());
         }
-        let observers: Vec<(glam::DVec3, f64)> = self
+        let views: Vec<View> = self
             .exposure_times(0)
             .into_iter()
-            .map(|time| {
-                let view = &self.frame_at(time).views[0];
-                (view.camera().position(), view.gravity())
-            })
-            .chain(std::iter::once((view.camera().position(), view.gravity())))
+            .map(|time| self.frame_at(time).views[0].clone())
             .collect();
-        let rays = self.settings().first_pass_rays();
-        let mut tracers = cache.for_observers(&observers, rays);
-        tracers.pop().expect("one back-end per observer")
+        blur_tracers(&views, view, &cache, self.settings()).1
     }
 }

@@ -500,10 +500,7 @@ impl Sequence {
             return false;
         };
         // The exposure changes only how 8-bit outputs show the film.
-        let params = |animation: &SceneTracks, time: f64| SceneParams {
-            exposure: 0.0,
-            ..animation.at(time)
-        };
+        let params = |animation: &SceneTracks, time: f64| animation.at(time).unexposed();
         // An instant that breaks a rule (of a frame not checked yet) counts as a change.
         let seen = |time: f64| {
             let cameras = self.cameras(time).ok()?;
@@ -534,11 +531,6 @@ impl Sequence {
             .debug(&self.motion_blur);
         // The scenes' fixed exposures are in the animated parameters below.
         let mut shown = linear.debug(&self.look);
-        // The film itself does not depend on the exposure, which only shows it.
-        let unexposed = |params: SceneParams| SceneParams {
-            exposure: 0.0,
-            ..params
-        };
         let mut times = vec![f64::from(index)];
         times.extend(self.exposure_times(index));
         for time in times {
@@ -554,7 +546,7 @@ impl Sequence {
                 params.push(comparison.animation.at(time));
             }
             shown = shown.debug(&cameras).debug(&params);
-            let params: Vec<SceneParams> = params.into_iter().map(unexposed).collect();
+            let params: Vec<SceneParams> = params.into_iter().map(SceneParams::unexposed).collect();
             linear = linear.debug(&cameras).debug(&params);
         }
         FrameFingerprint {
